@@ -1,0 +1,12 @@
+"""dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs)."""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+from .errors import DualcarryError, InputError, JobFailed
+
+try:
+    __version__ = _version("dualcarry")
+except PackageNotFoundError:  # running from a source tree that was never installed
+    __version__ = "0+unknown"
+
+__all__ = ["DualcarryError", "InputError", "JobFailed", "__version__"]

@@ -1,0 +1,37 @@
+"""The `dualcarry` command. Thin: parse, call the library, turn its exceptions into exit statuses (SPEC §2)."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .. import __version__
+from ..errors import DualcarryError
+
+
+class DualcarryGroup(click.Group):
+    """Reports dualcarry's own errors as one line with their SPEC §2 status; Ctrl-C exits 130."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except DualcarryError as err:
+            exc = click.ClickException(str(err))
+            exc.exit_code = err.exit_code
+            raise exc from None
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            sys.exit(130)
+
+
+@click.group(cls=DualcarryGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="dualcarry")
+def main() -> None:
+    """Two UAVs carrying one object: plan their motion, export trajectories, drive the magnetic
+    gripper, analyse flight logs.
+
+    \b
+    Example:
+      dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
+    """

@@ -1,0 +1,9 @@
+//! dualcarry core: plain Rust, no Python. The `bindings` module (feature `python`) is the only place that
+//! knows PyO3; everything else returns `Result<_, CoreError>`.
+
+pub mod error;
+
+#[cfg(feature = "python")]
+mod bindings;
+
+pub use error::CoreError;
