@@ -35,3 +35,7 @@ def main() -> None:
     Example:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
+
+from .export_cmd import export_cmd  # noqa: E402
+
+main.add_command(export_cmd)

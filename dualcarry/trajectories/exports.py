@@ -1,0 +1,192 @@
+"""Trajectory exports, SPEC §3: ``mrs``, ``csv``, ``json`` and ``mcap``. Every file goes through `atomic_write`.
+
+Numbers are written with Python's shortest round-trip representation, so the MRS and CSV files hold the
+sampled values bit for bit (a sample that grazes an obstacle stays feasible once read back) and agree with
+each other exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+
+from ..errors import InputError
+from ..fileio import atomic_write
+from ..planfile import PlanDocument, Trajectory, save_plan
+
+FORMATS = ("mrs", "csv", "json", "mcap")
+CSV_HEADER = "t,uav1_x,uav1_y,uav1_z,uav1_heading,uav2_x,uav2_y,uav2_z,uav2_heading,distance"
+FRAME_ID = "map"
+MCAP_TOPICS = {
+    "path1": "/uav1/planned_path", "path2": "/uav2/planned_path",
+    "pose1": "/uav1/planned_pose", "pose2": "/uav2/planned_pose",
+    "distance": "/planned_distance",
+}
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def parse_formats(spec: str | Iterable[str]) -> list[str]:
+    """``"mrs,csv"`` or a list of names -> validated, de-duplicated list in the given order."""
+    items = spec.split(",") if isinstance(spec, str) else list(spec)
+    out: list[str] = []
+    for item in (i.strip().lower() for i in items):
+        if not item:
+            continue
+        if item not in FORMATS:
+            raise InputError(f"unknown export format {item!r} (choose from {', '.join(FORMATS)})")
+        if item not in out:
+            out.append(item)
+    if not out:
+        raise InputError(f"no export format given (choose from {', '.join(FORMATS)})")
+    return out
+
+
+def write_mrs(traj: Trajectory, out_dir: str | Path, stem: str) -> list[Path]:
+    """``<stem>.uav1.txt`` and ``<stem>.uav2.txt``: ``x y z heading`` per line, no header, same line count."""
+    out_dir = Path(out_dir)
+    paths = []
+    for name, rows in (("uav1", traj.uav1), ("uav2", traj.uav2)):
+        path = out_dir / f"{stem}.{name}.txt"
+        with atomic_write(path, "w", encoding="ascii", newline="\n") as handle:
+            handle.writelines(" ".join(_num(v) for v in row) + "\n" for row in rows)
+        paths.append(path)
+    return paths
+
+
+def write_csv(traj: Trajectory, path: str | Path) -> Path:
+    """One row per sample: time, both UAVs' ``x, y, z, heading`` and their planned distance."""
+    path = Path(path)
+    dist = traj.distance()
+    with atomic_write(path, "w", encoding="ascii", newline="\n") as handle:
+        handle.write(CSV_HEADER + "\n")
+        for t, a, b, d in zip(traj.t, traj.uav1, traj.uav2, dist):
+            handle.write(",".join(_num(v) for v in (t, *a, *b, d)) + "\n")
+    return path
+
+
+def read_mrs(path: str | Path) -> np.ndarray:
+    """Read one MRS trajectory file back as an (N, 4) array (used by tests and by ``analyze``-side tools)."""
+    path = Path(path)
+    rows = []
+    for lineno, line in enumerate(path.read_text(encoding="ascii").splitlines(), 1):
+        parts = line.split(" ")
+        if len(parts) != 4:
+            raise InputError(f"{path}: line {lineno}: expected 4 space-separated numbers, got {len(parts)}")
+        try:
+            rows.append([float(p) for p in parts])
+        except ValueError:
+            raise InputError(f"{path}: line {lineno}: not a number") from None
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 4)
+
+
+# ROS 2 message definitions (ros2msg, dependencies appended the way rosbag2 stores them)
+_SEP = "=" * 80 + "\n"
+_DEFS = {
+    "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
+    "builtin_interfaces/Time": "int32 sec\nuint32 nanosec\n",
+    "geometry_msgs/PoseStamped": "std_msgs/Header header\nPose pose\n",
+    "geometry_msgs/Pose": "Point position\nQuaternion orientation\n",
+    "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+}
+
+
+def _msgdef(main: str, deps: list[str]) -> str:
+    return main + "".join(f"{_SEP}MSG: {dep}\n{_DEFS[dep]}" for dep in deps)
+
+
+POSE_STAMPED_DEF = _msgdef(_DEFS["geometry_msgs/PoseStamped"], [
+    "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose", "geometry_msgs/Point",
+    "geometry_msgs/Quaternion"])
+PATH_DEF = _msgdef("std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n", [
+    "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped", "geometry_msgs/Pose",
+    "geometry_msgs/Point", "geometry_msgs/Quaternion"])
+FLOAT64_DEF = "float64 data\n"
+
+
+def _stamp(t: float) -> dict:
+    ns = int(round(t * 1e9))
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+def _pose(t: float, row: np.ndarray) -> dict:
+    half = row[3] / 2
+    return {"header": {"stamp": _stamp(t), "frame_id": FRAME_ID},
+            "pose": {"position": {"x": float(row[0]), "y": float(row[1]), "z": float(row[2])},
+                     "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(half), "w": math.cos(half)}}}
+
+
+def write_mcap(traj: Trajectory, path: str | Path, *, metadata: dict[str, str] | None = None) -> Path:
+    """ROS 2 MCAP (CDR) that Foxglove shows without plugins, and ``dualcarry analyze`` can read:
+
+    - ``/uav1/planned_path``, ``/uav2/planned_path``: nav_msgs/msg/Path, one message at t = 0 with every sample;
+    - ``/uav1/planned_pose``, ``/uav2/planned_pose``: geometry_msgs/msg/PoseStamped, one per sample at its time;
+    - ``/planned_distance``: std_msgs/msg/Float64, the planned UAV distance per sample (Plot panel: ``.data``);
+    - a metadata record ``dualcarry`` (dt, map, ideal and limit distances when known).
+    Message log times are the sample times in nanoseconds from 0.
+    """
+    from mcap_ros2.writer import Writer
+
+    path = Path(path)
+    dist = traj.distance()
+    with atomic_write(path, "wb") as handle:
+        writer = Writer(handle)
+        path_schema = writer.register_msgdef("nav_msgs/msg/Path", PATH_DEF)
+        pose_schema = writer.register_msgdef("geometry_msgs/msg/PoseStamped", POSE_STAMPED_DEF)
+        float_schema = writer.register_msgdef("std_msgs/msg/Float64", FLOAT64_DEF)
+        for key, rows in (("1", traj.uav1), ("2", traj.uav2)):
+            msg = {"header": {"stamp": _stamp(0.0), "frame_id": FRAME_ID},
+                   "poses": [_pose(t, row) for t, row in zip(traj.t, rows)]}
+            writer.write_message(MCAP_TOPICS["path" + key], path_schema, msg, log_time=0, publish_time=0)
+        for i, t in enumerate(traj.t):
+            ns = int(round(t * 1e9))
+            writer.write_message(MCAP_TOPICS["pose1"], pose_schema, _pose(t, traj.uav1[i]), log_time=ns,
+                                 publish_time=ns, sequence=i)
+            writer.write_message(MCAP_TOPICS["pose2"], pose_schema, _pose(t, traj.uav2[i]), log_time=ns,
+                                 publish_time=ns, sequence=i)
+            writer.write_message(MCAP_TOPICS["distance"], float_schema, {"data": float(dist[i])}, log_time=ns,
+                                 publish_time=ns, sequence=i)
+        writer.add_metadata("dualcarry", {"dt": _num(traj.dt), "samples": str(len(traj.t)), **(metadata or {})})
+        writer.finish()
+    return path
+
+
+def mcap_metadata(doc: PlanDocument | None, formation=None) -> dict[str, str]:
+    """The string metadata written into the MCAP: the map and, when known, the distances that bound the plan."""
+    meta: dict[str, str] = {}
+    if doc is not None:
+        meta.update(map_name=doc.map_name, map_sha256=doc.map_sha256, algorithm=doc.algorithm, seed=str(doc.seed))
+    if formation is not None:
+        meta.update(ideal_distance=_num(formation.ideal_distance), min_distance=_num(formation.min_distance),
+                    max_distance=_num(formation.max_distance))
+    return meta
+
+
+def export(doc: PlanDocument, formats: str | Iterable[str], out_dir: str | Path, stem: str,
+           *, formation=None) -> list[Path]:
+    """Write ``doc``'s sampled trajectory in each of ``formats`` into ``out_dir`` as ``<stem>.*``; returns the
+    files written. ``formation`` (the map's) adds the ideal and limit distances to the MCAP metadata."""
+    formats = parse_formats(formats)
+    if doc.trajectory is None:
+        raise InputError("the plan holds no sampled trajectory to export")
+    out_dir = Path(out_dir)
+    if not out_dir.is_dir():
+        raise InputError(f"{out_dir}: output directory does not exist")
+    written: list[Path] = []
+    traj = doc.trajectory
+    for fmt in formats:
+        if fmt == "mrs":
+            written += write_mrs(traj, out_dir, stem)
+        elif fmt == "csv":
+            written.append(write_csv(traj, out_dir / f"{stem}.csv"))
+        elif fmt == "json":
+            written.append(save_plan(doc, out_dir / f"{stem}.json"))
+        else:
+            written.append(write_mcap(traj, out_dir / f"{stem}.mcap", metadata=mcap_metadata(doc, formation)))
+    return written
