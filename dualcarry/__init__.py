@@ -9,4 +9,6 @@ try:
 except PackageNotFoundError:  # running from a source tree that was never installed
     __version__ = "0+unknown"
 
-__all__ = ["DualcarryError", "InputError", "JobFailed", "__version__"]
+from .maps import Map, MapError, load_map
+
+__all__ = ["DualcarryError", "InputError", "JobFailed", "Map", "MapError", "__version__", "load_map"]

@@ -2,6 +2,8 @@
 //! knows PyO3; everything else returns `Result<_, CoreError>`.
 
 pub mod error;
+pub mod polygon;
+pub mod world;
 
 #[cfg(feature = "python")]
 mod bindings;

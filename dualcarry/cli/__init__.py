@@ -35,3 +35,8 @@ def main() -> None:
     Example:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
+
+
+from .map_cmd import map_group  # noqa: E402
+
+main.add_command(map_group)

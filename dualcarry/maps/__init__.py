@@ -1,0 +1,7 @@
+"""Map files (SPEC §1) and the collision world of the carrying pair."""
+
+from .loader import MapError, load_map, parse_map
+from .model import Circle, Flight, Formation, Map, Polygon, Pose, pair_config
+
+__all__ = ["Circle", "Flight", "Formation", "Map", "MapError", "Polygon", "Pose", "load_map", "pair_config",
+           "parse_map"]

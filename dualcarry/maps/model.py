@@ -1,0 +1,143 @@
+"""The map as Python sees it: plain validated values plus the Rust collision world (SPEC §1, §6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import _core
+
+
+@dataclass(frozen=True)
+class Polygon:
+    points: np.ndarray  # (K, 2), as written in the file
+    line: int = 0  # the YAML line the obstacle starts on (1-based), for messages
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: np.ndarray  # (2,)
+    radius: float
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Formation:
+    ideal_distance: float
+    min_distance: float
+    max_distance: float
+    uav_radius: float
+    object_width: float
+
+
+@dataclass(frozen=True)
+class Pose:
+    """The object's centre and the direction from UAV1 to UAV2."""
+
+    x: float
+    y: float
+    yaw_deg: float
+
+
+@dataclass(frozen=True)
+class Flight:
+    altitude: float = 2.5
+    max_speed: float = 1.0
+    max_acceleration: float = 1.0
+    dt: float = 0.2
+
+
+def pair_config(pose: Pose, distance: float) -> np.ndarray:
+    """The configuration (x1, y1, x2, y2) of a pair centred on `pose`: UAV1 behind, UAV2 ahead along yaw."""
+    yaw = np.radians(pose.yaw_deg)
+    half = distance / 2.0 * np.array([np.cos(yaw), np.sin(yaw)])
+    centre = np.array([pose.x, pose.y])
+    return np.concatenate([centre - half, centre + half])
+
+
+def as_rows(array, columns: int, name: str) -> np.ndarray:
+    """A C-contiguous float64 (N, columns) view of `array`; one row is accepted as shape (columns,)."""
+    out = np.ascontiguousarray(array, dtype=np.float64)
+    if out.ndim == 1 and out.shape[0] == columns:
+        out = out.reshape(1, columns)
+    if out.ndim != 2 or out.shape[1] != columns:
+        raise ValueError(f"{name} must have shape (N, {columns}), got {np.shape(array)}")
+    return out
+
+
+class Map:
+    """A validated map and its collision world. Build it with `dualcarry.load_map`."""
+
+    def __init__(self, *, name: str, description: str, file: Path | None, sha256: str, border: np.ndarray,
+                 obstacles: list, formation: Formation, start: Pose, goal: Pose, flight: Flight):
+        self.name = name
+        self.description = description
+        self.file = file
+        self.sha256 = sha256
+        self.border = border
+        self.obstacles = obstacles
+        self.formation = formation
+        self.start = start
+        self.goal = goal
+        self.flight = flight
+        f = formation
+        self.world = _core.World(
+            border.tolist(),
+            [(i, o.points.tolist()) for i, o in enumerate(obstacles) if isinstance(o, Polygon)],
+            [(i, tuple(o.center.tolist()), o.radius) for i, o in enumerate(obstacles) if isinstance(o, Circle)],
+            (f.ideal_distance, f.min_distance, f.max_distance, f.uav_radius, f.object_width),
+        )
+
+    @property
+    def start_config(self) -> np.ndarray:
+        return pair_config(self.start, self.formation.ideal_distance)
+
+    @property
+    def goal_config(self) -> np.ndarray:
+        return pair_config(self.goal, self.formation.ideal_distance)
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        return self.world.bounds
+
+    def feasible(self, q) -> np.ndarray:
+        """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1."""
+        return self.world.feasible(as_rows(q, 4, "q"))
+
+    def motion_feasible(self, a, b) -> np.ndarray:
+        """(N, 4), (N, 4) -> (N,) bool: each straight motion a[i] -> b[i], checked continuously."""
+        return self.world.motion_feasible(as_rows(a, 4, "a"), as_rows(b, 4, "b"))
+
+    def clearance(self, p) -> np.ndarray:
+        """(N, 2) points -> (N,) metres to the nearest obstacle or border; 0 inside obstacles or outside."""
+        return self.world.clearance(as_rows(p, 2, "p"))
+
+    def explain(self, q) -> str | None:
+        """Why configuration q (4,) is infeasible, in words; None when it is feasible."""
+        why = self.world.explain(tuple(float(v) for v in np.asarray(q, dtype=float).reshape(4)))
+        if why is None:
+            return None
+        kind, part, obstacle, distance = why
+        f = self.formation
+        if kind == "too_close":
+            return f"the UAVs are {distance:.3f} m apart, closer than min_distance {f.min_distance:g}"
+        if kind == "too_far":
+            return f"the UAVs are {distance:.3f} m apart, farther than max_distance {f.max_distance:g}"
+        if kind == "outside_border":
+            return f"{part} is not inside the border"
+        where = self.obstacles[obstacle]
+        return f"{part} touches obstacles[{obstacle}] (line {where.line})"
+
+    def free_area(self, resolution: float = 0.05) -> float:
+        """Area inside the border not covered by obstacles (m²), estimated on a grid of cell centres."""
+        xmin, ymin, xmax, ymax = self.bounds
+        xs = np.arange(xmin + resolution / 2, xmax, resolution)
+        ys = np.arange(ymin + resolution / 2, ymax, resolution)
+        gx, gy = np.meshgrid(xs, ys)
+        points = np.column_stack([gx.ravel(), gy.ravel()])
+        return float(np.count_nonzero(self.clearance(points) > 0.0)) * resolution * resolution
+
+    def __repr__(self) -> str:
+        return f"Map({self.name!r}, {len(self.obstacles)} obstacles)"

@@ -1,0 +1,82 @@
+"""Drawing maps and the carrying pair with matplotlib (Agg: no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Circle as CirclePatch  # noqa: E402
+from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+
+from ..fileio import atomic_write  # noqa: E402
+from .model import Circle, Map  # noqa: E402
+
+START_COLOR = "tab:green"
+GOAL_COLOR = "tab:red"
+
+
+def draw_map(ax, m: Map) -> None:
+    """Border, obstacles, equal axes in metres."""
+    ax.add_patch(PolygonPatch(m.border, closed=True, fill=False, edgecolor="black", linewidth=1.5))
+    for ob in m.obstacles:
+        if isinstance(ob, Circle):
+            ax.add_patch(CirclePatch(tuple(ob.center), ob.radius, facecolor="0.35", edgecolor="black"))
+        else:
+            ax.add_patch(PolygonPatch(ob.points, closed=True, facecolor="0.55", edgecolor="black"))
+    xmin, ymin, xmax, ymax = m.bounds
+    pad = 0.03 * max(xmax - xmin, ymax - ymin)
+    ax.set_xlim(xmin - pad, xmax + pad)
+    ax.set_ylim(ymin - pad, ymax + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, linewidth=0.3, alpha=0.6)
+
+
+def draw_pair(ax, m: Map, q, color: str, alpha: float = 1.0, label: str | None = None) -> None:
+    """The two UAV discs (UAV1 hollow, UAV2 filled) and the carried object rectangle between them."""
+    q = np.asarray(q, dtype=float)
+    p1, p2 = q[:2], q[2:]
+    axis = p2 - p1
+    length = float(np.hypot(*axis))
+    direction = axis / length if length > 0 else np.array([1.0, 0.0])
+    normal = np.array([-direction[1], direction[0]]) * m.formation.object_width / 2.0
+    corners = np.array([p1 + normal, p2 + normal, p2 - normal, p1 - normal])
+    ax.add_patch(PolygonPatch(corners, closed=True, facecolor=color, edgecolor=color, alpha=0.45 * alpha))
+    r = m.formation.uav_radius
+    ax.add_patch(CirclePatch(tuple(p1), r, fill=False, edgecolor=color, linewidth=1.4, alpha=alpha, label=label))
+    ax.add_patch(CirclePatch(tuple(p2), r, facecolor=color, edgecolor=color, alpha=0.6 * alpha))
+
+
+def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
+    """Write a figure as PNG atomically and close it."""
+    path = Path(path)
+    try:
+        with atomic_write(path, "wb") as handle:
+            fig.savefig(handle, format="png", dpi=dpi, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return path
+
+
+def map_figure(m: Map, title: str | None = None):
+    """A figure with the map and the start (green) and goal (red) pairs; returns (fig, ax)."""
+    xmin, ymin, xmax, ymax = m.bounds
+    aspect = (ymax - ymin) / max(xmax - xmin, 1e-9)
+    fig, ax = plt.subplots(figsize=(10, max(3.5, min(10, 10 * aspect + 1))))
+    draw_map(ax, m)
+    draw_pair(ax, m, m.start_config, START_COLOR, label="start")
+    draw_pair(ax, m, m.goal_config, GOAL_COLOR, label="goal")
+    ax.set_title(title or f"{m.name}" + (f": {m.description}" if m.description else ""), fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
+    return fig, ax
+
+
+def render_map(m: Map, output: str | Path) -> Path:
+    """`dualcarry map show`: the map with start and goal, as a PNG."""
+    fig, _ = map_figure(m)
+    return save_figure(fig, output)

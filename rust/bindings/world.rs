@@ -1,0 +1,153 @@
+//! `_core.World`: the collision world behind `dualcarry.maps.Map`.
+
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::world::{Config, Formation, Infeasibility, Obstacle, World, WorldSpec};
+
+#[pyclass(name = "World", module = "dualcarry._core", frozen)]
+pub struct PyWorld {
+    pub inner: Arc<World>,
+}
+
+/// Copies an (N, K) float array into owned rows, so the computation can run without the interpreter.
+pub(crate) fn rows<const K: usize>(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; K]>> {
+    let shape = array.shape();
+    if shape[1] != K {
+        return Err(PyValueError::new_err(format!("{name} must have shape (N, {K}), got {shape:?}")));
+    }
+    let view = array.as_array();
+    Ok(view.outer_iter().map(|row| std::array::from_fn(|i| row[i])).collect())
+}
+
+#[pymethods]
+impl PyWorld {
+    /// `World(border, polygons, circles, formation)`: `polygons` and `circles` carry each obstacle's index
+    /// in map order, `(index, points)` and `(index, (cx, cy), radius)`; `formation` is
+    /// `(ideal, min, max, uav_radius, object_width)`.
+    #[new]
+    fn new(
+        py: Python<'_>,
+        border: Vec<[f64; 2]>,
+        polygons: Vec<(usize, Vec<[f64; 2]>)>,
+        circles: Vec<(usize, [f64; 2], f64)>,
+        formation: [f64; 5],
+    ) -> PyResult<Self> {
+        let count = polygons.len() + circles.len();
+        let mut slots: Vec<Option<Obstacle>> = vec![None; count];
+        let placed = polygons
+            .into_iter()
+            .map(|(i, points)| (i, Obstacle::Polygon(points)))
+            .chain(circles.into_iter().map(|(i, center, radius)| (i, Obstacle::Circle { center, radius })));
+        for (index, obstacle) in placed {
+            match slots.get_mut(index) {
+                Some(slot @ None) => *slot = Some(obstacle),
+                _ => return Err(PyValueError::new_err(format!("obstacle index {index} is repeated or out of range"))),
+            }
+        }
+        let [ideal_distance, min_distance, max_distance, uav_radius, object_width] = formation;
+        let spec = WorldSpec {
+            border,
+            obstacles: slots.into_iter().map(|s| s.expect("every slot was filled")).collect(),
+            formation: Formation { ideal_distance, min_distance, max_distance, uav_radius, object_width },
+        };
+        let world = py.detach(move || World::new(spec))?;
+        Ok(PyWorld { inner: Arc::new(world) })
+    }
+
+    /// `(xmin, ymin, xmax, ymax)` of the border.
+    #[getter]
+    fn bounds(&self) -> (f64, f64, f64, f64) {
+        let [a, b, c, d] = self.inner.bounds();
+        (a, b, c, d)
+    }
+
+    fn obstacles_outside_border(&self) -> Vec<usize> {
+        self.inner.obstacles_outside_border().to_vec()
+    }
+
+    fn piece_count(&self, index: usize) -> usize {
+        self.inner.piece_count(index)
+    }
+
+    fn inside_obstacle(&self, index: usize, x: f64, y: f64) -> PyResult<bool> {
+        if index >= self.inner.obstacle_count() {
+            return Err(PyValueError::new_err(format!("no obstacle {index}")));
+        }
+        Ok(self.inner.inside_obstacle(index, [x, y]))
+    }
+
+    /// (N, 4) configurations -> (N,) bool.
+    fn feasible<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let configs: Vec<Config> = rows(&q, "q")?;
+        let world = Arc::clone(&self.inner);
+        let out: Vec<bool> = py.detach(move || configs.iter().map(|c| world.config_feasible(c)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// (N, 4), (N, 4) -> (N,) bool: each straight motion a[i] -> b[i], checked continuously.
+    fn motion_feasible<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<'py, f64>,
+        b: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let starts: Vec<Config> = rows(&a, "a")?;
+        let ends: Vec<Config> = rows(&b, "b")?;
+        if starts.len() != ends.len() {
+            return Err(PyValueError::new_err(format!("a has {} rows, b has {}", starts.len(), ends.len())));
+        }
+        let world = Arc::clone(&self.inner);
+        let out: Vec<bool> =
+            py.detach(move || starts.iter().zip(&ends).map(|(s, e)| world.motion_feasible(s, e)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// (N, 2) points -> (N,) metres to the nearest obstacle or border edge.
+    fn clearance<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let points: Vec<[f64; 2]> = rows(&p, "p")?;
+        let world = Arc::clone(&self.inner);
+        let out: Vec<f64> = py.detach(move || points.iter().map(|pt| world.clearance(*pt)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// Why configuration `q` is infeasible, as `(kind, part, obstacle, distance)`, or None when it is
+    /// feasible. `kind` is "too_close", "too_far", "outside_border" or "collision".
+    fn explain(&self, q: [f64; 4]) -> Option<(&'static str, Option<&'static str>, Option<usize>, Option<f64>)> {
+        self.inner.explain(&q).map(|why| match why {
+            Infeasibility::TooClose { distance } => ("too_close", None, None, Some(distance)),
+            Infeasibility::TooFar { distance } => ("too_far", None, None, Some(distance)),
+            Infeasibility::OutsideBorder { part } => ("outside_border", Some(part.name()), None, None),
+            Infeasibility::Collision { part, obstacle } => ("collision", Some(part.name()), Some(obstacle), None),
+        })
+    }
+
+    /// Checks per second on random configurations (a benchmark helper: timing runs in Rust, one thread).
+    fn bench_checks(&self, py: Python<'_>, q: PyReadonlyArray2<'_, f64>, motions: bool) -> PyResult<(f64, usize)> {
+        let configs: Vec<Config> = rows(&q, "q")?;
+        let world = Arc::clone(&self.inner);
+        Ok(py.detach(move || {
+            let started = std::time::Instant::now();
+            let feasible = if motions {
+                configs.windows(2).filter(|w| world.motion_feasible(&w[0], &w[1])).count()
+            } else {
+                configs.iter().filter(|c| world.config_feasible(c)).count()
+            };
+            (started.elapsed().as_secs_f64(), feasible)
+        }))
+    }
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyWorld>()?;
+    m.add_function(wrap_pyfunction!(polygon_self_intersection, m)?)
+}
+
+/// The first pair of edges `(i, j)` of a polygon that meet although they should not, or None.
+#[pyfunction]
+fn polygon_self_intersection(points: Vec<[f64; 2]>) -> Option<(usize, usize)> {
+    crate::polygon::self_intersection(&points)
+}

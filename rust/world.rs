@@ -1,0 +1,405 @@
+//! The collision world of a map: the border, the obstacles decomposed exactly into convex pieces, and the
+//! feasibility of the carrying pair (SPEC §1).
+//!
+//! All obstacle pieces and the border's edges live in one parry `Compound`, whose BVH does the broad phase
+//! for every query. A shape lies inside the border exactly when it touches none of the border's edges and
+//! one of its points is inside the border polygon: the pair's discs and rectangle form a connected set, so
+//! testing UAV1's centre is enough.
+//!
+//! Motion is checked by conservative advancement: at a configuration whose parts are `δ` away from every
+//! obstacle, no point of the pair can reach an obstacle before it has moved `δ`, and along a straight
+//! motion in (x1, y1, x2, y2) no point of the pair moves faster than `V` (see `motion_speed_bound`). So the
+//! motion is advanced by `δ / V`, and a collision can never fall between two checks.
+
+use nalgebra::{Point2, Vector2};
+use parry2d_f64::math::Isometry;
+use parry2d_f64::query::{self, PointQuery};
+use parry2d_f64::shape::{Ball, Compound, Cuboid, Segment, SharedShape, Shape, TriMesh};
+use parry2d_f64::utils::point_in_poly2d;
+
+use crate::error::CoreError;
+use crate::polygon;
+
+/// A configuration of the pair: the two UAV centres `x1, y1, x2, y2`.
+pub type Config = [f64; 4];
+
+/// Below this clearance a motion counts as touching an obstacle (metres).
+pub const CONTACT_TOLERANCE: f64 = 1e-9;
+/// A motion that needs more conservative-advancement steps than this is reported infeasible (it grazes an
+/// obstacle so closely that it could not be flown anyway); a safe answer, never a wrong "feasible".
+pub const MAX_ADVANCEMENT_STEPS: usize = 100_000;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Formation {
+    pub ideal_distance: f64,
+    pub min_distance: f64,
+    pub max_distance: f64,
+    pub uav_radius: f64,
+    pub object_width: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Obstacle {
+    Polygon(Vec<[f64; 2]>),
+    Circle { center: [f64; 2], radius: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldSpec {
+    pub border: Vec<[f64; 2]>,
+    pub obstacles: Vec<Obstacle>,
+    pub formation: Formation,
+}
+
+/// Which part of the pair a check is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    Uav1,
+    Uav2,
+    Object,
+}
+
+impl Part {
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Uav1 => "UAV1",
+            Part::Uav2 => "UAV2",
+            Part::Object => "the object",
+        }
+    }
+}
+
+/// Why a configuration is infeasible: the first reason found, in the order distance, border, obstacles.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Infeasibility {
+    TooClose { distance: f64 },
+    TooFar { distance: f64 },
+    OutsideBorder { part: Part },
+    Collision { part: Part, obstacle: usize },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PieceOwner {
+    Obstacle(usize),
+    Border,
+}
+
+pub struct World {
+    formation: Formation,
+    border: Vec<Point2<f64>>,
+    bounds: [f64; 4],
+    scene: Compound,
+    owners: Vec<PieceOwner>,
+    /// Obstacle index to its convex pieces (for explanations and decomposition tests).
+    pieces_of: Vec<Vec<usize>>,
+    outside_border: Vec<usize>,
+    uav: Ball,
+}
+
+/// The distance between the two UAV centres.
+pub fn uav_distance(q: &Config) -> f64 {
+    (q[2] - q[0]).hypot(q[3] - q[1])
+}
+
+fn check_point(p: [f64; 2], what: &str) -> Result<Point2<f64>, CoreError> {
+    if p[0].is_finite() && p[1].is_finite() {
+        Ok(Point2::new(p[0], p[1]))
+    } else {
+        Err(CoreError::InvalidInput(format!("{what} has a non-finite coordinate")))
+    }
+}
+
+fn simple_polygon(points: &[[f64; 2]], what: &str) -> Result<Vec<Point2<f64>>, CoreError> {
+    if points.len() < 3 {
+        return Err(CoreError::InvalidInput(format!("{what} has {} points, needs at least 3", points.len())));
+    }
+    for p in points {
+        check_point(*p, what)?;
+    }
+    if let Some((i, j)) = polygon::self_intersection(points) {
+        return Err(CoreError::InvalidInput(format!("{what} is self-intersecting (edges {i} and {j})")));
+    }
+    let ccw = polygon::normalized_ccw(points);
+    if polygon::signed_area2(&ccw) <= 0.0 {
+        return Err(CoreError::InvalidInput(format!("{what} has no area")));
+    }
+    Ok(ccw.into_iter().map(|p| Point2::new(p[0], p[1])).collect())
+}
+
+/// Exact convex decomposition of a simple polygon: ear clipping, then Hertel–Mehlhorn merging.
+fn convex_pieces(points: Vec<Point2<f64>>, what: &str) -> Result<Vec<SharedShape>, CoreError> {
+    let fail = || CoreError::InvalidInput(format!("{what} could not be decomposed into convex pieces"));
+    let mesh = TriMesh::from_polygon(points).ok_or_else(fail)?;
+    let compound = Compound::decompose_trimesh(&mesh).ok_or_else(fail)?;
+    Ok(compound.shapes().iter().map(|(_, shape)| shape.clone()).collect())
+}
+
+impl World {
+    pub fn new(spec: WorldSpec) -> Result<World, CoreError> {
+        let f = spec.formation;
+        let positive = [f.min_distance, f.ideal_distance, f.max_distance, f.uav_radius, f.object_width];
+        if positive.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(CoreError::InvalidInput("formation values must be positive and finite".into()));
+        }
+        if !(f.min_distance <= f.ideal_distance && f.ideal_distance <= f.max_distance) {
+            return Err(CoreError::InvalidInput(
+                "formation needs min_distance <= ideal_distance <= max_distance".into(),
+            ));
+        }
+        let border = simple_polygon(&spec.border, "border")?;
+        let mut bounds = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for p in &border {
+            bounds = [bounds[0].min(p.x), bounds[1].min(p.y), bounds[2].max(p.x), bounds[3].max(p.y)];
+        }
+
+        let mut shapes: Vec<(Isometry<f64>, SharedShape)> = Vec::new();
+        let mut owners = Vec::new();
+        let mut pieces_of = Vec::with_capacity(spec.obstacles.len());
+        for (index, obstacle) in spec.obstacles.iter().enumerate() {
+            let what = format!("obstacle {index}");
+            let pieces: Vec<(Isometry<f64>, SharedShape)> = match obstacle {
+                Obstacle::Polygon(points) => convex_pieces(simple_polygon(points, &what)?, &what)?
+                    .into_iter()
+                    .map(|s| (Isometry::identity(), s))
+                    .collect(),
+                Obstacle::Circle { center, radius } => {
+                    let c = check_point(*center, &what)?;
+                    if !(radius.is_finite() && *radius > 0.0) {
+                        return Err(CoreError::InvalidInput(format!("{what} has a non-positive radius")));
+                    }
+                    vec![(Isometry::translation(c.x, c.y), SharedShape::ball(*radius))]
+                }
+            };
+            pieces_of.push((shapes.len()..shapes.len() + pieces.len()).collect());
+            owners.extend(std::iter::repeat_n(PieceOwner::Obstacle(index), pieces.len()));
+            shapes.extend(pieces);
+        }
+        let n = border.len();
+        for i in 0..n {
+            shapes.push((Isometry::identity(), SharedShape::new(Segment::new(border[i], border[(i + 1) % n]))));
+            owners.push(PieceOwner::Border);
+        }
+        let scene = Compound::new(shapes);
+
+        let mut world = World {
+            formation: f,
+            border,
+            bounds,
+            scene,
+            owners,
+            pieces_of,
+            outside_border: Vec::new(),
+            uav: Ball::new(f.uav_radius),
+        };
+        world.outside_border = (0..spec.obstacles.len()).filter(|&i| world.obstacle_wholly_outside(i)).collect();
+        Ok(world)
+    }
+
+    pub fn formation(&self) -> &Formation {
+        &self.formation
+    }
+
+    /// `xmin, ymin, xmax, ymax` of the border.
+    pub fn bounds(&self) -> [f64; 4] {
+        self.bounds
+    }
+
+    /// Indices of the obstacles that lie wholly outside the border (a map error).
+    pub fn obstacles_outside_border(&self) -> &[usize] {
+        &self.outside_border
+    }
+
+    pub fn obstacle_count(&self) -> usize {
+        self.pieces_of.len()
+    }
+
+    /// The number of convex pieces obstacle `index` was decomposed into.
+    pub fn piece_count(&self, index: usize) -> usize {
+        self.pieces_of.get(index).map_or(0, Vec::len)
+    }
+
+    /// Whether a point lies inside the border polygon.
+    pub fn inside_border(&self, p: [f64; 2]) -> bool {
+        point_in_poly2d(&Point2::new(p[0], p[1]), &self.border)
+    }
+
+    fn border_pieces(&self) -> impl Iterator<Item = &(Isometry<f64>, SharedShape)> {
+        self.scene.shapes().iter().zip(&self.owners).filter(|(_, o)| **o == PieceOwner::Border).map(|(s, _)| s)
+    }
+
+    /// Whether `p` lies inside one of obstacle `index`'s convex pieces.
+    pub fn inside_obstacle(&self, index: usize, p: [f64; 2]) -> bool {
+        let pt = Point2::new(p[0], p[1]);
+        self.pieces_of[index].iter().any(|&k| {
+            let (iso, shape) = &self.scene.shapes()[k];
+            shape.contains_point(iso, &pt)
+        })
+    }
+
+    fn obstacle_wholly_outside(&self, index: usize) -> bool {
+        let pieces = &self.pieces_of[index];
+        let touches_border = pieces.iter().any(|&k| {
+            let (iso, shape) = &self.scene.shapes()[k];
+            self.border_pieces().any(|(biso, bshape)| {
+                query::intersection_test(iso, shape.as_ref(), biso, bshape.as_ref()).unwrap_or(true)
+            })
+        });
+        if touches_border {
+            return false;
+        }
+        // No contact with the border: the obstacle is wholly inside or wholly outside; one point decides.
+        let (iso, shape) = &self.scene.shapes()[pieces[0]];
+        let c = shape.compute_aabb(iso).center();
+        !point_in_poly2d(&c, &self.border)
+    }
+
+    fn parts(&self, q: &Config) -> [(Part, Isometry<f64>, Box<dyn Shape>); 3] {
+        let d = uav_distance(q);
+        let angle = (q[3] - q[1]).atan2(q[2] - q[0]);
+        let mid = Vector2::new((q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0);
+        [
+            (Part::Uav1, Isometry::translation(q[0], q[1]), Box::new(self.uav)),
+            (Part::Uav2, Isometry::translation(q[2], q[3]), Box::new(self.uav)),
+            (
+                Part::Object,
+                Isometry::new(mid, angle),
+                Box::new(Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0))),
+            ),
+        ]
+    }
+
+    fn touches_scene(&self, iso: &Isometry<f64>, shape: &dyn Shape) -> bool {
+        query::intersection_test(iso, shape, &Isometry::identity(), &self.scene).unwrap_or(true)
+    }
+
+    /// SPEC §1 feasibility: distance within bounds, both UAV discs and the object rectangle inside the
+    /// border and touching no obstacle.
+    pub fn config_feasible(&self, q: &Config) -> bool {
+        if !q.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let d = uav_distance(q);
+        if !(d >= self.formation.min_distance && d <= self.formation.max_distance) {
+            return false;
+        }
+        if !point_in_poly2d(&Point2::new(q[0], q[1]), &self.border) {
+            return false;
+        }
+        let mid = Vector2::new((q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0);
+        let rect = Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0));
+        let rect_iso = Isometry::new(mid, (q[3] - q[1]).atan2(q[2] - q[0]));
+        !(self.touches_scene(&Isometry::translation(q[0], q[1]), &self.uav)
+            || self.touches_scene(&Isometry::translation(q[2], q[3]), &self.uav)
+            || self.touches_scene(&rect_iso, &rect))
+    }
+
+    /// The first reason `q` is infeasible, naming the part and the obstacle; `None` when it is feasible.
+    pub fn explain(&self, q: &Config) -> Option<Infeasibility> {
+        let d = uav_distance(q);
+        if !(d >= self.formation.min_distance) {
+            return Some(Infeasibility::TooClose { distance: d });
+        }
+        if !(d <= self.formation.max_distance) {
+            return Some(Infeasibility::TooFar { distance: d });
+        }
+        let parts = self.parts(q);
+        for (part, iso, shape) in &parts {
+            for (k, (piso, pshape)) in self.scene.shapes().iter().enumerate() {
+                if query::intersection_test(iso, shape.as_ref(), piso, pshape.as_ref()).unwrap_or(true) {
+                    return Some(match self.owners[k] {
+                        PieceOwner::Obstacle(obstacle) => Infeasibility::Collision { part: *part, obstacle },
+                        PieceOwner::Border => Infeasibility::OutsideBorder { part: *part },
+                    });
+                }
+            }
+        }
+        if !point_in_poly2d(&Point2::new(q[0], q[1]), &self.border) {
+            return Some(Infeasibility::OutsideBorder { part: Part::Uav1 });
+        }
+        None
+    }
+
+    /// The smallest distance from any part of the pair at `q` to any obstacle or border edge.
+    fn pair_clearance(&self, q: &Config) -> f64 {
+        self.parts(q)
+            .iter()
+            .map(|(_, iso, shape)| {
+                query::distance(iso, shape.as_ref(), &Isometry::identity(), &self.scene).unwrap_or(0.0)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether every configuration on the straight segment `a -> b` is feasible, checked continuously
+    /// (conservative advancement, see the module documentation).
+    pub fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
+        if !(self.config_feasible(a) && self.config_feasible(b)) {
+            return false;
+        }
+        let Some(speed) = self.motion_speed_bound(a, b) else {
+            return false;
+        };
+        if speed == 0.0 {
+            return true;
+        }
+        let mut t = 0.0;
+        for _ in 0..MAX_ADVANCEMENT_STEPS {
+            let q = lerp(a, b, t);
+            let clearance = self.pair_clearance(&q);
+            if clearance <= CONTACT_TOLERANCE {
+                return false;
+            }
+            t += clearance / speed;
+            if t >= 1.0 {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// An upper bound on how fast (metres per unit of the motion parameter) any point of the pair moves
+    /// along `a -> b`, or `None` when the UAV distance leaves its bounds in between. The distance is the
+    /// norm of an affine function of t, so it is convex: its maximum is at an end (checked by the caller)
+    /// and its minimum is found in closed form. A point of the rectangle is `p1 + u·v + s·n`, u in [0, 1],
+    /// |s| <= w/2, moving at most `max(|Δp1|, |Δp2|) + (w/2)·|Δv| / d_min`; the discs move with their
+    /// centres.
+    fn motion_speed_bound(&self, a: &Config, b: &Config) -> Option<f64> {
+        let dp1 = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let dp2 = (b[2] - a[2]).hypot(b[3] - a[3]);
+        let v0 = [a[2] - a[0], a[3] - a[1]];
+        let dv = [(b[2] - b[0]) - v0[0], (b[3] - b[1]) - v0[1]];
+        let dv2 = dv[0] * dv[0] + dv[1] * dv[1];
+        let t_min = if dv2 > 0.0 { (-(v0[0] * dv[0] + v0[1] * dv[1]) / dv2).clamp(0.0, 1.0) } else { 0.0 };
+        let d_min = (v0[0] + t_min * dv[0]).hypot(v0[1] + t_min * dv[1]);
+        if d_min < self.formation.min_distance {
+            return None;
+        }
+        Some(dp1.max(dp2) + self.formation.object_width / 2.0 * dv2.sqrt() / d_min)
+    }
+
+    /// Metres from `p` to the nearest obstacle or border edge; 0 inside an obstacle or outside the border.
+    pub fn clearance(&self, p: [f64; 2]) -> f64 {
+        let pt = Point2::new(p[0], p[1]);
+        if !(p[0].is_finite() && p[1].is_finite()) || !point_in_poly2d(&pt, &self.border) {
+            return 0.0;
+        }
+        self.scene.distance_to_point(&Isometry::identity(), &pt, true)
+    }
+
+    /// Whether the axis-aligned box `min..max` touches an obstacle or is not wholly inside the border.
+    pub fn box_blocked(&self, min: [f64; 2], max: [f64; 2]) -> bool {
+        let half = Vector2::new((max[0] - min[0]) / 2.0, (max[1] - min[1]) / 2.0);
+        let centre = [(min[0] + max[0]) / 2.0, (min[1] + max[1]) / 2.0];
+        if !point_in_poly2d(&Point2::new(centre[0], centre[1]), &self.border) {
+            return true;
+        }
+        self.touches_scene(&Isometry::translation(centre[0], centre[1]), &Cuboid::new(half))
+    }
+}
+
+/// The configuration a fraction `t` of the way from `a` to `b`.
+pub fn lerp(a: &Config, b: &Config, t: f64) -> Config {
+    std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
+}
+
+#[cfg(test)]
+mod tests;

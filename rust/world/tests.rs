@@ -1,0 +1,181 @@
+use super::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+const FORMATION: Formation =
+    Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
+
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
+    vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+}
+
+fn world(obstacles: Vec<Obstacle>) -> World {
+    World::new(WorldSpec { border: rect(0.0, 0.0, 40.0, 20.0), obstacles, formation: FORMATION }).unwrap()
+}
+
+/// A U-shaped obstacle opening upwards: its notch is x in [12, 18], y in [4, 10].
+fn u_shape() -> Obstacle {
+    Obstacle::Polygon(vec![
+        [10.0, 2.0], [20.0, 2.0], [20.0, 10.0], [18.0, 10.0], [18.0, 4.0], [12.0, 4.0], [12.0, 10.0], [10.0, 10.0],
+    ])
+}
+
+fn horizontal(cx: f64, cy: f64, d: f64) -> Config {
+    [cx - d / 2.0, cy, cx + d / 2.0, cy]
+}
+
+#[test]
+fn uav_disc_entering_a_concave_notch() {
+    let w = world(vec![u_shape()]);
+    assert!(w.piece_count(0) >= 3, "a U needs at least three convex pieces");
+    // Pair vertical inside the notch, centred: discs 2.5 m from both walls, fine.
+    assert!(w.config_feasible(&[15.0, 5.0, 15.0, 8.0]));
+    assert_eq!(w.explain(&[15.0, 5.0, 15.0, 8.0]), None);
+    // Shifted 2.6 m to the right: UAV discs (r 0.5) reach x = 18.1 > 18, the notch's right wall.
+    let q = [17.6, 5.0, 17.6, 8.0];
+    assert!(!w.config_feasible(&q));
+    assert_eq!(w.explain(&q), Some(Infeasibility::Collision { part: Part::Uav1, obstacle: 0 }));
+    // Lowered so that UAV1 touches the notch's floor at y = 4 (centre 4.4, radius 0.5).
+    assert!(!w.config_feasible(&[15.0, 4.4, 15.0, 7.4]));
+    assert!(w.config_feasible(&[15.0, 4.6, 15.0, 7.6]));
+}
+
+#[test]
+fn object_crossing_a_thin_wall_while_both_uavs_are_free() {
+    let w = world(vec![Obstacle::Polygon(rect(19.95, 5.0, 20.05, 15.0))]);
+    let q = horizontal(20.0, 10.0, 3.0);
+    assert!(!w.config_feasible(&q));
+    assert_eq!(w.explain(&q), Some(Infeasibility::Collision { part: Part::Object, obstacle: 0 }));
+    // The discs alone are clear of the wall: 1.5 m - 0.5 m - 0.05 m away.
+    assert!(w.clearance([q[0], q[1]]) > 0.9 && w.clearance([q[2], q[3]]) > 0.9);
+    assert!(w.config_feasible(&horizontal(10.0, 10.0, 3.0)));
+}
+
+#[test]
+fn motion_through_a_pole_is_caught_although_both_ends_are_free() {
+    let w = world(vec![Obstacle::Circle { center: [20.0, 10.0], radius: 0.05 }]);
+    let a = [14.0, 8.5, 17.0, 8.5];
+    let b = [23.0, 11.5, 26.0, 11.5];
+    assert!(w.config_feasible(&a) && w.config_feasible(&b));
+    assert!(!w.motion_feasible(&a, &b), "the object sweeps over the pole at t = 0.5");
+    let c = [23.0, 8.5, 26.0, 8.5];
+    assert!(w.motion_feasible(&a, &c), "a motion that passes 1.5 m below the pole is free");
+}
+
+#[test]
+fn distance_bounds_are_inclusive() {
+    let w = world(vec![]);
+    for d in [2.2, 3.0, 3.4] {
+        assert!(w.config_feasible(&horizontal(20.0, 10.0, d)), "d = {d}");
+    }
+    assert!(matches!(w.explain(&horizontal(20.0, 10.0, 2.1)), Some(Infeasibility::TooClose { distance }) if (distance - 2.1).abs() < 1e-9));
+    assert!(matches!(w.explain(&horizontal(20.0, 10.0, 3.5)), Some(Infeasibility::TooFar { .. })));
+    // Rotating in place by 180° through linear interpolation brings the UAVs together: not a feasible motion.
+    let a = horizontal(20.0, 10.0, 3.0);
+    let b = [a[2], a[3], a[0], a[1]];
+    assert!(!w.motion_feasible(&a, &b));
+}
+
+#[test]
+fn configurations_outside_or_across_the_border() {
+    let w = world(vec![]);
+    assert!(!w.config_feasible(&horizontal(45.0, 10.0, 3.0)));
+    assert_eq!(w.explain(&horizontal(45.0, 10.0, 3.0)), Some(Infeasibility::OutsideBorder { part: Part::Uav1 }));
+    let across = horizontal(20.0, 19.7, 3.0);
+    assert!(!w.config_feasible(&across));
+    assert!(matches!(w.explain(&across), Some(Infeasibility::OutsideBorder { .. })));
+    assert!(w.config_feasible(&horizontal(20.0, 19.4, 3.0)));
+}
+
+#[test]
+fn clearance_of_points() {
+    let w = world(vec![Obstacle::Circle { center: [10.0, 10.0], radius: 1.0 }]);
+    assert!((w.clearance([13.0, 10.0]) - 2.0).abs() < 1e-12);
+    assert!((w.clearance([1.0, 15.0]) - 1.0).abs() < 1e-12, "nearest is the border");
+    assert_eq!(w.clearance([10.2, 10.0]), 0.0);
+    assert_eq!(w.clearance([-1.0, 10.0]), 0.0);
+}
+
+#[test]
+fn obstacles_wholly_outside_the_border_are_reported() {
+    let w = world(vec![
+        Obstacle::Polygon(rect(50.0, 5.0, 52.0, 7.0)),
+        Obstacle::Polygon(rect(38.0, 5.0, 42.0, 7.0)),
+        Obstacle::Circle { center: [-5.0, 5.0], radius: 1.0 },
+        Obstacle::Circle { center: [5.0, 5.0], radius: 1.0 },
+    ]);
+    assert_eq!(w.obstacles_outside_border(), &[0, 2]);
+}
+
+#[test]
+fn bad_geometry_is_an_error_not_a_panic() {
+    let bow = Obstacle::Polygon(vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+    let err = World::new(WorldSpec { border: rect(0.0, 0.0, 10.0, 10.0), obstacles: vec![bow], formation: FORMATION });
+    assert!(matches!(err, Err(CoreError::InvalidInput(m)) if m.contains("self-intersecting")));
+    let two = World::new(WorldSpec { border: vec![[0.0, 0.0], [1.0, 0.0]], obstacles: vec![], formation: FORMATION });
+    assert!(two.is_err());
+    let bad = Formation { min_distance: 3.1, ..FORMATION };
+    assert!(World::new(WorldSpec { border: rect(0.0, 0.0, 10.0, 10.0), obstacles: vec![], formation: bad }).is_err());
+}
+
+/// A random star-shaped (so simple, usually concave) polygon around `centre`.
+fn random_star(rng: &mut Pcg64Mcg, centre: [f64; 2], n: usize) -> Vec<[f64; 2]> {
+    (0..n)
+        .map(|i| {
+            let angle = std::f64::consts::TAU * (i as f64 + rng.random_range(0.0..0.8)) / n as f64;
+            let r = rng.random_range(1.0..5.0);
+            [centre[0] + r * angle.cos(), centre[1] + r * angle.sin()]
+        })
+        .collect()
+}
+
+#[test]
+fn points_inside_a_polygon_are_exactly_those_inside_its_convex_pieces() {
+    let mut rng = Pcg64Mcg::seed_from_u64(7);
+    for _ in 0..60 {
+        let n = rng.random_range(3..14);
+        let poly = random_star(&mut rng, [20.0, 10.0], n);
+        let ring: Vec<Point2<f64>> = poly.iter().map(|p| Point2::new(p[0], p[1])).collect();
+        let w = world(vec![Obstacle::Polygon(poly.clone())]);
+        for _ in 0..400 {
+            let p = [rng.random_range(14.0..26.0), rng.random_range(4.0..16.0)];
+            assert_eq!(
+                point_in_poly2d(&Point2::new(p[0], p[1]), &ring),
+                w.inside_obstacle(0, p),
+                "polygon {poly:?}, point {p:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn no_motion_called_feasible_passes_an_infeasible_configuration() {
+    let mut rng = Pcg64Mcg::seed_from_u64(11);
+    let w = world(vec![
+        u_shape(),
+        Obstacle::Circle { center: [28.0, 12.0], radius: 0.3 },
+        Obstacle::Polygon(rect(30.0, 3.0, 30.2, 9.0)),
+    ]);
+    let mut feasible_motions = 0;
+    for _ in 0..3000 {
+        let random_config = |rng: &mut Pcg64Mcg| {
+            let c = [rng.random_range(2.0..38.0), rng.random_range(2.0..18.0)];
+            let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let d = rng.random_range(2.3..3.3);
+            [c[0] - d / 2.0 * th.cos(), c[1] - d / 2.0 * th.sin(), c[0] + d / 2.0 * th.cos(), c[1] + d / 2.0 * th.sin()]
+        };
+        let a = random_config(&mut rng);
+        let mut b = random_config(&mut rng);
+        // Keep motions short enough that many are feasible.
+        for i in 0..4 {
+            b[i] = a[i] + (b[i] - a[i]) * 0.3;
+        }
+        if w.motion_feasible(&a, &b) {
+            feasible_motions += 1;
+            for k in 0..=400 {
+                assert!(w.config_feasible(&lerp(&a, &b, k as f64 / 400.0)), "{a:?} -> {b:?} at {k}");
+            }
+        }
+    }
+    assert!(feasible_motions > 300, "the property needs feasible motions to check: {feasible_motions}");
+}
