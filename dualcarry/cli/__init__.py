@@ -36,6 +36,11 @@ def main() -> None:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
 
+
+from .map_cmd import map_group  # noqa: E402
+
+main.add_command(map_group)
+
 from .export_cmd import export_cmd  # noqa: E402
 
 main.add_command(export_cmd)
