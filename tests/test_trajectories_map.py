@@ -1,0 +1,74 @@
+"""Smoothing and sampling on the shipped maps, every result checked independently through the map."""
+
+import numpy as np
+import pytest
+
+import dualcarry as dc
+from dualcarry.errors import JobFailed
+from dualcarry.trajectories import configs, finish_plan, sample_path, smooth_path, summed_length
+from traj_helpers import MAPS, POSES, dense_cost, finite_differences, jittered_path, plan_doc
+
+
+@pytest.fixture(scope="module", params=sorted(POSES))
+def case(request):
+    m = dc.load_map(MAPS / f"{request.param}.yaml")
+    return m, jittered_path(m, POSES[request.param], seed=3)
+
+
+def test_smoothing_shortens_keeps_feasibility_and_cost(case):
+    m, raw = case
+    result = smooth_path(m, raw, seed=1)
+    path = result.path
+    assert np.array_equal(path[0], raw[0]) and np.array_equal(path[-1], raw[-1])
+    assert np.asarray(m.feasible(path)).all()
+    assert np.asarray(m.motion_feasible(path[:-1], path[1:])).all()
+    before, after = summed_length(raw), summed_length(path)
+    ideal = m.formation.ideal_distance
+    cost0, dev0 = dense_cost(raw, ideal)
+    cost1, dev1 = dense_cost(path, ideal)
+    print(f"{m.name}: summed UAV length {before:.2f} -> {after:.2f} m ({100 * (1 - after / before):.1f} % shorter), "
+          f"cost {cost0:.4g} -> {cost1:.4g}, max |d-l| {dev0:.4f} -> {dev1:.4f}, nodes {len(raw)} -> {len(path)}")
+    assert after < before
+    assert cost1 <= cost0 * (1 + 1e-6) + 1e-12
+    assert dev1 <= dev0 + 1e-9
+    assert result.stats["length_after"] == pytest.approx(after)
+    assert result.stats["cost_after"] <= result.stats["cost_before"]
+
+
+def test_smoothing_is_deterministic_per_seed(case):
+    m, raw = case
+    a, b = smooth_path(m, raw, seed=7).path, smooth_path(m, raw, seed=7).path
+    assert np.array_equal(a, b)
+
+
+def test_sampled_trajectory_is_feasible_and_within_limits(case):
+    m, raw = case
+    fl = m.flight
+    for path in (raw, smooth_path(m, raw, seed=1).path):
+        traj = sample_path(m, path)
+        assert np.asarray(m.feasible(configs(traj))).all()
+        for uav in (traj.uav1, traj.uav2):
+            speed, accel = finite_differences(uav[:, :2], traj.dt)
+            assert speed.max() <= fl.max_speed * (1 + 1e-9)
+            assert accel.max() <= fl.max_acceleration * (1 + 1e-9)
+            assert np.all(uav[:, 2] == fl.altitude)
+        assert np.array_equal(configs(traj)[0], m.start_config)
+        assert np.array_equal(configs(traj)[-1], m.goal_config)
+
+
+def test_finish_plan_smooths_by_default_and_not_with_smooth_false(case):
+    m, raw = case
+    doc = finish_plan(m, plan_doc(m, raw))
+    assert doc.smoothed_path is not None and len(doc.smoothed_path) < len(raw)
+    assert doc.extra["smoothing"]["length_after"] < doc.extra["smoothing"]["length_before"]
+    assert doc.trajectory is not None
+    raw_doc = finish_plan(m, plan_doc(m, raw), smooth=False)
+    assert raw_doc.smoothed_path is None
+    assert len(raw_doc.trajectory.t) > len(doc.trajectory.t)
+
+
+def test_infeasible_path_is_refused():
+    m = dc.load_map(MAPS / "narrow-passage-1.yaml")
+    through_wall = np.array([m.start_config, m.goal_config])  # vertical formation cannot pass the gap
+    with pytest.raises(JobFailed, match="segment 0 is not a feasible motion"):
+        sample_path(m, through_wall)

@@ -1,0 +1,79 @@
+"""Shared helpers of the trajectory tests: hand-made feasible paths on the shipped maps, and independent checks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import dualcarry as dc
+from dualcarry.planfile import PlanDocument
+
+ROOT = Path(__file__).resolve().parent.parent
+MAPS = ROOT / "maps"
+
+# object-centre poses (x, y, yaw_deg) that lead from start to goal on two shipped maps
+POSES = {
+    "narrow-passage-1": [(6, 10, 90), (10, 10, 0), (30, 10, 0), (34, 10, 90)],
+    "without-obstacles": [(5, 10, 90), (25, 10, 0)],
+}
+
+
+def _config(x, y, yaw_deg, d):
+    a = np.radians(yaw_deg)
+    return np.array([x - d / 2 * np.cos(a), y - d / 2 * np.sin(a), x + d / 2 * np.cos(a), y + d / 2 * np.sin(a)])
+
+
+def jittered_path(m, poses, *, steps=40, jitter=0.25, seed=0) -> np.ndarray:
+    """A wobbly but feasible path through ``poses`` (like a raw tree path): every node is moved at random
+    (centre, yaw and UAV distance) where the motion from the node before stays feasible."""
+    rng = np.random.default_rng(seed)
+    l = m.formation.ideal_distance
+    pts = []
+    for (x0, y0, a0), (x1, y1, a1) in zip(poses[:-1], poses[1:]):
+        for s in np.linspace(0, 1, steps, endpoint=False):
+            pts.append((x0 + (x1 - x0) * s, y0 + (y1 - y0) * s, a0 + (a1 - a0) * s))
+    out = [_config(*poses[0], l)]
+    for x, y, a in pts[1:]:
+        for _ in range(5):
+            q = _config(x + rng.normal() * jitter, y + rng.normal() * jitter, a + rng.normal() * jitter * 15,
+                        l + rng.uniform(-1, 1) * jitter * 0.5)
+            if m.motion_feasible(out[-1][None], q[None])[0]:
+                break
+        else:
+            q = _config(x, y, a, l)
+        out.append(q)
+    out.append(_config(*poses[-1], l))
+    path = np.array(out)
+    assert np.asarray(m.motion_feasible(path[:-1], path[1:])).all()
+    return path
+
+
+def plan_doc(m, path: np.ndarray, *, seed: int = 1) -> PlanDocument:
+    return PlanDocument(
+        map_name=m.name, map_sha256=m.sha256, map_file=str(m.file), algorithm="hand-made", guide=None, seed=seed,
+        parameters={}, success=True, reason="goal reached", stats={}, path=path, dualcarry_version=dc.__version__)
+
+
+def dense_cost(path, ideal, per_metre=200):
+    """Independent evaluation: eq. 6.1 integrated by the trapezoid rule on a dense resampling, with the mean
+    UAV travel as the measure, and the largest |d - l| on the same samples."""
+    total, dev = 0.0, 0.0
+    for a, b in zip(path[:-1], path[1:]):
+        w = (np.hypot(*(b[0:2] - a[0:2])) + np.hypot(*(b[2:4] - a[2:4]))) / 2
+        n = max(8, int(np.ceil(per_metre * max(w, np.hypot(*((b[2:4] - b[0:2]) - (a[2:4] - a[0:2])))))))
+        lam = np.linspace(0, 1, n + 1)[:, None]
+        q = a + lam * (b - a)
+        d = np.hypot(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
+        c = ((d - ideal) * 10) ** 4
+        total += np.trapezoid(c, dx=1.0 / n) * w
+        dev = max(dev, np.abs(d - ideal).max())
+    return total, dev
+
+
+def finite_differences(p: np.ndarray, dt: float):
+    """Speed (first difference) and acceleration (second difference, held at rest outside) of (N, 2) samples."""
+    speed = np.hypot(*np.diff(p, axis=0).T) / dt
+    rest = np.vstack([p[:1], p, p[-1:]])
+    accel = np.hypot(*(rest[2:] - 2 * rest[1:-1] + rest[:-2]).T) / dt ** 2
+    return speed, accel
