@@ -12,12 +12,12 @@ from traj_helpers import MAPS, POSES, dense_cost, finite_differences, jittered_p
 @pytest.fixture(scope="module", params=sorted(POSES))
 def case(request):
     m = dc.load_map(MAPS / f"{request.param}.yaml")
-    return m, jittered_path(m, POSES[request.param], seed=3)
+    raw = jittered_path(m, POSES[request.param], seed=3)
+    return m, raw, smooth_path(m, raw, seed=1)
 
 
 def test_smoothing_shortens_keeps_feasibility_and_cost(case):
-    m, raw = case
-    result = smooth_path(m, raw, seed=1)
+    m, raw, result = case
     path = result.path
     assert np.array_equal(path[0], raw[0]) and np.array_equal(path[-1], raw[-1])
     assert np.asarray(m.feasible(path)).all()
@@ -36,15 +36,14 @@ def test_smoothing_shortens_keeps_feasibility_and_cost(case):
 
 
 def test_smoothing_is_deterministic_per_seed(case):
-    m, raw = case
-    a, b = smooth_path(m, raw, seed=7).path, smooth_path(m, raw, seed=7).path
-    assert np.array_equal(a, b)
+    m, raw, result = case
+    assert np.array_equal(smooth_path(m, raw, seed=1).path, result.path)
 
 
 def test_sampled_trajectory_is_feasible_and_within_limits(case):
-    m, raw = case
+    m, raw, result = case
     fl = m.flight
-    for path in (raw, smooth_path(m, raw, seed=1).path):
+    for path in (raw, result.path):
         traj = sample_path(m, path)
         assert np.asarray(m.feasible(configs(traj))).all()
         for uav in (traj.uav1, traj.uav2):
@@ -57,7 +56,7 @@ def test_sampled_trajectory_is_feasible_and_within_limits(case):
 
 
 def test_finish_plan_smooths_by_default_and_not_with_smooth_false(case):
-    m, raw = case
+    m, raw, _ = case
     doc = finish_plan(m, plan_doc(m, raw))
     assert doc.smoothed_path is not None and len(doc.smoothed_path) < len(raw)
     assert doc.extra["smoothing"]["length_after"] < doc.extra["smoothing"]["length_before"]

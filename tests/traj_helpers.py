@@ -12,10 +12,18 @@ from dualcarry.planfile import PlanDocument
 ROOT = Path(__file__).resolve().parent.parent
 MAPS = ROOT / "maps"
 
-# object-centre poses (x, y, yaw_deg) that lead from start to goal on two shipped maps
+# object-centre poses (x, y, yaw_deg) that lead from start to goal on every shipped map
 POSES = {
     "narrow-passage-1": [(6, 10, 90), (10, 10, 0), (30, 10, 0), (34, 10, 90)],
     "without-obstacles": [(5, 10, 90), (25, 10, 0)],
+    "narrow-passage-2": [(5, 10, 90), (8, 4, 0), (19, 4, 0), (20, 16, 0), (32, 16, 0), (35, 10, 90)],
+    "two-corners": [(4, 4, 0), (23.5, 4, 0), (24, 5, -90), (24, 18, -90), (25, 20.27, -60), (30, 11.6077, -60)],
+    "passage-two-corners": [(4, 4, 0), (19.5, 4, 0), (20, 4.5, -90), (20, 17, -90), (20.5, 19.5, -60),
+                            (21.29, 20.47, -50), (26.4279, 14.3396, -50)],
+    "forest": [(3.5, 10, 90), (6, 12, 0), (28, 12, 0), (31, 14, 0)],
+    "narrow-wall": [(6, 8, 90), (9, 8, 0), (21, 8, 0), (24, 8, 90)],
+    "complex": [(4, 11, 90), (4, 15, 90), (4, 19, 0), (16, 19, 0), (19, 13, 0), (28, 13, 0), (32, 9, 0), (38, 9, 0),
+                (42, 11, 90)],
 }
 
 
