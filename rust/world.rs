@@ -94,7 +94,61 @@ pub struct World {
     pieces_of: Vec<Vec<usize>>,
     outside_border: Vec<usize>,
     uav: Ball,
+    coarse: ClearanceGrid,
 }
+
+/// Exact clearances sampled on a coarse lattice. The clearance is 1-Lipschitz, so the value at the node
+/// nearest to `p` bounds the clearance at `p` from both sides; the bounds settle most queries far from
+/// obstacles (accept) or deep inside them (reject) without touching the BVH.
+struct ClearanceGrid {
+    origin: [f64; 2],
+    spacing: f64,
+    cols: usize,
+    rows: usize,
+    values: Vec<f64>,
+}
+
+impl ClearanceGrid {
+    /// Lattice nodes over `bounds`, about `TARGET_NODES` of them, at least 0.25 m apart.
+    const TARGET_NODES: f64 = 20_000.0;
+
+    fn new(bounds: [f64; 4], exact: impl Fn([f64; 2]) -> f64) -> Self {
+        let (w, h) = (bounds[2] - bounds[0], bounds[3] - bounds[1]);
+        let spacing = (w * h / Self::TARGET_NODES).sqrt().max(0.25);
+        let cols = (w / spacing).ceil() as usize + 1;
+        let rows = (h / spacing).ceil() as usize + 1;
+        let origin = [bounds[0], bounds[1]];
+        let values = (0..rows * cols)
+            .map(|k| exact([origin[0] + (k % cols) as f64 * spacing, origin[1] + (k / cols) as f64 * spacing]))
+            .collect();
+        ClearanceGrid { origin, spacing, cols, rows, values }
+    }
+
+    /// `(value at the nearest node, distance from p to that node)`; None outside the lattice.
+    fn nearest(&self, p: [f64; 2]) -> Option<(f64, f64)> {
+        let fx = ((p[0] - self.origin[0]) / self.spacing).round();
+        let fy = ((p[1] - self.origin[1]) / self.spacing).round();
+        if !(fx >= 0.0 && fy >= 0.0 && (fx as usize) < self.cols && (fy as usize) < self.rows) {
+            return None;
+        }
+        let (i, j) = (fx as usize, fy as usize);
+        let node = [self.origin[0] + i as f64 * self.spacing, self.origin[1] + j as f64 * self.spacing];
+        Some((self.values[j * self.cols + i], (p[0] - node[0]).hypot(p[1] - node[1])))
+    }
+
+    /// A lower bound on the clearance at `p` (0 when nothing is known).
+    fn lower_bound(&self, p: [f64; 2]) -> f64 {
+        self.nearest(p).map_or(0.0, |(value, offset)| (value - offset).max(0.0))
+    }
+
+    /// An upper bound on the clearance at `p` (infinite when nothing is known).
+    fn upper_bound(&self, p: [f64; 2]) -> f64 {
+        self.nearest(p).map_or(f64::INFINITY, |(value, offset)| value + offset)
+    }
+}
+
+/// Slack that keeps the coarse bounds from deciding a case that rounding could tip either way.
+const BOUND_MARGIN: f64 = 1e-7;
 
 /// The distance between the two UAV centres.
 pub fn uav_distance(q: &Config) -> f64 {
@@ -190,8 +244,10 @@ impl World {
             pieces_of,
             outside_border: Vec::new(),
             uav: Ball::new(f.uav_radius),
+            coarse: ClearanceGrid { origin: [0.0; 2], spacing: 1.0, cols: 0, rows: 0, values: Vec::new() },
         };
         world.outside_border = (0..spec.obstacles.len()).filter(|&i| world.obstacle_wholly_outside(i)).collect();
+        world.coarse = ClearanceGrid::new(bounds, |p| world.clearance(p));
         Ok(world)
     }
 
@@ -282,10 +338,20 @@ impl World {
         if !(d >= self.formation.min_distance && d <= self.formation.max_distance) {
             return false;
         }
+        let r = self.formation.uav_radius;
+        if self.coarse.upper_bound([q[0], q[1]]) < r - BOUND_MARGIN
+            || self.coarse.upper_bound([q[2], q[3]]) < r - BOUND_MARGIN
+        {
+            return false;
+        }
         if !point_in_poly2d(&Point2::new(q[0], q[1]), &self.border) {
             return false;
         }
-        let mid = Vector2::new((q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0);
+        let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
+        if self.coarse.lower_bound(centre) > self.reach(d) + BOUND_MARGIN {
+            return true;
+        }
+        let mid = Vector2::new(centre[0], centre[1]);
         let rect = Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0));
         let rect_iso = Isometry::new(mid, (q[3] - q[1]).atan2(q[2] - q[0]));
         !(self.touches_scene(&Isometry::translation(q[0], q[1]), &self.uav)
@@ -319,8 +385,20 @@ impl World {
         None
     }
 
-    /// The smallest distance from any part of the pair at `q` to any obstacle or border edge.
+    /// How far the pair at UAV distance `d` reaches from the object's centre.
+    fn reach(&self, d: f64) -> f64 {
+        let f = &self.formation;
+        (d / 2.0 + f.uav_radius).max((d / 2.0).hypot(f.object_width / 2.0))
+    }
+
+    /// A lower bound on the distance from any part of the pair at `q` to any obstacle or border edge: the
+    /// coarse bound where it is informative, the exact distance otherwise.
     fn pair_clearance(&self, q: &Config) -> f64 {
+        let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
+        let coarse = self.coarse.lower_bound(centre) - self.reach(uav_distance(q));
+        if coarse > 0.5 * self.coarse.spacing {
+            return coarse;
+        }
         self.parts(q)
             .iter()
             .map(|(_, iso, shape)| {

@@ -7,7 +7,6 @@ from pathlib import Path
 import click
 
 from ..maps import load_map
-from ..maps.plot import render_map
 from ..maps.summary import summarize
 
 
@@ -46,6 +45,8 @@ def show(map_file: Path, output: Path | None) -> None:
     Example:
       dualcarry map show maps/narrow-passage-1.yaml -o narrow-passage-1.png
     """
+    from ..maps.plot import render_map  # matplotlib loads only for commands that draw
+
     m = load_map(map_file)
     written = render_map(m, output or Path(map_file.stem + ".png"))
     click.echo(f"wrote {written}")

@@ -125,14 +125,15 @@ impl PyWorld {
         })
     }
 
-    /// Checks per second on random configurations (a benchmark helper: timing runs in Rust, one thread).
+    /// Times `config_feasible` over every row of `q`, or with `motions` `motion_feasible` over the row pairs
+    /// (0→1, 2→3, ...), in Rust on one thread: returns (seconds, how many were feasible). For benches.
     fn bench_checks(&self, py: Python<'_>, q: PyReadonlyArray2<'_, f64>, motions: bool) -> PyResult<(f64, usize)> {
         let configs: Vec<Config> = rows(&q, "q")?;
         let world = Arc::clone(&self.inner);
         Ok(py.detach(move || {
             let started = std::time::Instant::now();
             let feasible = if motions {
-                configs.windows(2).filter(|w| world.motion_feasible(&w[0], &w[1])).count()
+                configs.chunks_exact(2).filter(|w| world.motion_feasible(&w[0], &w[1])).count()
             } else {
                 configs.iter().filter(|c| world.config_feasible(c)).count()
             };

@@ -179,3 +179,25 @@ fn no_motion_called_feasible_passes_an_infeasible_configuration() {
     }
     assert!(feasible_motions > 300, "the property needs feasible motions to check: {feasible_motions}");
 }
+
+#[test]
+fn coarse_bounds_never_change_a_verdict() {
+    // `explain` tests every part against every piece exactly, without the coarse lattice.
+    let mut rng = Pcg64Mcg::seed_from_u64(3);
+    let w = world(vec![
+        u_shape(),
+        Obstacle::Circle { center: [28.0, 12.0], radius: 0.3 },
+        Obstacle::Polygon(rect(30.0, 3.0, 30.2, 9.0)),
+    ]);
+    let (mut feasible, mut infeasible) = (0, 0);
+    for _ in 0..40_000 {
+        let c = [rng.random_range(-1.0..41.0), rng.random_range(-1.0..21.0)];
+        let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        let d = rng.random_range(2.2..3.4);
+        let q = [c[0] - d / 2.0 * th.cos(), c[1] - d / 2.0 * th.sin(), c[0] + d / 2.0 * th.cos(), c[1] + d / 2.0 * th.sin()];
+        let verdict = w.config_feasible(&q);
+        assert_eq!(verdict, w.explain(&q).is_none(), "{q:?}");
+        if verdict { feasible += 1 } else { infeasible += 1 }
+    }
+    assert!(feasible > 5000 && infeasible > 5000, "{feasible} / {infeasible}");
+}

@@ -1,0 +1,31 @@
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+MAPS = ROOT / "maps"
+SHARED = ROOT.parent / "shared"
+
+
+def run_cli(*args, input=None, timeout=120):
+    """Runs `dualcarry ARGS` in a fresh interpreter, as a user would; returns the CompletedProcess."""
+    return subprocess.run([sys.executable, "-m", "dualcarry", *map(str, args)], capture_output=True, text=True,
+                          input=input, timeout=timeout)
+
+
+def assert_one_line_error(result, status, *fragments):
+    """A clean failure: the exit status, exactly one line on stderr with every fragment, no traceback."""
+    assert result.returncode == status, (result.returncode, result.stdout, result.stderr)
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr and "panicked" not in result.stderr
+    for fragment in fragments:
+        assert fragment in lines[0], (fragment, lines[0])
+    return lines[0]
+
+
+@pytest.fixture
+def map_paths():
+    return sorted(MAPS.glob("*.yaml"))

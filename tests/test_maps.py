@@ -1,0 +1,176 @@
+"""Map files (SPEC §1): every validation error is one line naming file, line and key; exit 2."""
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import dualcarry as dc
+from conftest import MAPS, assert_one_line_error, run_cli
+
+VALID = """\
+name: test-map
+description: a wall with a gap
+border: [[0, 0], [40, 0], [40, 20], [0, 20]]
+obstacles:
+  - polygon: [[18, 0], [22, 0], [22, 8.5], [18, 8.5]]
+  - circle: {center: [10, 5], radius: 0.4}
+formation:
+  ideal_distance: 3.0
+  min_distance: 2.2
+  max_distance: 3.4
+  uav_radius: 0.5
+  object_width: 0.4
+start: {x: 5, y: 10, yaw_deg: 0}
+goal: {x: 35, y: 10, yaw_deg: 90}
+flight:
+  altitude: 2.5
+  dt: 0.2
+"""
+
+
+def broken(old, new):
+    assert old in VALID, old
+    return VALID.replace(old, new, 1)
+
+
+CASES = [
+    # (id, text, line, fragments in the message)
+    ("unknown key", broken("flight:\n", "flight:\n  max_sped: 3\n"), 16, ["flight.max_sped", "unknown key"]),
+    ("unknown top key", VALID + "colour: red\n", 18, ["colour", "unknown key"]),
+    ("missing key", broken("  uav_radius: 0.5\n", ""), 8, ["formation.uav_radius", "missing required key"]),
+    ("missing name", broken("name: test-map\n", ""), 1, ["name", "missing required key"]),
+    ("wrong type", broken("min_distance: 2.2", "min_distance: near"), 9, ["formation.min_distance", "expected a number"]),
+    ("bool is not a number", broken("yaw_deg: 0}", "yaw_deg: true}"), 13, ["start.yaw_deg", "expected a number"]),
+    ("point not a pair", broken("[22, 8.5], [18, 8.5]]", "[22, 8.5, 1], [18, 8.5]]"), 5,
+     ["obstacles[0].polygon[2]", "expected a point"]),
+    ("two-point polygon", broken("[[18, 0], [22, 0], [22, 8.5], [18, 8.5]]", "[[18, 0], [22, 0]]"), 5,
+     ["obstacles[0].polygon", "at least 3 points"]),
+    ("self-intersecting", broken("[[18, 0], [22, 0], [22, 8.5], [18, 8.5]]", "[[18, 0], [22, 8.5], [22, 0], [18, 8.5]]"),
+     5, ["obstacles[0].polygon", "self-intersecting"]),
+    ("self-intersecting border", broken("[[0, 0], [40, 0], [40, 20], [0, 20]]", "[[0, 0], [40, 20], [40, 0], [0, 20]]"),
+     3, ["border", "self-intersecting"]),
+    ("zero radius", broken("radius: 0.4", "radius: 0"), 6, ["obstacles[1].circle.radius", "must be positive"]),
+    ("negative uav radius", broken("uav_radius: 0.5", "uav_radius: -0.5"), 11, ["formation.uav_radius", "positive"]),
+    ("min above ideal", broken("min_distance: 2.2", "min_distance: 3.2"), 9, ["formation.min_distance", "ideal_distance"]),
+    ("ideal above max", broken("ideal_distance: 3.0", "ideal_distance: 3.6"), 8, ["formation.ideal_distance", "max_distance"]),
+    ("obstacle outside", broken("  - circle: {center: [10, 5], radius: 0.4}", "  - circle: {center: [60, 5], radius: 0.4}"),
+     6, ["obstacles[1]", "wholly outside the border"]),
+    ("start on the pole", broken("start: {x: 5, y: 10, yaw_deg: 0}", "start: {x: 10, y: 5, yaw_deg: 0}"), 13,
+     ["start", "the object touches obstacles[1]"]),
+    ("start uav2 in the wall", broken("start: {x: 5, y: 10, yaw_deg: 0}", "start: {x: 17, y: 4, yaw_deg: 0}"), 13,
+     ["start", "UAV2 touches obstacles[0]"]),
+    ("goal outside", broken("goal:  {x: 35, y: 10, yaw_deg: 90}".replace("  ", " "), "goal: {x: 39.5, y: 10, yaw_deg: 0}"),
+     14, ["goal", "is not inside the border"]),
+    ("yaml syntax", broken("border: [[0, 0],", "border: [[0, 0],,"), 3, ["YAML syntax error"]),
+    ("duplicate key", VALID + "name: again\n", 18, ["name", "duplicate key"]),
+    ("obstacle kind", broken("  - circle: {center", "  - disc: {center"), 6, ["obstacles[1].disc", "unknown key"]),
+    ("flight dt", broken("dt: 0.2", "dt: 0"), 17, ["flight.dt", "must be positive"]),
+]
+
+
+@pytest.mark.parametrize("text, line, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_each_error_names_file_line_and_key(tmp_path, text, line, fragments):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(dc.MapError) as info:
+        dc.load_map(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"{path}:{line}:"), message
+    for fragment in fragments:
+        assert fragment in message, (fragment, message)
+
+
+def test_the_cli_reports_a_broken_map_in_one_line_with_exit_2(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(broken("min_distance: 2.2", "min_distance: 3.2"))
+    result = run_cli("map", "check", path)
+    assert_one_line_error(result, 2, f"{path}:9:", "formation.min_distance")
+    result = run_cli("map", "show", path, "-o", tmp_path / "out.png")
+    assert_one_line_error(result, 2, "formation.min_distance")
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_missing_and_empty_files(tmp_path):
+    assert_one_line_error(run_cli("map", "check", tmp_path / "nope.yaml"), 2, "nope.yaml", "cannot read map")
+    (tmp_path / "empty.yaml").write_text("")
+    assert_one_line_error(run_cli("map", "check", tmp_path / "empty.yaml"), 2, "empty map file")
+    (tmp_path / "list.yaml").write_text("- 1\n- 2\n")
+    assert_one_line_error(run_cli("map", "check", tmp_path / "list.yaml"), 2, "list.yaml:1:", "expected a mapping")
+
+
+def test_valid_map_loads_with_defaults_filled_in(tmp_path):
+    path = tmp_path / "ok.yaml"
+    path.write_text(VALID)
+    m = dc.load_map(path)
+    assert m.name == "test-map" and len(m.obstacles) == 2
+    assert m.flight == dc.maps.Flight(altitude=2.5, max_speed=1.0, max_acceleration=1.0, dt=0.2)
+    np.testing.assert_allclose(m.start_config, [3.5, 10, 6.5, 10])
+    np.testing.assert_allclose(m.goal_config, [35, 8.5, 35, 11.5], atol=1e-12)
+    assert len(m.sha256) == 64
+
+
+def test_every_shipped_map_validates(map_paths):
+    assert len(map_paths) == 8
+    result = run_cli("map", "check", *map_paths)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count("start feasible, goal feasible") == 8
+
+
+def test_map_show_writes_a_png(tmp_path):
+    out = tmp_path / "np1.png"
+    result = run_cli("map", "show", MAPS / "narrow-passage-1.yaml", "-o", out)
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out.stat().st_size > 10_000
+
+
+# Random and mutated documents: the loader must answer with one line and MapError, nothing else.
+_yaml_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-5, 50) | st.floats(-5, 50) | st.just(float("nan")) | st.text(max_size=5),
+    lambda children: st.lists(children, max_size=5) | st.dictionaries(st.text(max_size=8), children, max_size=5),
+    max_leaves=20,
+)
+_KEYS = ["name", "border", "obstacles", "formation", "start", "goal", "flight", "polygon", "circle", "radius",
+         "center", "x", "y", "yaw_deg", "ideal_distance", "min_distance", "max_distance", "uav_radius",
+         "object_width"]
+
+
+def _mutate(doc, rng_choices):
+    """Replaces the value at a random key path of the valid document."""
+    data = yaml.safe_load(VALID)
+    target = data
+    path, value = rng_choices
+    for key in path[:-1]:
+        if isinstance(target, dict) and key in target:
+            target = target[key]
+        elif isinstance(target, list) and target:
+            target = target[0]
+    if isinstance(target, dict):
+        target[path[-1]] = value
+    return yaml.safe_dump(data)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(
+    _yaml_values.map(lambda v: yaml.safe_dump(v)),
+    st.tuples(st.lists(st.sampled_from(_KEYS), min_size=1, max_size=4), _yaml_values).map(lambda c: _mutate(VALID, c)),
+    st.binary(max_size=200).map(lambda b: b.decode("latin-1")),
+    st.integers(0, len(VALID)).map(lambda n: VALID[:n]),
+))
+def test_random_and_mutated_documents_fail_cleanly(text):
+    try:
+        m = dc.maps.parse_map(text, source="fuzz.yaml")
+    except dc.MapError as err:
+        message = str(err)
+        assert message.startswith("fuzz.yaml") and "\n" not in message
+    else:
+        assert isinstance(m, dc.Map)
+
+
+def test_cli_on_random_garbage_exits_2_without_traceback(tmp_path):
+    path = tmp_path / "garbage.yaml"
+    path.write_bytes(bytes(range(256)) * 3)
+    assert_one_line_error(run_cli("map", "check", path), 2, "garbage.yaml")
