@@ -1,0 +1,36 @@
+"""The command line as a whole: every command documents itself with an example; exit statuses (SPEC §2)."""
+
+import click
+import pytest
+
+from dualcarry.cli import main
+from conftest import assert_one_line_error, run_cli
+
+
+def _commands(group, prefix=()):
+    for name, command in sorted(group.commands.items()):
+        yield prefix + (name,), command
+        if isinstance(command, click.Group):
+            yield from _commands(command, prefix + (name,))
+
+
+ALL = [(" ".join(path), command) for path, command in _commands(main)]
+
+
+@pytest.mark.parametrize("name, command", ALL, ids=[name for name, _ in ALL])
+def test_every_command_has_help_with_an_example(name, command):
+    ctx = click.Context(command, info_name=name)
+    text = command.get_help(ctx)
+    assert "Example" in text, f"`dualcarry {name} --help` shows no example"
+
+
+def test_usage_errors_exit_2():
+    result = run_cli("map", "check")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    result = run_cli("no-such-command")
+    assert result.returncode == 2 and "No such command" in result.stderr
+
+
+def test_version():
+    result = run_cli("--version")
+    assert result.returncode == 0 and "dualcarry, version" in result.stdout
