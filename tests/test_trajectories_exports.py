@@ -1,8 +1,6 @@
 """Exports (SPEC §3) read back independently, and the `dualcarry export` command."""
 
 import csv
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,6 +13,7 @@ from dualcarry.cli import main
 from dualcarry.planfile import load_plan, save_plan
 from dualcarry.trajectories import (configs, export, finish_plan, read_mrs, time_parameterize)
 from dualcarry.trajectories.exports import CSV_HEADER
+from conftest import assert_one_line_error, run_cli
 from traj_helpers import MAPS, POSES, finite_differences, jittered_path, plan_doc
 
 HEADER = "t,uav1_x,uav1_y,uav1_z,uav1_heading,uav2_x,uav2_y,uav2_z,uav2_heading,distance"
@@ -128,9 +127,8 @@ def _cli(*args):
 
 def test_cli_as_a_process_reports_one_line_and_status_2(planned):
     _, _, plan_file, _, _ = planned
-    out = subprocess.run([sys.executable, "-m", "dualcarry", "export", str(plan_file), "--format", "kml"],
-                         capture_output=True, text=True)
-    assert out.returncode == 2 and out.stderr.strip() == "Error: unknown export format 'kml' (choose from mrs, csv, json, mcap)"
+    line = assert_one_line_error(run_cli("export", plan_file, "--format", "kml"), 2)
+    assert line == "Error: unknown export format 'kml' (choose from mrs, csv, json, mcap)"
 
 
 def test_cli_export_resamples_at_another_dt_and_plots(planned, tmp_path):

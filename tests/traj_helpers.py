@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 import dualcarry as dc
+from conftest import MAPS
 from dualcarry.planfile import PlanDocument
 
-ROOT = Path(__file__).resolve().parent.parent
-MAPS = ROOT / "maps"
+__all__ = ["MAPS", "POSES", "dense_cost", "finite_differences", "jittered_path", "plan_doc"]
 
 # object-centre poses (x, y, yaw_deg) that lead from start to goal on every shipped map
 POSES = {

@@ -140,12 +140,10 @@ def smooth_path(m, path, *, seed: int = 0, rounds: int = 200, batch: int = 48, p
         new_w = (np.hypot(*(q[:, 1, 0:2] - q[:, 0, 0:2]).T) + np.hypot(*(q[:, 1, 2:4] - q[:, 0, 2:4]).T)) / 2
         gain = (u[:, 1] - u[:, 0]) - new_w
         cand = np.flatnonzero((kb > ka) & (gain > 1e-9 * max(1.0, total)))
+        if len(cand):  # the cheap test first: the collision check is what costs
+            cand = cand[segment_max_deviation(q[cand, 0], q[cand, 1], ideal) <= dev0]
         if len(cand):
-            ok = np.asarray(m.motion_feasible(q[cand, 0], q[cand, 1]), dtype=bool)
-            cand = cand[ok]
-        if len(cand):
-            dev = segment_max_deviation(q[cand, 0], q[cand, 1], ideal)
-            cand = cand[dev <= dev0]
+            cand = cand[np.asarray(m.motion_feasible(q[cand, 0], q[cand, 1]), dtype=bool)]
         # apply disjoint shortcuts, largest gain first, from the goal end backwards so indices stay valid
         chosen: list[int] = []
         for i in cand[np.argsort(-gain[cand], kind="stable")]:
