@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from dualcarry.errors import InputError
 from dualcarry.trajectories import configs, start_heading, time_parameterize
@@ -102,3 +103,19 @@ def test_bad_input_raises_input_error(kwargs, message):
     path = args.pop("path")
     with pytest.raises(InputError, match=message):
         time_parameterize(path, **args)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(2, 40), step=st.floats(0.01, 5.0),
+       vmax=st.floats(0.2, 3.0), amax=st.floats(0.2, 3.0), dt=st.sampled_from([0.05, 0.1, 0.2, 0.5]))
+def test_limits_hold_for_any_path(seed, n, step, vmax, amax, dt):
+    path = _random_path(seed, n, step)
+    traj = time_parameterize(path, max_speed=vmax, max_acceleration=amax, dt=dt, altitude=0.0)
+    q = configs(traj)
+    assert np.array_equal(q[0], path[0]) and np.array_equal(q[-1], path[-1])
+    assert _on_path(q, path) < 1e-8
+    for uav in (traj.uav1, traj.uav2):
+        p = uav[:, :2]
+        rest = np.vstack([p[:1], p, p[-1:]])
+        assert (np.hypot(*np.diff(p, axis=0).T) / dt).max(initial=0) <= vmax * (1 + TOL)
+        assert (np.hypot(*(rest[2:] - 2 * rest[1:-1] + rest[:-2]).T) / dt ** 2).max() <= amax * (1 + TOL)

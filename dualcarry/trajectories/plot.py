@@ -63,11 +63,14 @@ def plot_trajectory(traj: Trajectory, png: str | Path, *, m=None, path: np.ndarr
             ax_xy.plot([traj.uav1[i, 0], traj.uav2[i, 0]], [traj.uav1[i, 1], traj.uav2[i, 1]],
                        color="tab:purple", linewidth=0.8, alpha=0.6)
         ax_xy.plot([], [], color="tab:purple", linewidth=0.8, label="object (every few samples)")
+        for i, marker, label in ((0, "o", "start"), (-1, "s", "goal")):
+            ax_xy.plot([traj.uav1[i, 0], traj.uav2[i, 0]], [traj.uav1[i, 1], traj.uav2[i, 1]], marker,
+                       color="black", markersize=5, linestyle="-", linewidth=1.5, label=label)
         ax_xy.set_aspect("equal", adjustable="datalim")
         ax_xy.set_xlabel("x [m]")
         ax_xy.set_ylabel("y [m]")
         ax_xy.set_title("XY trajectories")
-        ax_xy.legend(loc="best", fontsize=8)
+        ax_xy.legend(loc="best", fontsize=7, framealpha=0.7)
         if title:
             fig.suptitle(title)
         fig.tight_layout()
