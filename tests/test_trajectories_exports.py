@@ -26,7 +26,7 @@ def planned(tmp_path_factory):
     doc = finish_plan(m, plan_doc(m, jittered_path(m, POSES["narrow-passage-1"], seed=5)))
     out = tmp_path_factory.mktemp("exports")
     plan_file = save_plan(doc, out / "np1.plan.json")
-    files = export(doc, "mrs,csv,json,mcap", out, "np1", formation=m.formation)
+    files = export(doc, "mrs,csv,json,mcap", out, "np1", m=m)
     return m, doc, plan_file, out, files
 
 
@@ -90,10 +90,11 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
         counts = {ch.topic: summary.statistics.channel_message_counts[cid] for cid, ch in summary.channels.items()}
         types = {ch.topic: summary.schemas[ch.schema_id].name for ch in summary.channels.values()}
         assert counts == {"/uav1/planned_path": 1, "/uav2/planned_path": 1, "/uav1/planned_pose": n,
-                          "/uav2/planned_pose": n, "/planned_distance": n}
+                          "/uav2/planned_pose": n, "/planned_distance": n, "/map": 1}
         assert types["/uav1/planned_path"] == "nav_msgs/msg/Path"
         assert types["/uav1/planned_pose"] == "geometry_msgs/msg/PoseStamped"
         assert types["/planned_distance"] == "std_msgs/msg/Float64"
+        assert types["/map"] == "visualization_msgs/msg/MarkerArray"
         assert all(ch.message_encoding == "cdr" for ch in summary.channels.values())
         poses = {"/uav1/planned_pose": [], "/uav2/planned_pose": []}
         dist, paths = [], {}
@@ -105,6 +106,8 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
                 poses[channel.topic].append([stamp, p.x, p.y, p.z])
             elif channel.topic == "/planned_distance":
                 dist.append(decoded.data)
+            elif channel.topic == "/map":
+                markers = decoded.markers
             else:
                 paths[channel.topic] = decoded.poses
         meta = {r.name: r.metadata for r in reader.iter_metadata()}
@@ -113,6 +116,9 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
     assert np.array_equal(p1[:, 1:], doc.trajectory.uav1[:, :3]) and np.array_equal(p2[:, 1:], doc.trajectory.uav2[:, :3])
     assert np.array_equal(np.array(dist), doc.trajectory.distance())
     assert len(paths["/uav2/planned_path"]) == n
+    assert len(markers) == 1 + len(m.obstacles)
+    border = np.array([[p.x, p.y] for p in markers[0].points])
+    assert np.array_equal(border[:-1], m.border) and np.array_equal(border[-1], border[0])
     assert np.asarray(m.feasible(np.column_stack([p1[:, 1:3], p2[:, 1:3]]))).all()
     assert meta["dualcarry"]["ideal_distance"] == repr(m.formation.ideal_distance)
     assert meta["dualcarry"]["map_sha256"] == m.sha256
@@ -158,8 +164,13 @@ def test_cli_export_without_resampling_needs_no_map(planned, tmp_path):
     d = load_plan(plan_file)
     d.map_file = "/nonexistent/map.yaml"
     save_plan(d, moved)
-    out = _cli("export", moved, "--format", "mrs,json", "-o", tmp_path)
+    out = _cli("export", moved, "--format", "mrs,json,mcap", "-o", tmp_path)
     assert out.returncode == 0, out.stderr
+    with open(tmp_path / "moved.mcap", "rb") as handle:
+        reader = make_reader(handle)
+        topics = {ch.topic for ch in reader.get_summary().channels.values()}
+        meta = {r.name: r.metadata for r in reader.iter_metadata()}["dualcarry"]
+    assert "/map" not in topics and "/uav1/planned_pose" in topics and "ideal_distance" not in meta
     assert len(read_mrs(tmp_path / "moved.uav2.txt")) == len(doc.trajectory.t)
     assert load_plan(tmp_path / "moved.json").to_dict() == d.to_dict()
     bad = _cli("export", moved, "--format", "csv", "-o", tmp_path, "--dt", "0.5")

@@ -85,15 +85,14 @@ def export_plan(plan_file: str | Path, formats, out_dir: str | Path | None = Non
     if resample or plot is not None:
         m = resolve_map(doc, plan_file, map_file)
     elif "mcap" in formats:
-        try:  # only for the ideal/limit distances in the MCAP metadata
+        try:  # only for the obstacles and the distances in the MCAP
             m = resolve_map(doc, plan_file, map_file)
         except InputError:
             m = None
     if resample:
         doc.trajectory = sample_path(m, doc.flown_path(), dt=dt)
     out_dir = plan_file.parent if out_dir is None else Path(out_dir)
-    written = export(doc, formats, out_dir, stem or plan_stem(plan_file),
-                     formation=None if m is None else m.formation)
+    written = export(doc, formats, out_dir, stem or plan_stem(plan_file), m=m)
     if plot is not None:
         written.append(plot_trajectory(doc.trajectory, plot, m=m, path=doc.flown_path(),
                                        title=f"{doc.map_name}: {doc.algorithm}, seed {doc.seed}"))

@@ -23,7 +23,7 @@ FRAME_ID = "map"
 MCAP_TOPICS = {
     "path1": "/uav1/planned_path", "path2": "/uav2/planned_path",
     "pose1": "/uav1/planned_pose", "pose2": "/uav2/planned_pose",
-    "distance": "/planned_distance",
+    "distance": "/planned_distance", "map": "/map",
 }
 
 
@@ -94,6 +94,15 @@ _DEFS = {
     "geometry_msgs/Pose": "Point position\nQuaternion orientation\n",
     "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z\n",
     "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+    "geometry_msgs/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+    "std_msgs/ColorRGBA": "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n",
+    "builtin_interfaces/Duration": "int32 sec\nuint32 nanosec\n",
+    "visualization_msgs/Marker": (
+        "int32 LINE_STRIP=4\nint32 CYLINDER=3\nint32 ADD=0\n"
+        "std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\n"
+        "geometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\n"
+        "bool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\n"
+        "string mesh_resource\nbool mesh_use_embedded_materials\n"),
 }
 
 
@@ -108,6 +117,10 @@ PATH_DEF = _msgdef("std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n"
     "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped", "geometry_msgs/Pose",
     "geometry_msgs/Point", "geometry_msgs/Quaternion"])
 FLOAT64_DEF = "float64 data\n"
+MARKER_ARRAY_DEF = _msgdef("visualization_msgs/Marker[] markers\n", [
+    "visualization_msgs/Marker", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose",
+    "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/Vector3", "std_msgs/ColorRGBA",
+    "builtin_interfaces/Duration"])
 
 
 def _stamp(t: float) -> dict:
@@ -122,12 +135,45 @@ def _pose(t: float, row: np.ndarray) -> dict:
                      "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(half), "w": math.cos(half)}}}
 
 
-def write_mcap(traj: Trajectory, path: str | Path, *, metadata: dict[str, str] | None = None) -> Path:
+def _marker(i: int, kind: int, *, points=(), position=(0.0, 0.0, 0.0), scale=(0.05, 0.0, 0.0),
+            color=(0.1, 0.1, 0.1, 1.0)) -> dict:
+    return {"header": {"stamp": _stamp(0.0), "frame_id": FRAME_ID}, "ns": "map", "id": i, "type": kind,
+            "action": 0,
+            "pose": {"position": dict(zip("xyz", map(float, position))),
+                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "scale": dict(zip("xyz", map(float, scale))), "color": dict(zip("rgba", map(float, color))),
+            "lifetime": {"sec": 0, "nanosec": 0}, "frame_locked": False,
+            "points": [dict(zip("xyz", map(float, p))) for p in points], "colors": [], "text": "",
+            "mesh_resource": "", "mesh_use_embedded_materials": False}
+
+
+def map_markers(m, z: float) -> dict:
+    """visualization_msgs/MarkerArray of the map: the border and polygon outlines as line strips at height
+    ``z``, circles as cylinders from the ground to ``z``."""
+    def ring(points):
+        pts = np.asarray(points, dtype=np.float64)
+        return [(x, y, z) for x, y in np.vstack([pts, pts[:1]])]
+
+    markers = [_marker(0, 4, points=ring(m.border))]
+    for i, obs in enumerate(m.obstacles, 1):
+        if hasattr(obs, "radius"):
+            c = np.asarray(obs.center, dtype=np.float64)
+            d = 2 * float(obs.radius)
+            markers.append(_marker(i, 3, position=(c[0], c[1], z / 2), scale=(d, d, max(z, 0.1)),
+                                   color=(0.45, 0.45, 0.45, 1.0)))
+        else:
+            markers.append(_marker(i, 4, points=ring(obs.points), scale=(0.08, 0.0, 0.0),
+                                   color=(0.45, 0.45, 0.45, 1.0)))
+    return {"markers": markers}
+
+
+def write_mcap(traj: Trajectory, path: str | Path, *, metadata: dict[str, str] | None = None, m=None) -> Path:
     """ROS 2 MCAP (CDR) that Foxglove shows without plugins, and ``dualcarry analyze`` can read:
 
     - ``/uav1/planned_path``, ``/uav2/planned_path``: nav_msgs/msg/Path, one message at t = 0 with every sample;
     - ``/uav1/planned_pose``, ``/uav2/planned_pose``: geometry_msgs/msg/PoseStamped, one per sample at its time;
     - ``/planned_distance``: std_msgs/msg/Float64, the planned UAV distance per sample (Plot panel: ``.data``);
+    - ``/map`` (only with the map ``m``): visualization_msgs/msg/MarkerArray, one message at t = 0;
     - a metadata record ``dualcarry`` (dt, map, ideal and limit distances when known).
     Message log times are the sample times in nanoseconds from 0.
     """
@@ -140,6 +186,10 @@ def write_mcap(traj: Trajectory, path: str | Path, *, metadata: dict[str, str] |
         path_schema = writer.register_msgdef("nav_msgs/msg/Path", PATH_DEF)
         pose_schema = writer.register_msgdef("geometry_msgs/msg/PoseStamped", POSE_STAMPED_DEF)
         float_schema = writer.register_msgdef("std_msgs/msg/Float64", FLOAT64_DEF)
+        if m is not None:
+            markers = writer.register_msgdef("visualization_msgs/msg/MarkerArray", MARKER_ARRAY_DEF)
+            z = float(traj.uav1[0, 2]) if len(traj.t) else 0.0
+            writer.write_message(MCAP_TOPICS["map"], markers, map_markers(m, z), log_time=0, publish_time=0)
         for key, rows in (("1", traj.uav1), ("2", traj.uav2)):
             msg = {"header": {"stamp": _stamp(0.0), "frame_id": FRAME_ID},
                    "poses": [_pose(t, row) for t, row in zip(traj.t, rows)]}
@@ -157,21 +207,23 @@ def write_mcap(traj: Trajectory, path: str | Path, *, metadata: dict[str, str] |
     return path
 
 
-def mcap_metadata(doc: PlanDocument | None, formation=None) -> dict[str, str]:
+def mcap_metadata(doc: PlanDocument | None, m=None) -> dict[str, str]:
     """The string metadata written into the MCAP: the map and, when known, the distances that bound the plan."""
     meta: dict[str, str] = {}
     if doc is not None:
         meta.update(map_name=doc.map_name, map_sha256=doc.map_sha256, algorithm=doc.algorithm, seed=str(doc.seed))
-    if formation is not None:
+    if m is not None:
+        formation = m.formation
         meta.update(ideal_distance=_num(formation.ideal_distance), min_distance=_num(formation.min_distance),
                     max_distance=_num(formation.max_distance))
     return meta
 
 
 def export(doc: PlanDocument, formats: str | Iterable[str], out_dir: str | Path, stem: str,
-           *, formation=None) -> list[Path]:
+           *, m=None) -> list[Path]:
     """Write ``doc``'s sampled trajectory in each of ``formats`` into ``out_dir`` as ``<stem>.*``; returns the
-    files written. ``formation`` (the map's) adds the ideal and limit distances to the MCAP metadata."""
+    files written. The map ``m``, when given, adds its obstacles and the formation's ideal and limit distances
+    to the MCAP."""
     formats = parse_formats(formats)
     if doc.trajectory is None:
         raise InputError("the plan holds no sampled trajectory to export")
@@ -188,5 +240,5 @@ def export(doc: PlanDocument, formats: str | Iterable[str], out_dir: str | Path,
         elif fmt == "json":
             written.append(save_plan(doc, out_dir / f"{stem}.json"))
         else:
-            written.append(write_mcap(traj, out_dir / f"{stem}.mcap", metadata=mcap_metadata(doc, formation)))
+            written.append(write_mcap(traj, out_dir / f"{stem}.mcap", metadata=mcap_metadata(doc, m), m=m))
     return written
