@@ -1,0 +1,275 @@
+"""Synthetic flight logs with known ground truth, for tests, benchmarks and trying the analysis out.
+
+`write_flight_log` writes two UAV pose topics (and optionally gripper status) as ROS 2 CDR through
+mcap-ros2-support's writer, as ROS 1 through mcap-ros1-support's, or as JSON through the plain `mcap` writer.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..fileio import atomic_write
+
+SEP = "=" * 80 + "\n"
+
+_ROS2_DEPS = {
+    "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
+    "builtin_interfaces/Time": "int32 sec\nuint32 nanosec\n",
+    "geometry_msgs/PoseWithCovariance": "geometry_msgs/Pose pose\nfloat64[36] covariance\n",
+    "geometry_msgs/TwistWithCovariance": "geometry_msgs/Twist twist\nfloat64[36] covariance\n",
+    "geometry_msgs/Pose": "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n",
+    "geometry_msgs/Twist": "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n",
+    "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+    "geometry_msgs/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+}
+
+
+def _msgdef(top: str, deps: list[str], table: dict[str, str]) -> str:
+    return top + "".join(SEP + f"MSG: {d}\n" + table[d] for d in deps)
+
+
+ROS2_ODOMETRY = _msgdef(
+    "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+    "geometry_msgs/TwistWithCovariance twist\n",
+    ["std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
+     "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
+     "geometry_msgs/Vector3"], _ROS2_DEPS)
+ROS2_POSE_STAMPED = _msgdef(
+    "std_msgs/Header header\ngeometry_msgs/Pose pose\n",
+    ["std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose", "geometry_msgs/Point",
+     "geometry_msgs/Quaternion"], _ROS2_DEPS)
+ROS2_GRIPPER = _msgdef(
+    "std_msgs/Header header\nbool gripper_on\nbool gripping_object\nint32 hall1_debug\nint32 hall2_debug\n",
+    ["std_msgs/Header", "builtin_interfaces/Time"], _ROS2_DEPS)
+
+_ROS1_DEPS = {
+    "std_msgs/Header": "uint32 seq\ntime stamp\nstring frame_id\n",
+    **{k: v for k, v in _ROS2_DEPS.items() if k.startswith("geometry_msgs/")},
+    "geometry_msgs/Quaternion": "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
+}
+ROS1_ODOMETRY = _msgdef(
+    "Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+    "geometry_msgs/TwistWithCovariance twist\n",
+    ["std_msgs/Header", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose", "geometry_msgs/Point",
+     "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
+     "geometry_msgs/Vector3"], _ROS1_DEPS)
+ROS1_POSE_STAMPED = _msgdef(
+    "Header header\ngeometry_msgs/Pose pose\n",
+    ["std_msgs/Header", "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion"], _ROS1_DEPS)
+ROS1_GRIPPER = _msgdef("Header header\nbool gripper_on\nbool gripping_object\nint32 hall1_debug\nint32 hall2_debug\n",
+                       ["std_msgs/Header"], _ROS1_DEPS)
+
+EPOCH_NS = 1_700_000_000 * 1_000_000_000
+
+
+@dataclass
+class Track:
+    """One pose topic to write: times in seconds (from the log's start) and (N, 3) positions."""
+
+    topic: str
+    t: np.ndarray
+    xyz: np.ndarray
+    frame_id: str = "uav/world_origin"
+    child_frame_id: str = "uav/fcu"
+    stamp_offset: float = 0.0  # header stamp minus log time, seconds (0 and zero_stamps=False: equal)
+    zero_stamps: bool = False  # header stamp left at zero: readers use the log time
+
+
+@dataclass
+class GripperStates:
+    topic: str
+    t: np.ndarray
+    gripper_on: np.ndarray
+    gripping: np.ndarray
+    hall1: np.ndarray | None = None
+    hall2: np.ndarray | None = None
+
+
+@dataclass
+class LogSpec:
+    tracks: list[Track]
+    grippers: list[GripperStates] = field(default_factory=list)
+    pose_type: str = "odometry"  # or "pose_stamped"
+    encoding: str = "ros2"  # "ros2", "ros1" or "json"
+    compression: str = "zstd"  # "zstd", "lz4" or "none"
+    chunk_size: int = 256 * 1024
+
+
+def _stamp(t_s: float, track: Track) -> tuple[int, int]:
+    if track.zero_stamps:
+        return 0, 0
+    ns = EPOCH_NS + int(round((t_s + track.stamp_offset) * 1e9))
+    return ns // 1_000_000_000, ns % 1_000_000_000
+
+
+def _pose_message(track: Track, i: int, pose_type: str, ros1: bool) -> dict:
+    sec, nsec = _stamp(float(track.t[i]), track)
+    x, y, z = (float(v) for v in track.xyz[i])
+    stamp = {"secs": sec, "nsecs": nsec} if ros1 else {"sec": sec, "nanosec": nsec}
+    header = {"stamp": stamp, "frame_id": track.frame_id}
+    if ros1:
+        header["seq"] = i
+    pose = {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
+    if pose_type == "pose_stamped":
+        return {"header": header, "pose": pose}
+    return {"header": header, "child_frame_id": track.child_frame_id,
+            "pose": {"pose": pose, "covariance": [0.0] * 36},
+            "twist": {"twist": {"linear": {"x": 0.0, "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": 0.0}},
+                      "covariance": [0.0] * 36}}
+
+
+def _events(spec: LogSpec):
+    """All messages in log-time order: (log_ns, kind, object, index)."""
+    out = []
+    for tr in spec.tracks:
+        for i, t in enumerate(tr.t):
+            out.append((EPOCH_NS + int(round(float(t) * 1e9)), 0, tr, i))
+    for g in spec.grippers:
+        for i, t in enumerate(g.t):
+            out.append((EPOCH_NS + int(round(float(t) * 1e9)), 1, g, i))
+    out.sort(key=lambda e: (e[0], e[1]))
+    return out
+
+
+def write_flight_log(path: str | Path, spec: LogSpec) -> Path:
+    """Writes ``spec`` to ``path`` (atomically) and returns the path."""
+    from mcap.writer import CompressionType
+
+    path = Path(path)
+    compression = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}[spec.compression]
+    with atomic_write(path, "wb") as handle:
+        if spec.encoding == "ros2":
+            _write_ros2(handle, spec, compression)
+        elif spec.encoding == "ros1":
+            _write_ros1(handle, spec, compression)
+        elif spec.encoding == "json":
+            _write_json(handle, spec, compression)
+        else:
+            raise ValueError(f"unknown encoding {spec.encoding!r}")
+    return path
+
+
+def _write_ros2(handle, spec: LogSpec, compression) -> None:
+    from mcap_ros2.writer import Writer
+
+    writer = Writer(handle, chunk_size=spec.chunk_size, compression=compression)
+    if spec.pose_type == "odometry":
+        pose_schema = writer.register_msgdef("nav_msgs/msg/Odometry", ROS2_ODOMETRY)
+    else:
+        pose_schema = writer.register_msgdef("geometry_msgs/msg/PoseStamped", ROS2_POSE_STAMPED)
+    grip_schema = writer.register_msgdef("mrs_modules_msgs/msg/GripperDiagnostics", ROS2_GRIPPER) if spec.grippers else None
+    for log_ns, kind, obj, i in _events(spec):
+        if kind == 0:
+            writer.write_message(obj.topic, pose_schema, _pose_message(obj, i, spec.pose_type, False), log_time=log_ns,
+                                 publish_time=log_ns)
+        else:
+            writer.write_message(obj.topic, grip_schema, _gripper_message(obj, i, log_ns, False), log_time=log_ns,
+                                 publish_time=log_ns)
+    writer.finish()
+
+
+def _gripper_message(g: GripperStates, i: int, log_ns: int, ros1: bool) -> dict:
+    sec, nsec = divmod(log_ns, 1_000_000_000)
+    stamp = {"secs": sec, "nsecs": nsec} if ros1 else {"sec": sec, "nanosec": nsec}
+    header = {"stamp": stamp, "frame_id": ""}
+    if ros1:
+        header["seq"] = i
+    return {"header": header, "gripper_on": bool(g.gripper_on[i]), "gripping_object": bool(g.gripping[i]),
+            "hall1_debug": int(g.hall1[i]) if g.hall1 is not None else 0,
+            "hall2_debug": int(g.hall2[i]) if g.hall2 is not None else 0}
+
+
+def _write_ros1(handle, spec: LogSpec, compression) -> None:
+    from mcap.writer import Writer as McapWriter
+    from mcap_ros1._vendor.genpy import dynamic
+
+    writer = McapWriter(handle, chunk_size=spec.chunk_size, compression=compression)
+    writer.start(profile="ros1", library="dualcarry synth")
+    name, text = (("nav_msgs/Odometry", ROS1_ODOMETRY) if spec.pose_type == "odometry"
+                  else ("geometry_msgs/PoseStamped", ROS1_POSE_STAMPED))
+    pose_type = dynamic.generate_dynamic(name, text)[name]
+    pose_schema = writer.register_schema(name, "ros1msg", text.encode())
+    grip_name = "mrs_msgs/GripperDiagnostics"
+    grip_type = dynamic.generate_dynamic(grip_name, ROS1_GRIPPER)[grip_name] if spec.grippers else None
+    grip_schema = writer.register_schema(grip_name, "ros1msg", ROS1_GRIPPER.encode()) if spec.grippers else None
+    channels = {}
+    for tr in spec.tracks:
+        channels[tr.topic] = writer.register_channel(tr.topic, "ros1", pose_schema)
+    for g in spec.grippers:
+        channels[g.topic] = writer.register_channel(g.topic, "ros1", grip_schema)
+    for log_ns, kind, obj, i in _events(spec):
+        msg_type = pose_type if kind == 0 else grip_type
+        data = _pose_message(obj, i, spec.pose_type, True) if kind == 0 else _gripper_message(obj, i, log_ns, True)
+        buf = _BytesSink()
+        _fill(msg_type(), data).serialize(buf)
+        writer.add_message(channels[obj.topic], log_time=log_ns, data=buf.value(), publish_time=log_ns)
+    writer.finish()
+
+
+class _BytesSink:
+    def __init__(self):
+        self.parts: list[bytes] = []
+
+    def write(self, b: bytes) -> None:
+        self.parts.append(bytes(b))
+
+    def value(self) -> bytes:
+        return b"".join(self.parts)
+
+
+def _fill(msg, data: dict):
+    """Sets a genpy message's fields from a nested dict (ROS 1 time fields from secs/nsecs)."""
+    for key, value in data.items():
+        current = getattr(msg, key)
+        if isinstance(value, dict):
+            if hasattr(current, "secs"):
+                current.secs, current.nsecs = value["secs"], value["nsecs"]
+            else:
+                _fill(current, value)
+        else:
+            setattr(msg, key, value)
+    return msg
+
+
+def _write_json(handle, spec: LogSpec, compression) -> None:
+    from mcap.writer import Writer as McapWriter
+
+    writer = McapWriter(handle, chunk_size=spec.chunk_size, compression=compression)
+    writer.start(profile="", library="dualcarry synth")
+    channels = {}
+    for tr in spec.tracks:
+        channels[tr.topic] = writer.register_channel(tr.topic, "json", 0)
+    for g in spec.grippers:
+        channels[g.topic] = writer.register_channel(g.topic, "json", 0)
+    for log_ns, kind, obj, i in _events(spec):
+        if kind == 0:
+            x, y, z = (float(v) for v in obj.xyz[i])
+            msg = {"x": x, "y": y, "z": z}
+            if not obj.zero_stamps:
+                msg["stamp"] = (log_ns - EPOCH_NS) / 1e9 + obj.stamp_offset + EPOCH_NS / 1e9
+        else:
+            msg = {"gripper_on": bool(obj.gripper_on[i]), "gripping_object": bool(obj.gripping[i]),
+                   "hall1": int(obj.hall1[i]) if obj.hall1 is not None else 0,
+                   "hall2": int(obj.hall2[i]) if obj.hall2 is not None else 0}
+        writer.add_message(channels[obj.topic], log_time=log_ns, data=json.dumps(msg).encode(), publish_time=log_ns)
+    writer.finish()
+
+
+def pair_flight(duration: float = 20.0, rate: float = 50.0, ideal: float = 2.6, wobble: float = 0.2,
+                lag: float = 0.0, seed: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Two UAVs flying side by side along x with a sinusoidal distance change: (t, uav1_xyz, uav2_xyz).
+    UAV2 runs ``lag`` seconds behind along the same time law."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, duration, 1.0 / rate)
+    s1 = np.clip(t / duration, 0, 1)
+    s2 = np.clip((t - lag) / duration, 0, 1)
+    d = ideal + wobble * np.sin(2 * np.pi * t / 7.0)
+    uav1 = np.column_stack([10 * s1, np.zeros_like(t), np.full_like(t, 2.0)])
+    uav2 = np.column_stack([10 * s2, d, np.full_like(t, 2.0)])
+    uav1[:, 2] += rng.normal(0, 0.01, len(t))
+    return t, uav1, uav2
