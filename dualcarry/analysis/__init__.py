@@ -1,0 +1,111 @@
+"""Flight-log analysis (`dualcarry analyze`): read an MCAP log, put both UAVs on one time base, compare their
+distance with the ideal, planned and limit values, the tracking with a plan, and find the gripper events.
+
+    from dualcarry.analysis import analyze
+    a = analyze("flight.mcap", plan="plan.json", limits=(2.0, 3.2))
+    a.to_dict()["distance"]["within_limits"]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..errors import InputError
+from .metrics import (Aligned, Analysis, GripperEvent, Limits, align, carrying_phases, compare_plan,
+                      distance_stats, gripper_events)
+from .reading import FlightLog, read_log, scan_log
+
+__all__ = ["analyze", "read_log", "scan_log", "align", "Analysis", "Aligned", "FlightLog", "GripperEvent",
+           "Limits", "resolve_limits"]
+
+
+def _formation_limits(formation, source: str) -> Limits:
+    return Limits(float(formation.ideal_distance), float(formation.min_distance), float(formation.max_distance),
+                  source)
+
+
+def _load_map(path):
+    from .. import load_map  # the maps capability
+
+    return load_map(path)
+
+
+def resolve_limits(limits=None, ideal=None, map_obj=None, plan_doc=None, plan_path=None) -> tuple[Limits, object]:
+    """The distance limits, in order: ``limits=(min, max)`` given, the map's formation, the plan's map
+    (its recorded file, relative to the working directory or to the plan), else none. ``ideal`` overrides the
+    ideal distance (default: the map's, else the middle of the given limits). Returns (limits, map or None)."""
+    m = map_obj
+    if m is None and plan_doc is not None and plan_doc.map_file:
+        for cand in (Path(plan_doc.map_file), Path(plan_path).parent / plan_doc.map_file if plan_path else None):
+            if cand is not None and cand.is_file():
+                try:
+                    m = _load_map(cand)
+                    break
+                except Exception:  # a plan whose map moved or changed: the limits come from elsewhere
+                    m = None
+    if m is not None:
+        lim = _formation_limits(m.formation, f"map {getattr(m, 'file', '') or getattr(m, 'name', '')}")
+    else:
+        lim = Limits()
+    if limits is not None:
+        lo, hi = (float(v) for v in limits)
+        if not (np.isfinite(lo) and np.isfinite(hi)) or lo < 0 or hi < lo:
+            raise InputError(f"--limits: need 0 <= MIN <= MAX, got {lo} {hi}")
+        lim = Limits(lim.ideal if lim.ideal is not None else (lo + hi) / 2, lo, hi, "--limits")
+    if ideal is not None:
+        if not np.isfinite(ideal) or ideal <= 0:
+            raise InputError(f"--ideal must be a positive distance, got {ideal}")
+        lim = Limits(float(ideal), lim.min, lim.max, lim.source)
+    return lim, m
+
+
+def analyze(log: str | Path | FlightLog, *, plan=None, map=None, limits: tuple[float, float] | None = None,
+            ideal: float | None = None, plan_offset: float | None = None, max_gap: float | None = None,
+            uav1_topic: str | None = None, uav2_topic: str | None = None, gripper_topics=None,
+            time: str = "header", progress: Callable[[int, int], None] | None = None) -> Analysis:
+    """Analyses a flight log. ``plan``: a path or `PlanDocument`; ``map``: a path or loaded map;
+    ``plan_offset``: log time (s since the first pose) at which the plan starts (default: fitted)."""
+    from ..planfile import PlanDocument, load_plan
+
+    plan_path = None
+    if plan is not None and not isinstance(plan, PlanDocument):
+        plan_path = Path(plan)
+        plan = load_plan(plan_path)
+    if map is not None and not hasattr(map, "formation"):
+        map = _load_map(map)
+    if max_gap is not None and not max_gap > 0:
+        raise InputError(f"--max-gap must be positive, got {max_gap}")
+    lim, map_obj = resolve_limits(limits, ideal, map, plan, plan_path)
+    if not isinstance(log, FlightLog):
+        log = read_log(log, uav1_topic=uav1_topic, uav2_topic=uav2_topic, gripper_topics=gripper_topics, time=time,
+                       progress=progress)
+    al = align(log, max_gap)
+    ok = al.valid
+    d = al.distance
+    stats = distance_stats(d[ok], lim)
+    t_end = float(al.t[-1])
+    events = gripper_events(log.grippers, log.t0_ns)
+    phases = carrying_phases(log.grippers, log.t0_ns, t_end)
+    carrying = None
+    if phases:
+        inside = np.zeros(len(al.t), dtype=bool)
+        for a, b in phases:
+            inside |= (al.t >= a) & (al.t <= b)
+        carrying = distance_stats(d[ok & inside], lim)
+    notes = []
+    if lim.min is None:
+        notes.append("no distance limits (give --map, a plan with its map, or --limits MIN MAX): within_limits is null")
+    comparison = None
+    plan_distance = None
+    if plan is not None:
+        comparison = compare_plan(al, plan.trajectory, plan_offset)
+        sel = ok & comparison.in_window
+        if sel.any():
+            dev = d[sel] - comparison.planned_distance[sel]
+            plan_distance = {"rms": float(np.sqrt(np.mean(dev ** 2))), "max": float(np.max(np.abs(dev)))}
+    return Analysis(log=log, aligned=al, limits=lim, distance=stats, distance_carrying=carrying, events=events,
+                    carrying=phases, plan=comparison, plan_distance=plan_distance, map=map_obj,
+                    plan_trajectory=plan.trajectory if plan is not None else None, notes=notes)

@@ -35,3 +35,7 @@ def main() -> None:
     Example:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
+
+from .analyze_cmd import analyze_cmd  # noqa: E402
+
+main.add_command(analyze_cmd)

@@ -1,0 +1,349 @@
+"""What the analysis computes from a `FlightLog`: the common time base, the distance between the UAVs against
+the ideal, planned and limit values, tracking errors and synchronization lag against a plan, gripper events
+and the carrying phase. The methods are described in docs/analysis.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, JobFailed
+from .reading import FlightLog, GripperTrack
+
+GAP_FACTOR = 5.0  # an interval longer than GAP_FACTOR x the track's median interval is a gap
+SYNC_WINDOW = 10.0  # s: how far from the expected trajectory time the projection searches
+SYNC_MIN_SPEED = 0.05  # m/s: below this planned speed the time along a trajectory is ambiguous
+
+
+@dataclass
+class Limits:
+    ideal: float | None = None
+    min: float | None = None
+    max: float | None = None
+    source: str = "none"
+
+
+@dataclass
+class Gap:
+    topic: str
+    start: float  # s since the first pose message
+    end: float
+
+    def to_dict(self) -> dict:
+        return {"topic": self.topic, "start": self.start, "end": self.end, "duration": self.end - self.start}
+
+
+@dataclass
+class Aligned:
+    """Both tracks on one uniform time base. ``valid`` is False where either track has a gap: those samples
+    carry interpolated numbers but no statistic uses them."""
+
+    t: np.ndarray
+    uav1: np.ndarray  # (N, 3)
+    uav2: np.ndarray
+    valid: np.ndarray
+    dt: float
+    gaps: list[Gap]
+    max_gap: dict[str, float]
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Horizontal distance between the UAV centres (metres)."""
+        return np.hypot(self.uav2[:, 0] - self.uav1[:, 0], self.uav2[:, 1] - self.uav1[:, 1])
+
+
+def _unique_times(t: np.ndarray, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Drops repeated stamps (the last sample of a stamp wins)."""
+    keep = np.ones(len(t), dtype=bool)
+    keep[:-1] = t[1:] != t[:-1]
+    return t[keep], xyz[keep]
+
+
+def align(log: FlightLog, max_gap: float | None = None) -> Aligned:
+    """Resamples both UAV tracks linearly onto a uniform grid over the time both cover.
+
+    The grid step is the smaller of the two tracks' median sample intervals. An interval between consecutive
+    samples of a track longer than ``max_gap`` (default GAP_FACTOR x that track's median interval) is a gap:
+    grid samples inside it are marked invalid and the gap is reported, never bridged.
+    """
+    t0 = log.t0_ns
+    tracks = []
+    for tr in (log.uav1, log.uav2):
+        t = (tr.t_ns - t0) / 1e9
+        t, xyz = _unique_times(t, tr.xyz)
+        if len(t) < 2:
+            raise JobFailed(f"{tr.topic}: fewer than two distinct pose times; nothing to analyse")
+        tracks.append((tr.topic, t, xyz))
+    start = max(tracks[0][1][0], tracks[1][1][0])
+    end = min(tracks[0][1][-1], tracks[1][1][-1])
+    if end <= start:
+        raise JobFailed(f"{log.uav1.topic} and {log.uav2.topic} do not overlap in time")
+    medians = [float(np.median(np.diff(t))) for _, t, _ in tracks]
+    dt = max(min(medians), 1e-4)
+    n = int(np.floor((end - start) / dt + 1e-9)) + 1
+    grid = start + dt * np.arange(n)
+    valid = np.ones(n, dtype=bool)
+    gaps: list[Gap] = []
+    out = []
+    limits = {}
+    for (topic, t, xyz), med in zip(tracks, medians):
+        limit = max_gap if max_gap is not None else GAP_FACTOR * med
+        limits[topic] = limit
+        out.append(np.column_stack([np.interp(grid, t, xyz[:, k]) for k in range(3)]))
+        steps = np.diff(t)
+        for i in np.flatnonzero(steps > limit):
+            gaps.append(Gap(topic, float(t[i]), float(t[i + 1])))
+            valid &= ~((grid > t[i]) & (grid < t[i + 1]))
+    gaps.sort(key=lambda g: (g.start, g.topic))
+    return Aligned(grid, out[0], out[1], valid, dt, gaps, limits)
+
+
+def distance_stats(d: np.ndarray, limits: Limits) -> dict:
+    """Mean, RMS deviation from the ideal, min, max and the share of samples within the limits."""
+    if len(d) == 0:
+        return {"mean": None, "rms_deviation": None, "min": None, "max": None, "within_limits": None, "samples": 0}
+    stats = {"mean": float(d.mean()), "min": float(d.min()), "max": float(d.max()), "samples": int(len(d))}
+    stats["rms_deviation"] = None if limits.ideal is None else float(np.sqrt(np.mean((d - limits.ideal) ** 2)))
+    if limits.min is None or limits.max is None:
+        stats["within_limits"] = None
+    else:
+        stats["within_limits"] = float(np.mean((d >= limits.min) & (d <= limits.max)))
+    return stats
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Gripper
+
+
+@dataclass
+class GripperEvent:
+    t: float
+    topic: str
+    event: str  # "attach", "detach", "on", "off"
+
+    def to_dict(self) -> dict:
+        return {"t": self.t, "topic": self.topic, "event": self.event}
+
+
+def gripper_events(grippers: list[GripperTrack], t0_ns: int) -> list[GripperEvent]:
+    """Changes of the state flags between consecutive messages. A flag holds its value until the next
+    message says otherwise; the first message sets the initial state without an event."""
+    events = []
+    for g in grippers:
+        t = (g.t_ns - t0_ns) / 1e9
+        for flag, up, down in ((g.gripping, "attach", "detach"), (g.gripper_on, "on", "off")):
+            change = np.flatnonzero(flag[1:] != flag[:-1]) + 1
+            for i in change:
+                events.append(GripperEvent(float(t[i]), g.topic, up if flag[i] else down))
+    events.sort(key=lambda e: (e.t, e.topic, e.event))
+    return events
+
+
+def carrying_phases(grippers: list[GripperTrack], t0_ns: int, t_end: float) -> list[tuple[float, float]]:
+    """Intervals during which every gripper topic reports ``gripping_object`` (states held between messages;
+    before a topic's first message its state is unknown and counts as not gripping)."""
+    if not grippers:
+        return []
+    times = np.unique(np.concatenate([(g.t_ns - t0_ns) / 1e9 for g in grippers]))
+    state = np.ones(len(times), dtype=bool)
+    for g in grippers:
+        t = (g.t_ns - t0_ns) / 1e9
+        idx = np.searchsorted(t, times, side="right") - 1
+        state &= (idx >= 0) & g.gripping[np.clip(idx, 0, None)]
+    phases = []
+    start = None
+    for ti, s in zip(times, state):
+        if s and start is None:
+            start = float(ti)
+        elif not s and start is not None:
+            phases.append((start, float(ti)))
+            start = None
+    if start is not None:
+        phases.append((start, max(float(t_end), start)))
+    return phases
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Plan comparison
+
+
+@dataclass
+class PlanComparison:
+    offset: float  # log time (s since the first pose) at which the plan's t = 0 falls
+    offset_source: str  # "given" or "fitted"
+    window: tuple[float, float]
+    planned_distance: np.ndarray  # on the aligned grid (plan clamped to its ends outside its window)
+    in_window: np.ndarray
+    error1: np.ndarray  # horizontal tracking errors on the grid
+    error2: np.ndarray
+    tracking: dict
+    sync_t: np.ndarray
+    sync_lag: np.ndarray  # s, positive: UAV1 ahead along its trajectory
+    sync: dict
+
+
+def _plan_at(traj, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    tt = traj.t
+    tau = np.clip(tau, tt[0], tt[-1])
+    p1 = np.column_stack([np.interp(tau, tt, traj.uav1[:, k]) for k in range(2)])
+    p2 = np.column_stack([np.interp(tau, tt, traj.uav2[:, k]) for k in range(2)])
+    return p1, p2
+
+
+def fit_offset(al: Aligned, traj) -> float:
+    """The plan start (log time) that minimises the mean squared horizontal tracking error of both UAVs, the
+    plan held at its first and last samples outside its span: a coarse scan, then golden-section refinement."""
+    sel = np.flatnonzero(al.valid)
+    if len(sel) > 4000:
+        sel = sel[np.linspace(0, len(sel) - 1, 4000).astype(int)]
+    t = al.t[sel]
+    a, b = al.uav1[sel, :2], al.uav2[sel, :2]
+
+    def cost(off: float) -> float:
+        p1, p2 = _plan_at(traj, t - off)
+        return float(np.mean(np.sum((a - p1) ** 2, axis=1) + np.sum((b - p2) ** 2, axis=1)))
+
+    T = float(traj.t[-1] - traj.t[0])
+    lo, hi = float(al.t[0] - T), float(al.t[-1])
+    grid = np.linspace(lo, hi, 401)
+    costs = [cost(o) for o in grid]
+    k = int(np.argmin(costs))
+    step = grid[1] - grid[0]
+    x0, x1 = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    g = (np.sqrt(5) - 1) / 2
+    c, d = x1 - g * (x1 - x0), x0 + g * (x1 - x0)
+    fc, fd = cost(c), cost(d)
+    while x1 - x0 > min(1e-4, step):
+        if fc < fd:
+            x1, d, fd = d, c, fc
+            c = x1 - g * (x1 - x0)
+            fc = cost(c)
+        else:
+            x0, c, fc = c, d, fd
+            d = x0 + g * (x1 - x0)
+            fd = cost(d)
+    return float((x0 + x1) / 2)
+
+
+def _time_along(points: np.ndarray, t_expected: np.ndarray, tt: np.ndarray, path: np.ndarray,
+                window: float) -> np.ndarray:
+    """For each point, the trajectory time of its nearest point on the trajectory polyline, searched among
+    the segments within ``window`` seconds of ``t_expected``."""
+    dt = float(np.median(np.diff(tt)))
+    half = int(np.ceil(window / dt))
+    seg_a, seg_b = path[:-1], path[1:]
+    out = np.empty(len(points))
+    for i, (p, te) in enumerate(zip(points, t_expected)):
+        k = int(np.clip(np.searchsorted(tt, te), 0, len(tt) - 1))
+        lo, hi = max(k - half, 0), min(k + half, len(seg_a))
+        a, b = seg_a[lo:hi], seg_b[lo:hi]
+        ab = b - a
+        den = np.sum(ab * ab, axis=1)
+        u = np.where(den > 0, np.sum((p - a) * ab, axis=1) / np.where(den > 0, den, 1), 0.0)
+        u = np.clip(u, 0, 1)
+        q = a + ab * u[:, None]
+        j = int(np.argmin(np.sum((q - p) ** 2, axis=1)))
+        out[i] = tt[lo + j] + u[j] * (tt[lo + j + 1] - tt[lo + j])
+    return out
+
+
+def compare_plan(al: Aligned, traj, offset: float | None = None) -> PlanComparison:
+    """Tracking errors and synchronization lag against a plan's trajectory (see docs/analysis.md)."""
+    if traj is None or len(traj.t) < 2:
+        raise InputError("the plan has no sampled trajectory to compare with")
+    source = "given"
+    if offset is None:
+        offset = fit_offset(al, traj)
+        source = "fitted"
+    T0, T1 = float(traj.t[0]), float(traj.t[-1])
+    tau = al.t - offset
+    p1, p2 = _plan_at(traj, tau)
+    planned = np.hypot(p2[:, 0] - p1[:, 0], p2[:, 1] - p1[:, 1])
+    in_window = (tau >= T0) & (tau <= T1)
+    e1 = np.hypot(*(al.uav1[:, :2] - p1).T)
+    e2 = np.hypot(*(al.uav2[:, :2] - p2).T)
+    use = in_window & al.valid
+    tracking = {}
+    for name, e in (("uav1", e1), ("uav2", e2)):
+        sel = e[use]
+        tracking[name] = ({"rms": float(np.sqrt(np.mean(sel ** 2))), "max": float(sel.max())} if len(sel)
+                          else {"rms": None, "max": None})
+    # Synchronization: sampled at the plan's own step inside the window.
+    step = max(int(round(traj.dt / al.dt)), 1)
+    idx = np.flatnonzero(use)[::step]
+    sync_t = al.t[idx]
+    lag = np.full(len(idx), np.nan)
+    if len(idx):
+        te = sync_t - offset
+        tau1 = _time_along(al.uav1[idx, :2], te, traj.t, traj.uav1[:, :2], SYNC_WINDOW)
+        tau2 = _time_along(al.uav2[idx, :2], te, traj.t, traj.uav2[:, :2], SYNC_WINDOW)
+        v1 = _planned_speed(traj, traj.uav1, tau1)
+        v2 = _planned_speed(traj, traj.uav2, tau2)
+        ok = (v1 >= SYNC_MIN_SPEED) & (v2 >= SYNC_MIN_SPEED)
+        lag = np.where(ok, tau1 - tau2, np.nan)
+    good = lag[np.isfinite(lag)]
+    sync = ({"mean": float(np.mean(np.abs(good))), "max": float(np.max(np.abs(good))),
+             "mean_signed": float(np.mean(good)), "samples": int(len(good))} if len(good)
+            else {"mean": None, "max": None, "mean_signed": None, "samples": 0})
+    return PlanComparison(offset, source, (offset + T0, offset + T1), planned, in_window, e1, e2, tracking,
+                          sync_t, lag, sync)
+
+
+def _planned_speed(traj, path: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    v = np.hypot(*np.gradient(path[:, :2], traj.t, axis=0).T)
+    return np.interp(tau, traj.t, v)
+
+
+# --------------------------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Analysis:
+    """The result of `dualcarry.analysis.analyze`; `to_dict` is the `--json` report (SPEC §5 keys and more)."""
+
+    log: FlightLog
+    aligned: Aligned
+    limits: Limits
+    distance: dict
+    distance_carrying: dict | None
+    events: list[GripperEvent]
+    carrying: list[tuple[float, float]]
+    plan: PlanComparison | None = None
+    plan_distance: dict | None = None
+    map: object | None = None  # the loaded map, for the XY plot
+    plan_trajectory: object | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def duration(self) -> float:
+        t0 = self.log.t0_ns
+        return float((max(self.log.uav1.t_ns[-1], self.log.uav2.t_ns[-1]) - t0) / 1e9)
+
+    def to_dict(self) -> dict:
+        al = self.aligned
+        out = {
+            "duration": self.duration,
+            "file": str(self.log.path),
+            "time_source": self.log.time_source,
+            "topics": {"uav1": self.log.uav1.topic, "uav2": self.log.uav2.topic,
+                       "gripper": [g.topic for g in self.log.grippers]},
+            "samples": {"uav1": len(self.log.uav1), "uav2": len(self.log.uav2), "aligned": int(len(al.t)),
+                        "aligned_valid": int(al.valid.sum()), "dt": al.dt},
+            "limits": {"ideal_distance": self.limits.ideal, "min_distance": self.limits.min,
+                       "max_distance": self.limits.max, "source": self.limits.source},
+            "distance": self.distance,
+            "distance_carrying": self.distance_carrying,
+            "gaps": [g.to_dict() for g in al.gaps],
+            "gripper_events": [e.to_dict() for e in self.events],
+            "carrying": [{"start": a, "end": b} for a, b in self.carrying],
+            "damage": self.log.damage.to_dict(),
+            "notes": list(self.log.notes) + list(self.notes),
+        }
+        if self.plan is not None:
+            out["tracking"] = self.plan.tracking
+            out["sync_lag"] = self.plan.sync
+            out["plan"] = {"offset": self.plan.offset, "offset_source": self.plan.offset_source,
+                           "window": list(self.plan.window), "distance_vs_planned": self.plan_distance}
+        return out
