@@ -148,24 +148,31 @@ fn points_inside_a_polygon_are_exactly_those_inside_its_convex_pieces() {
     }
 }
 
-#[test]
-fn no_motion_called_feasible_passes_an_infeasible_configuration() {
-    let mut rng = Pcg64Mcg::seed_from_u64(11);
-    let w = world(vec![
+/// A pole, a thin wall and the U: every kind of feature a check could miss.
+fn cluttered() -> World {
+    world(vec![
         u_shape(),
         Obstacle::Circle { center: [28.0, 12.0], radius: 0.3 },
         Obstacle::Polygon(rect(30.0, 3.0, 30.2, 9.0)),
-    ]);
+    ])
+}
+
+/// A pair centred uniformly in the box, in a uniform direction, at a uniform distance in `d`.
+fn random_pair(rng: &mut Pcg64Mcg, x: std::ops::Range<f64>, y: std::ops::Range<f64>, d: std::ops::Range<f64>) -> Config {
+    let c = [rng.random_range(x), rng.random_range(y)];
+    let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let half = rng.random_range(d) / 2.0;
+    [c[0] - half * th.cos(), c[1] - half * th.sin(), c[0] + half * th.cos(), c[1] + half * th.sin()]
+}
+
+#[test]
+fn no_motion_called_feasible_passes_an_infeasible_configuration() {
+    let mut rng = Pcg64Mcg::seed_from_u64(11);
+    let w = cluttered();
     let mut feasible_motions = 0;
     for _ in 0..3000 {
-        let random_config = |rng: &mut Pcg64Mcg| {
-            let c = [rng.random_range(2.0..38.0), rng.random_range(2.0..18.0)];
-            let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let d = rng.random_range(2.3..3.3);
-            [c[0] - d / 2.0 * th.cos(), c[1] - d / 2.0 * th.sin(), c[0] + d / 2.0 * th.cos(), c[1] + d / 2.0 * th.sin()]
-        };
-        let a = random_config(&mut rng);
-        let mut b = random_config(&mut rng);
+        let a = random_pair(&mut rng, 2.0..38.0, 2.0..18.0, 2.3..3.3);
+        let mut b = random_pair(&mut rng, 2.0..38.0, 2.0..18.0, 2.3..3.3);
         // Keep motions short enough that many are feasible.
         for i in 0..4 {
             b[i] = a[i] + (b[i] - a[i]) * 0.3;
@@ -184,17 +191,10 @@ fn no_motion_called_feasible_passes_an_infeasible_configuration() {
 fn coarse_bounds_never_change_a_verdict() {
     // `explain` tests every part against every piece exactly, without the coarse lattice.
     let mut rng = Pcg64Mcg::seed_from_u64(3);
-    let w = world(vec![
-        u_shape(),
-        Obstacle::Circle { center: [28.0, 12.0], radius: 0.3 },
-        Obstacle::Polygon(rect(30.0, 3.0, 30.2, 9.0)),
-    ]);
+    let w = cluttered();
     let (mut feasible, mut infeasible) = (0, 0);
     for _ in 0..40_000 {
-        let c = [rng.random_range(-1.0..41.0), rng.random_range(-1.0..21.0)];
-        let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-        let d = rng.random_range(2.2..3.4);
-        let q = [c[0] - d / 2.0 * th.cos(), c[1] - d / 2.0 * th.sin(), c[0] + d / 2.0 * th.cos(), c[1] + d / 2.0 * th.sin()];
+        let q = random_pair(&mut rng, -1.0..41.0, -1.0..21.0, 2.2..3.4);
         let verdict = w.config_feasible(&q);
         assert_eq!(verdict, w.explain(&q).is_none(), "{q:?}");
         if verdict { feasible += 1 } else { infeasible += 1 }
