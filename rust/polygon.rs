@@ -56,7 +56,9 @@ pub fn self_intersection(points: &[[f64; 2]]) -> Option<(usize, usize)> {
                 // Neighbours share one vertex; they overlap when the far end of one lies on the other.
                 let (shared, far_i, far_j) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
                 let collinear_back = cross(shared, far_i, far_j) == 0.0
-                    && (far_i[0] - shared[0]) * (far_j[0] - shared[0]) + (far_i[1] - shared[1]) * (far_j[1] - shared[1]) > 0.0;
+                    && (far_i[0] - shared[0]) * (far_j[0] - shared[0])
+                        + (far_i[1] - shared[1]) * (far_j[1] - shared[1])
+                        > 0.0;
                 if collinear_back {
                     return Some((i, j));
                 }

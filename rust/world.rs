@@ -14,7 +14,7 @@
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::Isometry;
 use parry2d_f64::query::{self, PointQuery};
-use parry2d_f64::shape::{Ball, Compound, Cuboid, Segment, SharedShape, Shape, TriMesh};
+use parry2d_f64::shape::{Ball, Compound, Cuboid, Segment, Shape, SharedShape, TriMesh};
 use parry2d_f64::utils::point_in_poly2d;
 
 use crate::error::CoreError;

@@ -16,7 +16,14 @@ fn world(obstacles: Vec<Obstacle>) -> World {
 /// A U-shaped obstacle opening upwards: its notch is x in [12, 18], y in [4, 10].
 fn u_shape() -> Obstacle {
     Obstacle::Polygon(vec![
-        [10.0, 2.0], [20.0, 2.0], [20.0, 10.0], [18.0, 10.0], [18.0, 4.0], [12.0, 4.0], [12.0, 10.0], [10.0, 10.0],
+        [10.0, 2.0],
+        [20.0, 2.0],
+        [20.0, 10.0],
+        [18.0, 10.0],
+        [18.0, 4.0],
+        [12.0, 4.0],
+        [12.0, 10.0],
+        [10.0, 10.0],
     ])
 }
 
@@ -68,7 +75,9 @@ fn distance_bounds_are_inclusive() {
     for d in [2.2, 3.0, 3.4] {
         assert!(w.config_feasible(&horizontal(20.0, 10.0, d)), "d = {d}");
     }
-    assert!(matches!(w.explain(&horizontal(20.0, 10.0, 2.1)), Some(Infeasibility::TooClose { distance }) if (distance - 2.1).abs() < 1e-9));
+    assert!(
+        matches!(w.explain(&horizontal(20.0, 10.0, 2.1)), Some(Infeasibility::TooClose { distance }) if (distance - 2.1).abs() < 1e-9)
+    );
     assert!(matches!(w.explain(&horizontal(20.0, 10.0, 3.5)), Some(Infeasibility::TooFar { .. })));
     // Rotating in place by 180° through linear interpolation brings the UAVs together: not a feasible motion.
     let a = horizontal(20.0, 10.0, 3.0);
@@ -158,7 +167,12 @@ fn cluttered() -> World {
 }
 
 /// A pair centred uniformly in the box, in a uniform direction, at a uniform distance in `d`.
-fn random_pair(rng: &mut Pcg64Mcg, x: std::ops::Range<f64>, y: std::ops::Range<f64>, d: std::ops::Range<f64>) -> Config {
+fn random_pair(
+    rng: &mut Pcg64Mcg,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    d: std::ops::Range<f64>,
+) -> Config {
     let c = [rng.random_range(x), rng.random_range(y)];
     let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
     let half = rng.random_range(d) / 2.0;
@@ -197,7 +211,11 @@ fn coarse_bounds_never_change_a_verdict() {
         let q = random_pair(&mut rng, -1.0..41.0, -1.0..21.0, 2.2..3.4);
         let verdict = w.config_feasible(&q);
         assert_eq!(verdict, w.explain(&q).is_none(), "{q:?}");
-        if verdict { feasible += 1 } else { infeasible += 1 }
+        if verdict {
+            feasible += 1
+        } else {
+            infeasible += 1
+        }
     }
     assert!(feasible > 5000 && infeasible > 5000, "{feasible} / {infeasible}");
 }
