@@ -36,6 +36,11 @@ def main() -> None:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
 
+
+from .map_cmd import map_group  # noqa: E402
+
+main.add_command(map_group)
+
 from .analyze_cmd import analyze_cmd  # noqa: E402
 
 main.add_command(analyze_cmd)

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use crate::CoreError;
 
 mod flightlog;
+pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
 
@@ -21,5 +22,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     flightlog::register(m)?;
+    world::register(m)?;
     Ok(())
 }
