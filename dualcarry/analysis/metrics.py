@@ -95,7 +95,8 @@ def align(log: FlightLog, max_gap: float | None = None) -> Aligned:
         steps = np.diff(t)
         for i in np.flatnonzero(steps > limit):
             gaps.append(Gap(topic, float(t[i]), float(t[i + 1])))
-            valid &= ~((grid > t[i]) & (grid < t[i + 1]))
+            eps = 1e-6 * dt  # a grid sample on a track sample (up to rounding) is not inside the gap
+            valid &= ~((grid > t[i] + eps) & (grid < t[i + 1] - eps))
     gaps.sort(key=lambda g: (g.start, g.topic))
     return Aligned(grid, out[0], out[1], valid, dt, gaps, limits)
 
