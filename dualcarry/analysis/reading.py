@@ -171,11 +171,12 @@ def _parse_cut_chunk(raw: bytes):
     """The header of a chunk record whose content is cut short (``raw`` starts at its opcode)."""
     from mcap.records import Chunk
 
-    if len(raw) < 9 + 8 + 8 + 8 + 4 + 4:
+    head = struct.calcsize("<QQQII")  # start, end, uncompressed size, crc, compression string length
+    if len(raw) < 9 + head:
         return None, 0
     declared = struct.unpack_from("<Q", raw, 1)[0]
     start, end, usize, crc, clen = struct.unpack_from("<QQQII", raw, 9)
-    pos = 9 + 36
+    pos = 9 + head
     compression = raw[pos:pos + clen].decode("utf-8", "replace")
     pos += clen
     if len(raw) < pos + 8:
@@ -355,8 +356,7 @@ class _Pass:
                     break
                 except (McapError, struct.error, UnicodeDecodeError, ValueError, KeyError, OverflowError,
                         MemoryError) as err:
-                    if offset == 0:
-                        raise InputError(f"{self.path}: not an MCAP file ({type(err).__name__})") from None
+                    offset = max(offset, 8)  # the opening magic was read: the first record is damaged
                     self.cut(handle, offset, f"{type(err).__name__}: {err}".rstrip(": "))
                     break
                 if isinstance(record, Chunk):
@@ -448,7 +448,8 @@ def _reference_decoder(schema, message_encoding: str):
         from mcap_ros2.decoder import DecoderFactory
     else:
         from mcap_ros1.decoder import DecoderFactory
-    with contextlib.redirect_stdout(io.StringIO()):  # the ros2msg parser prints its parse errors
+    sink = io.StringIO()  # the msg parsers print their parse errors
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
         decoder = DecoderFactory().decoder_for(message_encoding, schema)
     if decoder is None:
         raise ValueError(f"no decoder for encoding {message_encoding!r} with schema encoding "
@@ -628,7 +629,7 @@ def scan_log(path: str | Path, *, time: str = "header",
 
 
 def _topic_list(scan: LogScan) -> str:
-    items = [f"{c.topic} ({c.type}, {c.messages} msgs)" for c in sorted(scan.channels.values(), key=lambda c: c.topic)]
+    items = [f"{c.topic} ({c.type}, {c.messages} msgs{', skipped' if c.role == 'skipped' else ''})" for c in sorted(scan.channels.values(), key=lambda c: c.topic)]
     return ", ".join(items) if items else "none"
 
 
