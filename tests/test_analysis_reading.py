@@ -266,3 +266,63 @@ def test_every_shared_mcap_file_reads_without_a_crash(tmp_path):
         cut = tmp_path / "half.mcap"
         cut.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
         assert scan_log(cut).damage.truncated, path.name
+
+
+def test_progress_is_reported_on_large_logs(tmp_path, monkeypatch):
+    from dualcarry.analysis import reading
+
+    path, *_ = _flight(tmp_path)
+    calls = []
+    scan_log(path, progress=lambda done, total: calls.append((done, total)))
+    assert calls == []  # a small log: no progress
+    monkeypatch.setattr(reading, "PROGRESS_MIN_BYTES", 0)
+    monkeypatch.setattr(reading, "PROGRESS_STEP", 4096)
+    scan_log(path, progress=lambda done, total: calls.append((done, total)))
+    size = path.stat().st_size
+    assert len(calls) > 3 and calls[-1] == (size, size)
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)
+
+
+def test_cli_progress_bar_on_a_terminal(tmp_path):
+    import pty
+    import subprocess
+    import sys
+
+    path, *_ = _flight(tmp_path)
+    master, slave = pty.openpty()
+    env = dict(os.environ, DUALCARRY_PROGRESS_MIN_BYTES="0")
+    proc = subprocess.run([sys.executable, "-m", "dualcarry", "analyze", str(path), "-q"], stderr=slave,
+                          stdout=subprocess.PIPE, env=env, timeout=120)
+    os.close(slave)
+    out = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        out += chunk
+    os.close(master)
+    assert proc.returncode == 0
+    assert b"reading log" in out and b"100%" in out
+
+
+def test_random_damage_never_crashes(tmp_path):
+    from dualcarry.errors import DualcarryError
+
+    path, *_ = _flight(tmp_path, chunk_size=2048)
+    data = path.read_bytes()
+    rng = np.random.default_rng(11)
+    bad = tmp_path / "bad.mcap"
+    for _ in range(40):
+        mutated = bytearray(data)
+        for pos in rng.integers(0, len(data), rng.integers(1, 6)):
+            mutated[pos] = int(rng.integers(0, 256))
+        if rng.random() < 0.3:
+            mutated = mutated[: int(rng.integers(9, len(mutated)))]
+        bad.write_bytes(bytes(mutated))
+        try:
+            analyze(bad, limits=(2.0, 3.2))
+        except DualcarryError:
+            pass  # a clean, reported failure (too little left, magic destroyed) is fine; anything else is not

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 import re
 import struct
 from dataclasses import dataclass, field
@@ -52,7 +53,9 @@ POSE_NAME_RULES = (
 )
 GRIPPER_NAME_RULES = (r"/uav(\d+)/gripper/status", r"/uav(\d+)/mrs_gripper/gripper_diagnostics", r"/gripper/status")
 
-PROGRESS_MIN_BYTES = 16 * 2**20
+# Logs at least this large report their reading progress (the CLI shows a bar when stderr is a terminal).
+PROGRESS_STEP = 4 * 2**20
+PROGRESS_MIN_BYTES = int(os.environ.get("DUALCARRY_PROGRESS_MIN_BYTES", 16 * 2**20))
 
 
 @dataclass
@@ -383,7 +386,7 @@ class _Pass:
                     self.lost_index = None
                 elif isinstance(record, Footer):
                     footer = True
-                if self.progress is not None and handle.tell() - last_report > 4 * 2**20:
+                if self.progress is not None and handle.tell() - last_report >= PROGRESS_STEP:
                     last_report = handle.tell()
                     self.progress(last_report, self.size)
             if not footer and not self.damage.truncated:
