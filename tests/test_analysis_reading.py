@@ -169,6 +169,8 @@ def test_log_cut_in_its_summary_loses_no_message(tmp_path):
     cut.write_bytes(data[:-30])
     scan = scan_log(cut)
     assert scan.damage.truncated and sum(len(tr) for tr in scan.poses.values()) == 2 * len(t)
+    assert scan.damage.messages_lost == 0 and scan.damage.bytes_lost == 0
+    assert any("every message was before it" in w for w in scan.damage.warnings)
     assert summary_start is not None
 
 

@@ -220,6 +220,7 @@ class _Pass:
         self.messages_lost_known = 0
         self.messages_lost_unknown = False
         self.t_first: int | None = None
+        self.data_end_seen = False
 
     # -- channels ------------------------------------------------------------------------------------------
     def add_schema(self, schema) -> None:
@@ -271,15 +272,13 @@ class _Pass:
             if not unknown:
                 self.damage.messages_read += messages
                 self.take_raw(raw)
-                return messages, damage
+                return messages, consumed, damage
             for opcode, offset, length in unknown:
                 stream = ReadDataStream(io.BytesIO(data[offset:offset + length]))
                 try:
                     record = Schema.read(stream) if opcode == 0x03 else Channel.read(stream)
-                except Exception as err:
+                except Exception as err:  # any malformed record: reported, its channel ignored
                     self.damage.warnings.append(f"{where}: unreadable schema or channel record ({err}); it is ignored")
-                    if opcode == 0x04 and length >= 2:
-                        self.scanner.set_channel(struct.unpack_from("<H", data, offset)[0], IGNORE)
                     continue
                 if opcode == 0x03:
                     self.add_schema(record)
@@ -290,7 +289,8 @@ class _Pass:
                     cid = struct.unpack_from("<H", data, offset)[0]
                     if not self.scanner.knows(cid):
                         self.scanner.set_channel(cid, IGNORE)
-        raise AssertionError("chunk channels could not be registered")  # pragma: no cover
+        self.damage.warnings.append(f"{where}: its channel records cannot be registered; the chunk is skipped")
+        return 0, 0, None
 
     def chunk(self, chunk, offset: int, partial: bool) -> None:
         where = f"chunk at byte {offset}"
@@ -309,7 +309,7 @@ class _Pass:
                 return
         if self.t_first is None:
             self.t_first = chunk.message_start_time
-        messages, damage = self.scan_records(data, where)
+        messages, consumed, damage = self.scan_records(data, where)
         if partial:
             self.damage.warnings.append(
                 f"{where} ({span}) is cut by the end of the file: {messages} messages recovered from its "
@@ -318,7 +318,7 @@ class _Pass:
             self.messages_lost_unknown = True
         elif damage:
             self.damage.warnings.append(f"{where} ({span}): {damage}; the rest of the chunk is lost")
-            self.damage.bytes_lost += len(data) - 0
+            self.damage.bytes_lost += len(data) - consumed
             self.messages_lost_unknown = True
 
     def skip_chunk(self, chunk, why: str) -> None:
@@ -384,6 +384,7 @@ class _Pass:
                         self.take_raw([got])
                 elif isinstance(record, (DataEnd, Statistics)):
                     self.lost_index = None
+                    self.data_end_seen = True
                 elif isinstance(record, Footer):
                     footer = True
                 if self.progress is not None and handle.tell() - last_report >= PROGRESS_STEP:
@@ -416,6 +417,11 @@ class _Pass:
                 self.chunk(chunk, offset, partial=True)
                 return
         lost = self.size - offset
+        if self.data_end_seen:
+            self.damage.warnings.append(
+                f"the log's summary section is damaged or cut from byte {offset} of {self.size} ({why}); "
+                "every message was before it")
+            return
         self.damage.bytes_lost += lost
         self.damage.warnings.append(
             f"the log is unreadable from byte {offset} of {self.size} ({why}); the {lost} bytes after it are lost")

@@ -55,7 +55,10 @@ impl ChannelKind {
     fn is_pose(self) -> bool {
         matches!(
             self,
-            ChannelKind::Ros2Odometry | ChannelKind::Ros2PoseStamped | ChannelKind::Ros1Odometry | ChannelKind::Ros1PoseStamped
+            ChannelKind::Ros2Odometry
+                | ChannelKind::Ros2PoseStamped
+                | ChannelKind::Ros1Odometry
+                | ChannelKind::Ros1PoseStamped
         )
     }
 }
