@@ -62,8 +62,9 @@ def test_fast_path_agrees_with_reference_decoder_on_every_message(tmp_path, enco
         _assert_fast_path_agrees(path, [tr.topic for tr in tracks])
 
 
-def _rosbags_bag(tmp_path, n=300):
+def _rosbags_bag(tmp_path, n=300, zstd=False):
     from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
@@ -72,6 +73,8 @@ def _rosbags_bag(tmp_path, n=300):
     truth = {}
     bag = tmp_path / "bag"
     writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
+    if zstd:  # zstd chunks written by rosbags' own MCAP writer
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
     writer.open()
     conns = {
         "/uav1/odometry": writer.add_connection("/uav1/odometry", "nav_msgs/msg/Odometry", typestore=ts),
@@ -101,8 +104,9 @@ def _rosbags_bag(tmp_path, n=300):
     return next(bag.glob("*.mcap")), truth
 
 
-def test_rosbags_written_bag_is_read_exactly(tmp_path):
-    path, truth = _rosbags_bag(tmp_path)
+@pytest.mark.parametrize("zstd", [False, True])
+def test_rosbags_written_bag_is_read_exactly(tmp_path, zstd):
+    path, truth = _rosbags_bag(tmp_path, zstd=zstd)
     _assert_fast_path_agrees(path, list(truth))
     log = read_log(path)
     for tr in (log.uav1, log.uav2):
