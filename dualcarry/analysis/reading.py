@@ -190,6 +190,32 @@ def _parse_cut_chunk(raw: bytes):
     return chunk, declared
 
 
+@dataclass
+class _IndexCount:
+    """A Message Index record reduced to what the pass needs: how many messages it indexes."""
+
+    channel_id: int
+    count: int
+
+
+def _stream_reader(handle, size: int):
+    """The `mcap` library's StreamReader, except that Message Index records (one entry per message, parsed
+    entry by entry in Python by the library: most of the reading time of a large log) are only counted."""
+    from mcap.opcode import Opcode
+    from mcap.stream_reader import StreamReader
+
+    class _Reader(StreamReader):
+        def _read_record(self, opcode, length):
+            if opcode != Opcode.MESSAGE_INDEX or length < 6:
+                return super()._read_record(opcode, length)
+            channel_id, array_bytes = struct.unpack("<HI", self._stream.read(6))
+            if length > 6:
+                self._stream.read(length - 6)
+            return _IndexCount(channel_id, array_bytes // 16)
+
+    return _Reader(handle, emit_chunks=True, record_size_limit=max(size, 1))
+
+
 def _read_summary(path: Path):
     from mcap.reader import make_reader
 
@@ -330,8 +356,6 @@ class _Pass:
     def run(self) -> None:
         from mcap.exceptions import InvalidMagic, McapError
         from mcap.records import Channel, Chunk, DataEnd, Footer, Message, MessageIndex, Schema, Statistics
-        from mcap.stream_reader import StreamReader
-
         summary = _read_summary(self.path)
         if summary is not None and summary.statistics is not None:
             self.damage.messages_expected = summary.statistics.message_count
@@ -342,8 +366,7 @@ class _Pass:
                 self.add_channel(channel)
 
         with open(self.path, "rb", buffering=1 << 20) as handle:
-            reader = StreamReader(handle, emit_chunks=True, record_size_limit=max(self.size, 1))
-            records = reader.records
+            records = _stream_reader(handle, self.size).records
             last_report = 0
             footer = False
             while True:
@@ -365,9 +388,10 @@ class _Pass:
                 if isinstance(record, Chunk):
                     self.lost_index = None
                     self.chunk(record, offset, partial=False)
-                elif isinstance(record, MessageIndex):
+                elif isinstance(record, (_IndexCount, MessageIndex)):
                     if self.lost_index is not None:
-                        self.messages_lost_known += len(record.records)
+                        self.messages_lost_known += (record.count if isinstance(record, _IndexCount)
+                                                     else len(record.records))
                 elif isinstance(record, Schema):
                     self.add_schema(record)
                 elif isinstance(record, Channel):
