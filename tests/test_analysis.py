@@ -197,7 +197,16 @@ def test_cli_outputs_json_csv_plot(tmp_path):
     lines = out_csv.read_text().splitlines()
     assert lines[0].startswith("t,uav1_x,uav1_y,uav1_z,uav2_x,uav2_y,uav2_z,distance,valid")
     assert len(lines) == 1 + len(t)
-    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = np.loadtxt(out_csv, delimiter=",", skiprows=1)
+    assert np.allclose(rows[:, 7], np.hypot(u2[:, 0] - u1[:, 0], u2[:, 1] - u1[:, 1]), rtol=0, atol=1e-12)
+    assert np.allclose(rows[:, 1:4], u1, rtol=0, atol=1e-12) and np.all(rows[:, 8] == 1)
+    import matplotlib.image
+
+    with_map = matplotlib.image.imread(out_png)
+    assert run_cli("analyze", path, "--plot", out_png, "-q").returncode == 0
+    without_map = matplotlib.image.imread(out_png)
+    assert with_map.shape[1] > 1.3 * without_map.shape[1]  # the XY panel beside the distance plot
+    assert without_map.std() > 0.05  # something is drawn
     res = run_cli("analyze", path, "--limits", "2", "3", "--json", "-", "-q")
     assert res.returncode == 0 and json.loads(res.stdout)["limits"]["source"] == "--limits"
 

@@ -60,6 +60,42 @@ def test_fast_path_agrees_with_reference_decoder_on_every_message(tmp_path, enco
         path = synth.write_flight_log(tmp_path / f"{compression}.mcap", synth.LogSpec(
             tracks, encoding=encoding, pose_type=pose_type, compression=compression, chunk_size=4096))
         _assert_fast_path_agrees(path, [tr.topic for tr in tracks])
+    unchunked = _rewrite(path, tmp_path / "unchunked.mcap", use_chunking=False)
+    _assert_fast_path_agrees(unchunked, [tr.topic for tr in tracks])
+
+
+def _rewrite(src, dst, **writer_options):
+    """Copies every message of ``src`` into a new file written with other `mcap.writer.Writer` options."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+
+    with open(src, "rb") as f, open(dst, "wb") as g:
+        w = Writer(g, **writer_options)
+        w.start()
+        ids = {}
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.id not in ids:
+                sid = w.register_schema(schema.name, schema.encoding, schema.data)
+                ids[channel.id] = w.register_channel(channel.topic, channel.message_encoding, sid)
+            w.add_message(ids[channel.id], message.log_time, message.data, message.publish_time)
+        w.finish()
+    return dst
+
+
+def test_unchunked_log_cut_short(tmp_path):
+    path, t, u1, u2 = _flight(tmp_path)
+    plain = _rewrite(path, tmp_path / "plain.mcap", use_chunking=False)
+    assert scan_log(plain).damage.warnings == []
+    data = plain.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    scan = scan_log(cut)
+    assert scan.damage.truncated
+    n = 0
+    for tr, truth in zip(sorted(scan.poses.values(), key=lambda tr: tr.topic), (u1, u2)):
+        assert np.array_equal(tr.xyz, truth[: len(tr)])
+        n += len(tr)
+    assert abs(n - len(t)) <= 2  # half the file: half the messages, up to the one the cut went through
 
 
 def _rosbags_bag(tmp_path, n=300, zstd=False):
