@@ -55,6 +55,8 @@ GRIPPER_NAME_RULES = (r"/uav(\d+)/gripper/status", r"/uav(\d+)/mrs_gripper/gripp
 
 # Logs at least this large report their reading progress (the CLI shows a bar when stderr is a terminal).
 PROGRESS_STEP = 4 * 2**20
+# A damaged chunk record at most this far from the end of the file is read back for its readable part.
+MAX_CUT_CHUNK = 256 * 2**20
 PROGRESS_MIN_BYTES = int(os.environ.get("DUALCARRY_PROGRESS_MIN_BYTES", 16 * 2**20))
 
 
@@ -240,9 +242,8 @@ class _Pass:
         self.kinds: dict[int, int] = {}
         self.raw: dict[int, list[tuple[int, bytes]]] = {}
         self.json_pending: set[int] = set()
-        self.json_role: dict[int, str] = {}
         self.damage = Damage()
-        self.lost_index: dict[int, int] | None = None  # per-channel message counts of a skipped chunk
+        self.after_lost_chunk = False  # the Message Index records after a skipped chunk count its messages
         self.messages_lost_known = 0
         self.messages_lost_unknown = False
         self.t_first: int | None = None
@@ -283,13 +284,13 @@ class _Pass:
                     self.kinds[cid] = IGNORE
                     self.scanner.set_channel(cid, IGNORE)
                     continue
-                self.json_role[cid] = role
                 self.info[cid].role = role
             if self.kinds.get(cid) == RAW:
                 self.raw.setdefault(cid, []).append((log_time, data))
 
     # -- records ------------------------------------------------------------------------------------------
-    def scan_records(self, data: bytes, where: str) -> tuple[int, str | None]:
+    def scan_records(self, data: bytes, where: str) -> tuple[int, int, str | None]:
+        """Scans a chunk's records: (messages, bytes of whole records, why the scan stopped early or None)."""
         from mcap.data_stream import ReadDataStream
         from mcap.records import Channel, Schema
 
@@ -351,10 +352,10 @@ class _Pass:
         self.damage.warnings.append(f"{why}: skipped, the messages it holds are lost")
         self.damage.chunks_lost += 1
         self.damage.bytes_lost += chunk.uncompressed_size
-        self.lost_index = {}
+        self.after_lost_chunk = True
 
     def run(self) -> None:
-        from mcap.exceptions import InvalidMagic, McapError
+        from mcap.exceptions import InvalidMagic
         from mcap.records import Channel, Chunk, DataEnd, Footer, Message, MessageIndex, Schema, Statistics
         summary = _read_summary(self.path)
         if summary is not None and summary.statistics is not None:
@@ -380,16 +381,15 @@ class _Pass:
                         raise InputError(f"{self.path}: not an MCAP file (bad magic)") from None
                     self.cut(handle, offset, "the closing magic is damaged")
                     break
-                except (McapError, struct.error, UnicodeDecodeError, ValueError, KeyError, OverflowError,
-                        MemoryError) as err:
+                except Exception as err:  # McapError, struct.error, UnicodeDecodeError...: damage, not a crash
                     offset = max(offset, 8)  # the opening magic was read: the first record is damaged
                     self.cut(handle, offset, f"{type(err).__name__}: {err}".rstrip(": "))
                     break
                 if isinstance(record, Chunk):
-                    self.lost_index = None
+                    self.after_lost_chunk = False
                     self.chunk(record, offset, partial=False)
                 elif isinstance(record, (_IndexCount, MessageIndex)):
-                    if self.lost_index is not None:
+                    if self.after_lost_chunk:
                         self.messages_lost_known += (record.count if isinstance(record, _IndexCount)
                                                      else len(record.records))
                 elif isinstance(record, Schema):
@@ -397,7 +397,7 @@ class _Pass:
                 elif isinstance(record, Channel):
                     self.add_channel(record)
                 elif isinstance(record, Message):
-                    self.lost_index = None
+                    self.after_lost_chunk = False
                     if record.channel_id not in self.info:
                         self.scanner.set_channel(record.channel_id, IGNORE)
                     got = self.scanner.add_message(record.channel_id, record.log_time, record.data)
@@ -407,7 +407,7 @@ class _Pass:
                     if got is not None:
                         self.take_raw([got])
                 elif isinstance(record, (DataEnd, Statistics)):
-                    self.lost_index = None
+                    self.after_lost_chunk = False
                     self.data_end_seen = True
                 elif isinstance(record, Footer):
                     footer = True
@@ -430,8 +430,10 @@ class _Pass:
         """The pass stopped at ``offset``: recover what a cut chunk still holds, describe the loss."""
         self.damage.truncated = True
         handle.seek(offset)
-        rest = handle.read()
-        if len(rest) >= 9 and rest[0] == 0x06:
+        rest = handle.read(9)
+        if len(rest) == 9 and rest[0] == 0x06 and self.size - offset <= MAX_CUT_CHUNK:
+            handle.seek(offset)
+            rest = handle.read()
             chunk, declared = _parse_cut_chunk(rest)
             missing = declared + 9 - len(rest)
             if chunk is not None and missing > 0:
