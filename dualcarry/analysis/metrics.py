@@ -14,6 +14,7 @@ from .reading import FlightLog, GripperTrack
 
 GAP_FACTOR = 5.0  # an interval longer than GAP_FACTOR x the track's median interval is a gap
 SYNC_WINDOW = 10.0  # s: how far from the expected trajectory time the projection searches
+MAX_SAMPLES = 50_000_000  # about 5 days at 100 Hz
 SYNC_MIN_SPEED = 0.05  # m/s: below this planned speed the time along a trajectory is ambiguous
 
 
@@ -83,6 +84,9 @@ def align(log: FlightLog, max_gap: float | None = None) -> Aligned:
     medians = [float(np.median(np.diff(t))) for _, t, _ in tracks]
     dt = max(min(medians), 1e-4)
     n = int(np.floor((end - start) / dt + 1e-9)) + 1
+    if n > MAX_SAMPLES:
+        raise JobFailed(f"the tracks overlap for {end - start:.1f} s at a {dt:g} s step: more than {MAX_SAMPLES} "
+                        "samples; check the stamps (--time log uses the log time)")
     grid = start + dt * np.arange(n)
     valid = np.ones(n, dtype=bool)
     gaps: list[Gap] = []
