@@ -35,3 +35,8 @@ def main() -> None:
     Example:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
     """
+
+
+from .gripper_cmd import gripper as _gripper  # noqa: E402
+
+main.add_command(_gripper)

@@ -1,0 +1,409 @@
+"""`dualcarry gripper ...`: the magnetic gripper over UART (SPEC §4). Thin: parse, call dualcarry.gripper, print."""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+import sys
+import time
+
+import click
+
+from ..errors import InputError, JobFailed
+from ..fileio import atomic_write
+from ..gripper import device as dev
+from ..gripper import flashing, hostconfig, image as img, ports as portmod, record, tune as tunemod
+from ..gripper.emulator import KEYS_HELP, Emulator, run_interactive
+from ..gripper.protocol import EEPROM_SIZE, Thresholds
+
+
+def _int(text: str, what: str) -> int:
+    try:
+        return int(text, 0)
+    except ValueError:
+        raise InputError(f"{what}: not a number: {text!r} (decimal, or hex like 0x10)") from None
+
+
+def _emit(ctx_json: bool, data, text: str) -> None:
+    click.echo(json.dumps(data, sort_keys=True) if ctx_json else text)
+
+
+def device_options(func):
+    """--port/--baud/--dialect/--timeout/--retries/--json, and opens the Gripper as ``gripper``."""
+
+    @click.option("--port", "-p", default=None, metavar="PORT",
+                  help="Serial device or pyserial URL (socket://, loop://). Default: $DUALCARRY_PORT, else the "
+                       "one USB serial adapter present.")
+    @click.option("--baud", default=dev.DEFAULT_BAUD, show_default=True, type=click.IntRange(min=1))
+    @click.option("--dialect", type=click.Choice(["thesis", "mrs"]), default="thesis", show_default=True)
+    @click.option("--timeout", default=dev.DEFAULT_TIMEOUT, show_default=True, type=click.FloatRange(min=0.001),
+                  help="Seconds to wait for each answer.")
+    @click.option("--retries", default=dev.DEFAULT_RETRIES, show_default=True, type=click.IntRange(min=0),
+                  help="Times a request is sent again after no confirmed answer.")
+    @click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+    @functools.wraps(func)
+    def wrapper(port, baud, dialect, timeout, retries, as_json, **kwargs):
+        port = portmod.find_port(port)
+        thresholds = baseline = None
+        if dialect == "mrs":
+            thresholds = hostconfig.thresholds()
+            baseline = hostconfig.baseline(port)
+        with dev.Gripper(port, baud=baud, dialect=dialect, timeout=timeout, retries=retries, thresholds=thresholds,
+                         baseline=baseline) as gripper:
+            return func(gripper=gripper, as_json=as_json, **kwargs)
+
+    return wrapper
+
+
+def _status_text(s: dev.Status) -> str:
+    yn = lambda b: "yes" if b else "no"  # noqa: E731
+    lines = [f"gripper   {'on' if s.gripper_on else 'off'}",
+             f"holding   {yn(s.holding)} (magnet 1 sees object: {yn(s.magnet1)}, magnet 2: {yn(s.magnet2)})"]
+    if s.joint_locked is not None:
+        lines.append(f"joint     {'locked' if s.joint_locked else 'free'}")
+    lines.append(f"hall      {s.hall1} {s.hall2} (sum {s.hall1 + s.hall2})")
+    t = s.thresholds
+    lines.append("thresholds " + (f"on={t.on} off={t.off} relative={t.relative}" if t else
+                                  "none set on this computer (mrs: the gripper's own decision is shown)"))
+    return "\n".join(lines)
+
+
+@click.group("gripper")
+def gripper() -> None:
+    """Drive the magnetic gripper over UART (SPEC §4): status, on/off, joint, thresholds, EEPROM, monitor,
+    and an emulated gripper to try it all without hardware.
+
+    \b
+    Example:
+      dualcarry gripper emulate &          # prints a device path, e.g. /dev/pts/3
+      dualcarry gripper status --port /dev/pts/3
+    """
+
+
+@gripper.command("ports")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+def ports_cmd(as_json: bool) -> None:
+    """List serial ports; USB adapters are the auto-detect candidates.
+
+    \b
+    Example:
+      dualcarry gripper ports
+    """
+    found = portmod.list_ports()
+    if as_json:
+        click.echo(json.dumps(found, sort_keys=True))
+        return
+    if not found:
+        click.echo("no serial ports found")
+    for p in found:
+        mark = "usb" if p["usb"] else "   "
+        ids = f" [{p['vid']}:{p['pid']}]" if p["usb"] else ""
+        click.echo(f"{mark} {p['device']}  {p['description']}{ids}")
+
+
+@gripper.command("status")
+@device_options
+def status_cmd(gripper: dev.Gripper, as_json: bool) -> None:
+    """Show on/off, holding (per magnet), joint, Hall values and thresholds.
+
+    \b
+    Example:
+      dualcarry gripper status --port /dev/ttyUSB0 --json
+    """
+    s = gripper.status()
+    _emit(as_json, s.as_dict(), _status_text(s))
+
+
+def _power(on: bool):
+    def cmd(gripper: dev.Gripper, as_json: bool) -> None:
+        s = gripper.set_power(on)
+        if gripper.dialect == "mrs" and on and gripper.baseline is not None:
+            hostconfig.store(gripper.port, baseline=gripper.baseline)
+        _emit(as_json, s.as_dict(), f"gripper switched {'on' if on else 'off'}\n{_status_text(s)}")
+    return cmd
+
+
+gripper.command("on", help="Switch the magnets on (mrs: with calibration).\n\n\b\nExample:\n  "
+                "dualcarry gripper on --port /dev/ttyUSB0")(device_options(_power(True)))
+gripper.command("off", help="Switch the magnets off (the object drops).\n\n\b\nExample:\n  "
+                "dualcarry gripper off --port /dev/ttyUSB0")(device_options(_power(False)))
+
+
+@gripper.command("joint")
+@click.argument("state", type=click.Choice(["lock", "free"]))
+@device_options
+def joint_cmd(gripper: dev.Gripper, as_json: bool, state: str) -> None:
+    """Lock the joint (single-UAV carrying) or free it (hanging on its string, for two UAVs).
+
+    \b
+    Example:
+      dualcarry gripper joint free --port /dev/ttyUSB0
+    """
+    s = gripper.set_joint(state == "lock")
+    _emit(as_json, s.as_dict(), f"joint {'locked' if state == 'lock' else 'free'}\n{_status_text(s)}")
+
+
+def _thr_text(t: Thresholds) -> str:
+    return f"on={t.on} off={t.off} relative={t.relative}"
+
+
+@gripper.command("get-thresholds")
+@device_options
+def get_thresholds_cmd(gripper: dev.Gripper, as_json: bool) -> None:
+    """Print the attach thresholds in force (mrs: the ones kept on this computer).
+
+    \b
+    Example:
+      dualcarry gripper get-thresholds --port /dev/ttyUSB0
+    """
+    t = gripper.get_thresholds()
+    _emit(as_json, t.as_dict(), _thr_text(t))
+
+
+@gripper.command("set-thresholds")
+@click.option("--on", "on_", required=True, type=int, help="Sum of Hall values at or below which it holds.")
+@click.option("--off", required=True, type=int, help="Sum at or above which it lets go (needs on < off).")
+@click.option("--relative", required=True, type=int, help="Change of one magnet's value that means 'sees it'.")
+@device_options
+def set_thresholds_cmd(gripper: dev.Gripper, as_json: bool, on_: int, off: int, relative: int) -> None:
+    """Store the attach thresholds (read back and confirmed; mrs: kept on this computer).
+
+    \b
+    Example:
+      dualcarry gripper set-thresholds --on 600 --off 850 --relative 150 --port /dev/ttyUSB0
+    """
+    t = gripper.set_thresholds(Thresholds(on_, off, relative))
+    where = "gripper EEPROM 0x0010"
+    if gripper.dialect == "mrs":
+        where = str(hostconfig.store(thresholds=t))
+    _emit(as_json, {**t.as_dict(), "stored_in": where}, f"thresholds set and confirmed: {_thr_text(t)} ({where})")
+
+
+@gripper.group("eeprom")
+def eeprom() -> None:
+    """Read or write EEPROM bytes (thesis dialect).
+
+    \b
+    Example:
+      dualcarry gripper eeprom read 0x10 6 --port /dev/ttyUSB0
+    """
+
+
+def _hexdump(addr: int, data: bytes) -> str:
+    lines = []
+    for off in range(0, len(data), 16):
+        chunk = data[off:off + 16]
+        lines.append(f"{addr + off:04X}  {chunk.hex(' ')}")
+    return "\n".join(lines)
+
+
+@eeprom.command("read")
+@click.argument("addr")
+@click.argument("count", required=False, default="1")
+@device_options
+def eeprom_read_cmd(gripper: dev.Gripper, as_json: bool, addr: str, count: str) -> None:
+    """Read COUNT bytes (default 1) from ADDR.
+
+    \b
+    Example:
+      dualcarry gripper eeprom read 0x0010 6 --port /dev/ttyUSB0
+    """
+    a, n = _int(addr, "ADDR"), _int(count, "COUNT")
+    dev.check_range(a, n)
+    data = flashing.read_eeprom(gripper, a, n)
+    _emit(as_json, {"addr": a, "data": data.hex()}, _hexdump(a, data))
+
+
+def _parse_hex(text: str) -> bytes:
+    clean = re.sub(r"[\s,:]|0x", "", text.strip().lower())
+    try:
+        data = bytes.fromhex(clean)
+    except ValueError:
+        raise InputError(f"HEXBYTES: not hexadecimal bytes: {text!r} (e.g. 'de ad be ef' or deadbeef)") from None
+    if not data:
+        raise InputError("HEXBYTES: no bytes given")
+    return data
+
+
+@eeprom.command("write")
+@click.argument("addr")
+@click.argument("hexbytes", nargs=-1, required=True)
+@device_options
+def eeprom_write_cmd(gripper: dev.Gripper, as_json: bool, addr: str, hexbytes: tuple[str, ...]) -> None:
+    """Write HEXBYTES at ADDR, each 32-byte frame confirmed by its read-back.
+
+    \b
+    Example:
+      dualcarry gripper eeprom write 0x0100 de ad be ef --port /dev/ttyUSB0
+    """
+    a = _int(addr, "ADDR")
+    data = _parse_hex(" ".join(hexbytes))
+    dev.check_range(a, len(data))
+    gripper.eeprom_write(a, data)
+    _emit(as_json, {"addr": a, "written": len(data)}, f"wrote and confirmed {len(data)} bytes at 0x{a:04X}")
+
+
+def _progress(label: str, enabled: bool):
+    """A progress callback drawing a bar on stderr (only on a terminal)."""
+    state = {"bar": None, "phase": None}
+    if not enabled or not sys.stderr.isatty():
+        return None, lambda: None
+
+    def cb(done: int, total: int, phase: str) -> None:
+        if state["phase"] != phase:
+            if state["bar"] is not None:
+                state["bar"].render_finish()
+            state["bar"] = click.progressbar(length=total, label=f"{label} {phase}", file=sys.stderr)
+            state["phase"] = phase
+            state["done"] = 0
+        state["bar"].update(done - state["done"])
+        state["done"] = done
+
+    def finish() -> None:
+        if state["bar"] is not None:
+            state["bar"].render_finish()
+    return cb, finish
+
+
+@gripper.command("dump")
+@click.argument("file", type=click.Path(dir_okay=False))
+@device_options
+def dump_cmd(gripper: dev.Gripper, as_json: bool, file: str) -> None:
+    """Save the whole 1024-byte EEPROM to FILE (raw; Intel HEX when FILE ends in .hex).
+
+    \b
+    Example:
+      dualcarry gripper dump eeprom.bin --port /dev/ttyUSB0
+    """
+    cb, finish = _progress("dump", not as_json)
+    try:
+        data = flashing.read_eeprom(gripper, 0, EEPROM_SIZE, progress=cb)
+    finally:
+        finish()
+    as_hex = img.is_hex_path(file)
+    with atomic_write(file, "w" if as_hex else "wb") as fh:
+        fh.write(img.to_intel_hex(data) if as_hex else data)
+    _emit(as_json, {"file": file, "size": len(data), "format": "hex" if as_hex else "raw"},
+          f"saved {len(data)} bytes to {file}")
+
+
+@gripper.command("flash")
+@click.argument("image", type=click.Path(dir_okay=False))
+@click.option("--verify-only", is_flag=True, help="Only compare the EEPROM with IMAGE, write nothing.")
+@click.option("--format", "fmt", type=click.Choice(["auto", "raw", "hex"]), default="auto", show_default=True)
+@click.option("--base", default="0", help="Address a raw image starts at.", show_default=True)
+@device_options
+def flash_cmd(gripper: dev.Gripper, as_json: bool, image: str, verify_only: bool, fmt: str, base: str) -> None:
+    """Write IMAGE (raw binary or Intel HEX) into the EEPROM and verify every byte; on failure name the
+    verified and the unverified address ranges (exit 1).
+
+    \b
+    Example:
+      dualcarry gripper flash settings.hex --port /dev/ttyUSB0
+    """
+    im = img.load_image(image, base=_int(base, "--base"), fmt=fmt)
+    cb, finish = _progress("flash", not as_json)
+    try:
+        rep = flashing.flash(gripper, im, verify_only=verify_only, progress=cb)
+    except flashing.FlashFailed as err:
+        finish()
+        if as_json:
+            click.echo(json.dumps(err.report.as_dict(), sort_keys=True))
+        raise
+    finish()
+    _emit(as_json, rep.as_dict(), rep.summary() + f" ({rep.attempts} frames, {rep.failed_attempts} retried, "
+                                                 f"{rep.elapsed:.1f} s)")
+
+
+@gripper.command("monitor")
+@click.option("--record", "record_path", type=click.Path(dir_okay=False), default=None,
+              help="Also record the status to this MCAP file (JSON on /gripper/status, SPEC §5).")
+@click.option("--duration", type=click.FloatRange(min=0), default=None, help="Stop after this many seconds.")
+@click.option("--count", type=click.IntRange(min=1), default=None, help="Stop after this many samples.")
+@device_options
+def monitor_cmd(gripper: dev.Gripper, as_json: bool, record_path: str | None, duration: float | None,
+                count: int | None) -> None:
+    """Show the live Hall values and attached state until Ctrl-C (or --duration/--count).
+
+    \b
+    Example:
+      dualcarry gripper monitor --record hall.mcap --port /dev/ttyUSB0
+    """
+    def show(sample: dev.Sample) -> None:
+        if as_json:
+            click.echo(json.dumps({"t": round(sample.t, 3), **sample.record(), "magnet1": sample.magnet1,
+                                   "magnet2": sample.magnet2}, sort_keys=True))
+        else:
+            click.echo(f"{sample.t:8.2f} s  hall {sample.hall1:6d} {sample.hall2:6d}  sum {sample.hall1 + sample.hall2:6d}"
+                       f"  {'on ' if sample.gripper_on else 'off'}  {'HOLDING' if sample.gripping_object else 'free'}")
+
+    if record_path is None:
+        for sample in gripper.samples(duration, count):
+            show(sample)
+        return
+    with record.recording(record_path) as rec:
+        for sample in gripper.samples(duration, count):
+            rec.write(sample.record())
+            show(sample)
+    click.echo(f"recorded {rec.count} samples to {record_path}", err=True)
+
+
+@gripper.command("tune")
+@click.argument("log", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+def tune_cmd(log: str, as_json: bool) -> None:
+    """Suggest on/off/relative thresholds from Hall values recorded with and without the object, and the
+    margins they leave.
+
+    \b
+    Example:
+      dualcarry gripper monitor --record hall.mcap --duration 20   # hold the object, then take it away
+      dualcarry gripper tune hall.mcap
+    """
+    sug = tunemod.suggest(record.read_status(log))
+    t = sug.thresholds
+    if as_json:
+        click.echo(json.dumps(sug.as_dict(), sort_keys=True))
+        return
+    click.echo(f"suggested thresholds: on={t.on} off={t.off} relative={t.relative}")
+    click.echo(f"  {sug.samples_with} samples with the object (sum up to {sug.sum_with_max:.0f}), "
+               f"{sug.samples_without} without (sum down to {sug.sum_without_min:.0f})")
+    click.echo(f"  margins: on {sug.on_margin:g} above the object's sums, off {sug.off_margin:g} below the free "
+               f"sums, hysteresis {sug.hysteresis}")
+    click.echo(f"  relative: magnet noise up to {sug.noise:g}, object changes a magnet by at least "
+               f"{sug.attach_deviation:g}: margin {sug.relative_margin:g} each side"
+               + ("  (WARNING: no margin, the relative rule will misfire)" if sug.relative_margin <= 0 else ""))
+    click.echo(f"  apply: dualcarry gripper set-thresholds --on {t.on} --off {t.off} --relative {t.relative}")
+
+
+@gripper.command("emulate")
+@click.option("--dialect", type=click.Choice(["thesis", "mrs"]), default="thesis", show_default=True)
+@click.option("--eeprom", "eeprom_path", type=click.Path(dir_okay=False), default=None,
+              help="Load the EEPROM from FILE and keep it there (1024 bytes; created if missing).")
+@click.option("--faults", type=click.FloatRange(0, 1), default=0.0, show_default=True,
+              help="Share of bytes each way dropped, bit-flipped or followed by garbage; also of late replies.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the noise and the faults.")
+@click.option("--link", type=click.Path(dir_okay=False), default=None,
+              help="Also make a symlink to the device at this path (a stable --port).")
+def emulate_cmd(dialect: str, eeprom_path: str | None, faults: float, seed: int, link: str | None) -> None:
+    """Run an emulated gripper on a pseudo-terminal; prints its device path (first line of stdout).
+    Control it with keys (terminal) or lines on stdin: attach [1|2], detach [1|2], toggle 1|2, faults RATE,
+    state, vanish, quit.
+
+    \b
+    Example:
+      dualcarry gripper emulate --eeprom gripper.eeprom --faults 0.01
+    """
+    emu = Emulator(dialect, eeprom_path=eeprom_path, faults=faults, seed=seed, link=link)
+    emu.start()
+    try:
+        click.echo(emu.port)
+        sys.stdout.flush()
+        click.echo(f"emulated {dialect} gripper on {emu.port}" + (f" (link {link})" if link else "")
+                   + f"; {KEYS_HELP}; Ctrl-C stops", err=True)
+        run_interactive(emu, echo=lambda text: click.echo(text, err=True))
+    finally:
+        emu.stop()
+    if emu.vanished.is_set():
+        raise JobFailed("the emulated port was closed (vanish)")

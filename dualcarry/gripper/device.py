@@ -1,0 +1,363 @@
+"""The computer's side of the gripper link: a client on pyserial with timeouts, retries and read-back checks.
+
+Every request is sent, then the incoming stream is decoded until a frame arrives that *confirms* it (not just
+any frame of the right code: unsolicited attached states and Hall values arrive at 10 Hz in between); without
+one before ``timeout`` the request is sent again, ``retries`` times. A failure raises ``DeviceError`` (exit 1);
+a port that cannot be opened raises ``InputError`` (exit 2: wrong path) or ``DeviceError``.
+"""
+
+from __future__ import annotations
+
+import errno
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterator
+
+import serial
+
+from ..errors import InputError, JobFailed
+from . import protocol as p
+
+DEFAULT_BAUD = 115200
+DEFAULT_TIMEOUT = 0.5   # s per attempt: a 32-byte AVR EEPROM write alone takes ~110 ms
+DEFAULT_RETRIES = 5     # re-sends after the first attempt
+IDLE_GAP = 0.02         # s of silence after which a half-received frame is taken as torn
+STREAM_WAIT = 0.5       # s at least to wait for the 10 Hz unsolicited frames
+
+
+class DeviceError(JobFailed):
+    """The gripper did not answer, answered wrongly, or its port failed (exit 1)."""
+
+
+class PortGone(DeviceError):
+    """The port vanished or failed while in use."""
+
+
+def open_port(port: str, baud: int = DEFAULT_BAUD) -> serial.SerialBase:
+    """Open a device path or a pyserial URL (socket://, loop://, ...) with one-line errors."""
+    try:
+        return serial.serial_for_url(port, baudrate=baud, timeout=0.01, write_timeout=2.0)
+    except serial.SerialException as err:
+        code = getattr(err, "errno", None)
+        reason = str(err)
+        if code == errno.ENOENT or "No such file" in reason:
+            raise InputError(f"no serial port at {port} (wrong path? `dualcarry gripper ports` lists them)") from None
+        if code in (errno.EACCES, errno.EPERM) or "Permission denied" in reason:
+            raise DeviceError(f"permission denied opening {port}: add yourself to the group that owns it "
+                              f"(often `dialout`) or fix its permissions") from None
+        raise DeviceError(f"cannot open {port}: {reason}") from None
+    except ValueError as err:
+        raise InputError(f"cannot open {port}: {err}") from None
+    except OSError as err:
+        raise DeviceError(f"cannot open {port}: {err.strerror or err}") from None
+
+
+@dataclass
+class Status:
+    gripper_on: bool
+    holding: bool
+    magnet1: bool
+    magnet2: bool
+    joint_locked: bool | None
+    hall1: int
+    hall2: int
+    thresholds: p.Thresholds | None
+    dialect: str
+
+    def as_dict(self) -> dict:
+        return {"dialect": self.dialect, "gripper_on": self.gripper_on, "holding": self.holding,
+                "magnet1": self.magnet1, "magnet2": self.magnet2, "joint_locked": self.joint_locked,
+                "hall1": self.hall1, "hall2": self.hall2,
+                "thresholds": None if self.thresholds is None else self.thresholds.as_dict()}
+
+
+@dataclass
+class Sample:
+    """One status sample of the stream (what `monitor` shows and records)."""
+
+    t: float
+    gripper_on: bool
+    gripping_object: bool
+    hall1: int
+    hall2: int
+    magnet1: bool = False
+    magnet2: bool = False
+
+    def record(self) -> dict:
+        """The SPEC §5 JSON form."""
+        return {"gripper_on": self.gripper_on, "gripping_object": self.gripping_object, "hall1": self.hall1,
+                "hall2": self.hall2}
+
+
+@dataclass
+class Gripper:
+    """A gripper on ``port``. ``dialect`` "thesis" or "mrs"; for mrs, ``thresholds`` and ``baseline`` are the
+    computer-side decision's parameters (SPEC §4: the MBZIRC gripper has none of its own)."""
+
+    port: str
+    baud: int = DEFAULT_BAUD
+    dialect: str = "thesis"
+    timeout: float = DEFAULT_TIMEOUT
+    retries: int = DEFAULT_RETRIES
+    thresholds: p.Thresholds | None = None
+    baseline: tuple[int, int] | None = None
+    on_frame: Callable[[object], None] | None = None
+    _ser: serial.SerialBase | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.dialect not in p.DIALECTS:
+            raise InputError(f"unknown dialect {self.dialect!r} (thesis or mrs)")
+        if self.timeout <= 0 or self.retries < 0:
+            raise InputError("timeout must be positive and retries not negative")
+        self._decoder = p.Decoder(self.dialect, "host")
+        self.attached: p.AttachedState | None = None
+        self.hall: p.HallValues | None = None
+        self.mrs: p.MrsStatus | None = None
+        self._holding = False  # mrs: the computer-side decision
+        self.attempts = 0
+        self.failed_attempts = 0
+        self.heard_since_last_attempt = False
+        self.last_heard = time.monotonic()
+        self._ser = open_port(self.port, self.baud)
+
+    def close(self) -> None:
+        if self._ser is not None:
+            try:
+                self._ser.close()
+            except (OSError, serial.SerialException):
+                pass
+            self._ser = None
+
+    def __enter__(self) -> "Gripper":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------------------------------ transport
+    def _write(self, data: bytes) -> None:
+        try:
+            self._ser.write(data)
+            self._ser.flush()
+        except (OSError, serial.SerialException) as err:
+            raise PortGone(f"port {self.port} failed while writing ({err}): was it unplugged?") from None
+
+    def _read_frames(self, deadline: float, give_up_on_garbage: bool = False) -> Iterator[object]:
+        """Typed messages as they arrive until ``deadline``. With ``give_up_on_garbage`` (an attempt of a
+        request) it returns early once damaged bytes arrived and the line went quiet after them, at least a
+        quarter of the timeout after the start: the answer was most likely among the damaged bytes."""
+        start = last_byte = time.monotonic()
+        gap = min(IDLE_GAP, self.timeout / 2)
+        discarded0 = self._decoder.discarded
+        while True:
+            now = time.monotonic()
+            if now >= deadline:
+                return
+            try:
+                self._ser.timeout = min(deadline - now, gap)
+                chunk = self._ser.read(max(1, self._ser.in_waiting))
+            except (OSError, serial.SerialException) as err:
+                raise PortGone(f"port {self.port} failed while reading ({err}): was it unplugged?") from None
+            now = time.monotonic()
+            if chunk:
+                self.heard_since_last_attempt = True
+                self.last_heard = last_byte = now
+                frames = self._decoder.feed(chunk)
+            elif self._decoder.pending and now - last_byte >= gap:
+                frames = self._decoder.flush()
+            else:
+                frames = []
+                if (give_up_on_garbage and self._decoder.discarded > discarded0 and now - last_byte >= gap
+                        and now - start >= self.timeout / 4):
+                    return
+            for frame in frames:
+                msg = p.parse(frame, self.dialect)
+                if msg is None:
+                    continue
+                self._note(msg)
+                yield msg
+
+    def _note(self, msg) -> None:
+        if isinstance(msg, p.AttachedState):
+            self.attached = msg
+        elif isinstance(msg, p.HallValues):
+            self.hall = msg
+        elif isinstance(msg, p.MrsStatus):
+            if self.mrs is not None and msg.gripper_on and not self.mrs.gripper_on:
+                self.baseline = (msg.hall1, msg.hall2)  # switched on while we watched
+            if not msg.gripper_on:
+                self._holding = False
+            elif self.thresholds is not None:
+                self._holding = p.attach_decision(self._holding, True, (msg.hall1, msg.hall2), self.baseline,
+                                                  self.thresholds)[0]
+            self.mrs = msg
+        if self.on_frame is not None:
+            self.on_frame(msg)
+
+    def request(self, frame: bytes, confirm: Callable[[object], object], what: str):
+        """Send ``frame`` until a received message makes ``confirm`` return something other than None."""
+        if self._ser is None:
+            raise DeviceError("port is closed")
+        for attempt in range(self.retries + 1):
+            self.attempts += 1
+            self.heard_since_last_attempt = False
+            self._write(frame)
+            for msg in self._read_frames(time.monotonic() + self.timeout, give_up_on_garbage=True):
+                result = confirm(msg)
+                if result is not None:
+                    return result
+            self.failed_attempts += 1
+        raise DeviceError(f"no confirmed answer from the gripper on {self.port} to {what} after "
+                          f"{self.retries + 1} attempts ({self.timeout:g} s each)")
+
+    def wait_for(self, confirm: Callable[[object], object], what: str, wait: float | None = None):
+        """Wait for an unsolicited message (the 10 Hz stream) that ``confirm`` accepts."""
+        wait = max(STREAM_WAIT, self.timeout * (self.retries + 1)) if wait is None else wait
+        for msg in self._read_frames(time.monotonic() + wait):
+            result = confirm(msg)
+            if result is not None:
+                return result
+        raise DeviceError(f"the gripper on {self.port} sent no {what} within {wait:g} s "
+                          f"(wrong port, baud rate or dialect?)")
+
+    def _need_thesis(self, what: str) -> None:
+        if self.dialect != "thesis":
+            raise InputError(f"{what} is not available in the mrs dialect (the MBZIRC gripper has no "
+                             f"{'EEPROM' if 'EEPROM' in what or 'flash' in what or 'dump' in what else 'such command'})")
+
+    # ------------------------------------------------------------------------------------------ commands
+    def set_power(self, on: bool) -> Status:
+        """Switch the magnets on or off; confirmed by a status showing the new state."""
+        if self.dialect == "mrs":
+            self.request(p.mrs_request(p.MRS_ON_CALIBRATE if on else p.MRS_OFF),
+                         lambda m: m if isinstance(m, p.MrsStatus) and m.gripper_on == on else None,
+                         f"switching {'on' if on else 'off'}")
+            if on:
+                first = self.wait_for(lambda m: m if isinstance(m, p.MrsStatus) and m.gripper_on else None,
+                                      "status")
+                self.baseline = (first.hall1, first.hall2)
+            return self.status()
+        self.request(p.power_request(on),
+                     lambda m: m if isinstance(m, p.AttachedState) and m.gripper_on == on else None,
+                     f"switching {'on' if on else 'off'}")
+        return self.status()
+
+    def set_joint(self, locked: bool) -> Status:
+        self._need_thesis("joint")
+        self.request(p.joint_request(locked),
+                     lambda m: m if isinstance(m, p.AttachedState) and m.joint_locked == locked else None,
+                     f"{'locking' if locked else 'freeing'} the joint")
+        return self.status()
+
+    def get_thresholds(self) -> p.Thresholds:
+        if self.dialect == "mrs":
+            if self.thresholds is None:
+                raise DeviceError("no computer-side thresholds set for the mrs dialect yet "
+                                  "(`dualcarry gripper set-thresholds --dialect mrs ...`)")
+            return self.thresholds
+        return self.request(p.thresholds_request(), lambda m: m if isinstance(m, p.Thresholds) else None,
+                            "a thresholds query")
+
+    def set_thresholds(self, thresholds: p.Thresholds) -> p.Thresholds:
+        """Store thresholds on the gripper; confirmed by the threshold values it answers with."""
+        validate_thresholds(thresholds)
+        if self.dialect == "mrs":
+            self.thresholds = thresholds
+            return thresholds
+        got = self.request(p.thresholds_request(thresholds),
+                           lambda m: m if isinstance(m, p.Thresholds) and m == thresholds else None,
+                           "setting the thresholds")
+        return got
+
+    def status(self) -> Status:
+        if self.dialect == "mrs":
+            m = self.wait_for(lambda m: m if isinstance(m, p.MrsStatus) else None, "status")
+            holding = m.gripping_object if self.thresholds is None else self._holding
+            sees = (False, False)
+            if self.thresholds is not None and self.baseline is not None and m.gripper_on:
+                sees = tuple(abs(h - b) >= self.thresholds.relative
+                             for h, b in zip((m.hall1, m.hall2), self.baseline))
+            return Status(m.gripper_on, holding, sees[0], sees[1], None, m.hall1, m.hall2, self.thresholds, "mrs")
+        thresholds = self.get_thresholds()
+        self.attached = self.hall = None
+        self.wait_for(lambda m: True if self.attached is not None and self.hall is not None else None,
+                      "attached state and Hall values")
+        a, h = self.attached, self.hall
+        return Status(a.gripper_on, a.holding, a.magnet1, a.magnet2, a.joint_locked, h.hall1, h.hall2, thresholds,
+                      "thesis")
+
+    def eeprom_read(self, addr: int, count: int) -> bytes:
+        """Read ``count`` bytes from ``addr`` in frames of up to 32 bytes."""
+        self._need_thesis("EEPROM read")
+        check_range(addr, count)
+        out = bytearray()
+        while len(out) < count:
+            n = min(p.MAX_CHUNK, count - len(out))
+            out += self._read_chunk(addr + len(out), n)
+        return bytes(out)
+
+    def _read_chunk(self, addr: int, n: int) -> bytes:
+        return self.request(p.eeprom_read_request(addr, n),
+                            lambda m: m.data if isinstance(m, p.EepromData) and m.addr == addr and len(m.data) == n
+                            else None, f"reading EEPROM 0x{addr:04X}+{n}")
+
+    def _write_chunk(self, addr: int, data: bytes) -> None:
+        self.request(p.eeprom_write_request(addr, data),
+                     lambda m: True if isinstance(m, p.EepromData) and m.addr == addr and m.data == data else None,
+                     f"writing EEPROM 0x{addr:04X}+{len(data)}")
+
+    def eeprom_write(self, addr: int, data: bytes) -> None:
+        """Write ``data`` at ``addr`` in frames of up to 32 bytes, each confirmed by its read-back reply."""
+        self._need_thesis("EEPROM write")
+        check_range(addr, len(data))
+        for off in range(0, len(data), p.MAX_CHUNK):
+            self._write_chunk(addr + off, data[off:off + p.MAX_CHUNK])
+
+    def dump(self) -> bytes:
+        self._need_thesis("dump")
+        return self.eeprom_read(0, p.EEPROM_SIZE)
+
+    def samples(self, duration: float | None = None, count: int | None = None) -> Iterator[Sample]:
+        """The status stream: one Sample per Hall values frame (thesis) or status frame (mrs), until
+        ``duration`` seconds or ``count`` samples (None: forever)."""
+        t0 = time.monotonic()
+        end = float("inf") if duration is None else t0 + duration
+        n = 0
+        last = t0
+        while count is None or n < count:
+            now = time.monotonic()
+            if now >= end:
+                return
+            if now - last > max(STREAM_WAIT, self.timeout * (self.retries + 1)):
+                raise DeviceError(f"the gripper on {self.port} sends no status (wrong port, baud rate or dialect?)")
+            for msg in self._read_frames(min(end, now + 0.1)):
+                sample = None
+                if isinstance(msg, p.HallValues) and self.attached is not None:
+                    a = self.attached
+                    sample = Sample(time.monotonic() - t0, a.gripper_on, a.holding, msg.hall1, msg.hall2,
+                                    a.magnet1, a.magnet2)
+                elif isinstance(msg, p.MrsStatus):
+                    holding = msg.gripping_object if self.thresholds is None else self._holding
+                    sample = Sample(time.monotonic() - t0, msg.gripper_on, holding, msg.hall1, msg.hall2)
+                if sample is not None:
+                    n += 1
+                    last = time.monotonic()
+                    yield sample
+                    if count is not None and n >= count:
+                        return
+
+
+def validate_thresholds(t: p.Thresholds) -> None:
+    for name in ("on", "off", "relative"):
+        v = getattr(t, name)
+        if not isinstance(v, int) or not 0 <= v <= 0xFFFF:
+            raise InputError(f"threshold {name}={v} is not a u16 (0 to 65535)")
+    if not t.on < t.off:
+        raise InputError(f"threshold on={t.on} must be below off={t.off} (on < off gives the hysteresis)")
+
+
+def check_range(addr: int, count: int) -> None:
+    if count < 1:
+        raise InputError("count must be at least 1")
+    if addr < 0 or addr + count > p.EEPROM_SIZE:
+        raise InputError(f"EEPROM range 0x{addr:04X}+{count} is outside 0x0000-0x{p.EEPROM_SIZE - 1:04X}")

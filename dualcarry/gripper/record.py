@@ -1,0 +1,136 @@
+"""Gripper status logs in MCAP: written by `monitor --record` (SPEC §5 JSON form on /gripper/status), read
+by `tune` (that form, or mrs GripperDiagnostics in ROS 2 CDR, on any of SPEC §5's gripper topics)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Iterator
+
+from ..errors import InputError, JobFailed
+from ..fileio import atomic_write
+
+TOPIC = "/gripper/status"
+TOPIC_PATTERNS = [re.compile(r"^/uav\d+/gripper/status$"), re.compile(r"^/uav\d+/mrs_gripper/gripper_diagnostics$"),
+                  re.compile(r"^/gripper/status$")]
+DIAGNOSTICS_TYPES = ("mrs_msgs/GripperDiagnostics", "mrs_msgs/msg/GripperDiagnostics",
+                     "mrs_modules_msgs/msg/GripperDiagnostics", "mrs_modules_msgs/GripperDiagnostics")
+SCHEMA = {
+    "title": "dualcarry gripper status",
+    "type": "object",
+    "properties": {"gripper_on": {"type": "boolean"}, "gripping_object": {"type": "boolean"},
+                   "hall1": {"type": "integer"}, "hall2": {"type": "integer"}},
+    "required": ["gripper_on", "gripping_object", "hall1", "hall2"],
+}
+
+
+class StatusRecorder:
+    """Writes status records; use through ``recording(path)``."""
+
+    def __init__(self, writer):
+        self._writer = writer
+        schema = writer.register_schema("dualcarry/GripperStatus", "jsonschema", json.dumps(SCHEMA).encode())
+        self._channel = writer.register_channel(TOPIC, "json", schema)
+        self.count = 0
+
+    def write(self, record: dict, log_time_ns: int | None = None) -> None:
+        t = time.time_ns() if log_time_ns is None else log_time_ns
+        self._writer.add_message(self._channel, log_time=t, publish_time=t, sequence=self.count,
+                                 data=json.dumps(record, separators=(",", ":")).encode())
+        self.count += 1
+
+
+@contextmanager
+def recording(path: str | os.PathLike) -> Iterator[StatusRecorder]:
+    """An MCAP file that appears complete at ``path`` when the block ends, and not at all on an error.
+    A KeyboardInterrupt inside the block is taken as the end of the recording: the file is finished and
+    kept, then the interrupt goes on."""
+    from mcap.writer import Writer
+
+    interrupted = False
+    with atomic_write(path, "wb") as fh:
+        writer = Writer(fh)
+        writer.start(profile="", library="dualcarry")
+        try:
+            yield StatusRecorder(writer)
+        except KeyboardInterrupt:
+            interrupted = True
+        writer.finish()
+    if interrupted:
+        raise KeyboardInterrupt
+
+
+@dataclass
+class Record:
+    t: float
+    topic: str
+    gripper_on: bool
+    gripping_object: bool
+    hall1: int
+    hall2: int
+
+
+def read_status(path: str | os.PathLike) -> list[Record]:
+    """Every gripper status in the log, in log-time order. JobFailed when it has none."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    try:
+        fh = open(path, "rb")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except OSError as err:
+        raise InputError(f"{path}: {err.strerror}") from None
+    out: list[Record] = []
+    topics = set()
+    with fh:
+        try:
+            reader = make_reader(fh)
+            summary = reader.get_summary()
+            if summary is None:
+                raise McapError("no summary")
+            cdr_decoders = {}
+            for schema, channel, message in reader.iter_messages():
+                if not any(pt.match(channel.topic) for pt in TOPIC_PATTERNS):
+                    continue
+                rec = _decode(schema, channel, message, cdr_decoders)
+                if rec is None:
+                    continue
+                topics.add(channel.topic)
+                out.append(Record(message.log_time / 1e9, channel.topic, *rec))
+        except (McapError, ValueError, EOFError, OSError) as err:
+            if not out:
+                raise InputError(f"{path}: not a readable MCAP file ({type(err).__name__}: {err})") from None
+        except Exception as err:  # zstandard errors and other damage inside chunks
+            if not out:
+                raise InputError(f"{path}: damaged MCAP file ({type(err).__name__})") from None
+    if not out:
+        raise JobFailed(f"{path}: no gripper status messages (looked for {TOPIC}, /uavN/gripper/status and "
+                        f"/uavN/mrs_gripper/gripper_diagnostics)")
+    out.sort(key=lambda r: r.t)
+    return out
+
+
+def _decode(schema, channel, message, cdr_decoders):
+    if channel.message_encoding == "json":
+        try:
+            obj = json.loads(message.data)
+            h1, h2 = obj["hall1"], obj["hall2"]
+            return bool(obj["gripper_on"]), bool(obj["gripping_object"]), int(h1), int(h2)
+        except (ValueError, KeyError, TypeError):
+            return None
+    if channel.message_encoding == "cdr" and schema is not None and schema.name in DIAGNOSTICS_TYPES:
+        try:
+            from mcap_ros2.decoder import DecoderFactory
+            dec = cdr_decoders.get(schema.id)
+            if dec is None:
+                dec = cdr_decoders[schema.id] = DecoderFactory().decoder_for("cdr", schema)
+            msg = dec(message.data)
+            return bool(msg.gripper_on), bool(msg.gripping_object), int(msg.hall1_debug), int(msg.hall2_debug)
+        except Exception:  # an unparsable schema or message: skip it
+            return None
+    return None
