@@ -25,12 +25,18 @@ def _int(text: str, what: str) -> int:
         raise InputError(f"{what}: not a number: {text!r} (decimal, or hex like 0x10)") from None
 
 
+def _open(connect) -> dev.Gripper:
+    """Open the gripper for the running command; it is closed when the command ends."""
+    return click.get_current_context().with_resource(connect())
+
+
 def _emit(ctx_json: bool, data, text: str) -> None:
     click.echo(json.dumps(data, sort_keys=True) if ctx_json else text)
 
 
 def device_options(func):
-    """--port/--baud/--dialect/--timeout/--retries/--json, and opens the Gripper as ``gripper``."""
+    """--port/--baud/--dialect/--timeout/--retries/--json; the command gets ``connect()``, which opens the
+    Gripper (after the command has checked its own arguments)."""
 
     @click.option("--port", "-p", default=None, metavar="PORT",
                   help="Serial device or pyserial URL (socket://, loop://). Default: $DUALCARRY_PORT, else the "
@@ -44,14 +50,15 @@ def device_options(func):
     @click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
     @functools.wraps(func)
     def wrapper(port, baud, dialect, timeout, retries, as_json, **kwargs):
-        port = portmod.find_port(port)
-        thresholds = baseline = None
-        if dialect == "mrs":
-            thresholds = hostconfig.thresholds()
-            baseline = hostconfig.baseline(port)
-        with dev.Gripper(port, baud=baud, dialect=dialect, timeout=timeout, retries=retries, thresholds=thresholds,
-                         baseline=baseline) as gripper:
-            return func(gripper=gripper, as_json=as_json, **kwargs)
+        def connect() -> dev.Gripper:
+            found = portmod.find_port(port)
+            thresholds = baseline = None
+            if dialect == "mrs":
+                thresholds = hostconfig.thresholds()
+                baseline = hostconfig.baseline(found)
+            return dev.Gripper(found, baud=baud, dialect=dialect, timeout=timeout, retries=retries,
+                               thresholds=thresholds, baseline=baseline)
+        return func(connect=connect, as_json=as_json, **kwargs)
 
     return wrapper
 
@@ -104,19 +111,21 @@ def ports_cmd(as_json: bool) -> None:
 
 @gripper.command("status")
 @device_options
-def status_cmd(gripper: dev.Gripper, as_json: bool) -> None:
+def status_cmd(connect, as_json: bool) -> None:
     """Show on/off, holding (per magnet), joint, Hall values and thresholds.
 
     \b
     Example:
       dualcarry gripper status --port /dev/ttyUSB0 --json
     """
+    gripper = _open(connect)
     s = gripper.status()
     _emit(as_json, s.as_dict(), _status_text(s))
 
 
 def _power(on: bool):
-    def cmd(gripper: dev.Gripper, as_json: bool) -> None:
+    def cmd(connect, as_json: bool) -> None:
+        gripper = _open(connect)
         s = gripper.set_power(on)
         if gripper.dialect == "mrs" and on and gripper.baseline is not None:
             hostconfig.store(gripper.port, baseline=gripper.baseline)
@@ -133,13 +142,14 @@ gripper.command("off", help="Switch the magnets off (the object drops).\n\n\b\nE
 @gripper.command("joint")
 @click.argument("state", type=click.Choice(["lock", "free"]))
 @device_options
-def joint_cmd(gripper: dev.Gripper, as_json: bool, state: str) -> None:
+def joint_cmd(connect, as_json: bool, state: str) -> None:
     """Lock the joint (single-UAV carrying) or free it (hanging on its string, for two UAVs).
 
     \b
     Example:
       dualcarry gripper joint free --port /dev/ttyUSB0
     """
+    gripper = _open(connect)
     s = gripper.set_joint(state == "lock")
     _emit(as_json, s.as_dict(), f"joint {'locked' if state == 'lock' else 'free'}\n{_status_text(s)}")
 
@@ -150,13 +160,14 @@ def _thr_text(t: Thresholds) -> str:
 
 @gripper.command("get-thresholds")
 @device_options
-def get_thresholds_cmd(gripper: dev.Gripper, as_json: bool) -> None:
+def get_thresholds_cmd(connect, as_json: bool) -> None:
     """Print the attach thresholds in force (mrs: the ones kept on this computer).
 
     \b
     Example:
       dualcarry gripper get-thresholds --port /dev/ttyUSB0
     """
+    gripper = _open(connect)
     t = gripper.get_thresholds()
     _emit(as_json, t.as_dict(), _thr_text(t))
 
@@ -166,13 +177,15 @@ def get_thresholds_cmd(gripper: dev.Gripper, as_json: bool) -> None:
 @click.option("--off", required=True, type=int, help="Sum at or above which it lets go (needs on < off).")
 @click.option("--relative", required=True, type=int, help="Change of one magnet's value that means 'sees it'.")
 @device_options
-def set_thresholds_cmd(gripper: dev.Gripper, as_json: bool, on_: int, off: int, relative: int) -> None:
+def set_thresholds_cmd(connect, as_json: bool, on_: int, off: int, relative: int) -> None:
     """Store the attach thresholds (read back and confirmed; mrs: kept on this computer).
 
     \b
     Example:
       dualcarry gripper set-thresholds --on 600 --off 850 --relative 150 --port /dev/ttyUSB0
     """
+    dev.validate_thresholds(Thresholds(on_, off, relative))
+    gripper = _open(connect)
     t = gripper.set_thresholds(Thresholds(on_, off, relative))
     where = "gripper EEPROM 0x0010"
     if gripper.dialect == "mrs":
@@ -202,7 +215,7 @@ def _hexdump(addr: int, data: bytes) -> str:
 @click.argument("addr")
 @click.argument("count", required=False, default="1")
 @device_options
-def eeprom_read_cmd(gripper: dev.Gripper, as_json: bool, addr: str, count: str) -> None:
+def eeprom_read_cmd(connect, as_json: bool, addr: str, count: str) -> None:
     """Read COUNT bytes (default 1) from ADDR.
 
     \b
@@ -211,6 +224,7 @@ def eeprom_read_cmd(gripper: dev.Gripper, as_json: bool, addr: str, count: str) 
     """
     a, n = _int(addr, "ADDR"), _int(count, "COUNT")
     dev.check_range(a, n)
+    gripper = _open(connect)
     data = flashing.read_eeprom(gripper, a, n)
     _emit(as_json, {"addr": a, "data": data.hex()}, _hexdump(a, data))
 
@@ -230,7 +244,7 @@ def _parse_hex(text: str) -> bytes:
 @click.argument("addr")
 @click.argument("hexbytes", nargs=-1, required=True)
 @device_options
-def eeprom_write_cmd(gripper: dev.Gripper, as_json: bool, addr: str, hexbytes: tuple[str, ...]) -> None:
+def eeprom_write_cmd(connect, as_json: bool, addr: str, hexbytes: tuple[str, ...]) -> None:
     """Write HEXBYTES at ADDR, each 32-byte frame confirmed by its read-back.
 
     \b
@@ -240,6 +254,7 @@ def eeprom_write_cmd(gripper: dev.Gripper, as_json: bool, addr: str, hexbytes: t
     a = _int(addr, "ADDR")
     data = _parse_hex(" ".join(hexbytes))
     dev.check_range(a, len(data))
+    gripper = _open(connect)
     gripper.eeprom_write(a, data)
     _emit(as_json, {"addr": a, "written": len(data)}, f"wrote and confirmed {len(data)} bytes at 0x{a:04X}")
 
@@ -269,13 +284,14 @@ def _progress(label: str, enabled: bool):
 @gripper.command("dump")
 @click.argument("file", type=click.Path(dir_okay=False))
 @device_options
-def dump_cmd(gripper: dev.Gripper, as_json: bool, file: str) -> None:
+def dump_cmd(connect, as_json: bool, file: str) -> None:
     """Save the whole 1024-byte EEPROM to FILE (raw; Intel HEX when FILE ends in .hex).
 
     \b
     Example:
       dualcarry gripper dump eeprom.bin --port /dev/ttyUSB0
     """
+    gripper = _open(connect)
     cb, finish = _progress("dump", not as_json)
     try:
         data = flashing.read_eeprom(gripper, 0, EEPROM_SIZE, progress=cb)
@@ -294,7 +310,7 @@ def dump_cmd(gripper: dev.Gripper, as_json: bool, file: str) -> None:
 @click.option("--format", "fmt", type=click.Choice(["auto", "raw", "hex"]), default="auto", show_default=True)
 @click.option("--base", default="0", help="Address a raw image starts at.", show_default=True)
 @device_options
-def flash_cmd(gripper: dev.Gripper, as_json: bool, image: str, verify_only: bool, fmt: str, base: str) -> None:
+def flash_cmd(connect, as_json: bool, image: str, verify_only: bool, fmt: str, base: str) -> None:
     """Write IMAGE (raw binary or Intel HEX) into the EEPROM and verify every byte; on failure name the
     verified and the unverified address ranges (exit 1).
 
@@ -303,6 +319,7 @@ def flash_cmd(gripper: dev.Gripper, as_json: bool, image: str, verify_only: bool
       dualcarry gripper flash settings.hex --port /dev/ttyUSB0
     """
     im = img.load_image(image, base=_int(base, "--base"), fmt=fmt)
+    gripper = _open(connect)
     cb, finish = _progress("flash", not as_json)
     try:
         rep = flashing.flash(gripper, im, verify_only=verify_only, progress=cb)
@@ -322,7 +339,7 @@ def flash_cmd(gripper: dev.Gripper, as_json: bool, image: str, verify_only: bool
 @click.option("--duration", type=click.FloatRange(min=0), default=None, help="Stop after this many seconds.")
 @click.option("--count", type=click.IntRange(min=1), default=None, help="Stop after this many samples.")
 @device_options
-def monitor_cmd(gripper: dev.Gripper, as_json: bool, record_path: str | None, duration: float | None,
+def monitor_cmd(connect, as_json: bool, record_path: str | None, duration: float | None,
                 count: int | None) -> None:
     """Show the live Hall values and attached state until Ctrl-C (or --duration/--count).
 
@@ -330,6 +347,7 @@ def monitor_cmd(gripper: dev.Gripper, as_json: bool, record_path: str | None, du
     Example:
       dualcarry gripper monitor --record hall.mcap --port /dev/ttyUSB0
     """
+    gripper = _open(connect)
     def show(sample: dev.Sample) -> None:
         if as_json:
             click.echo(json.dumps({"t": round(sample.t, 3), **sample.record(), "magnet1": sample.magnet1,

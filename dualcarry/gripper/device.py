@@ -9,6 +9,7 @@ a port that cannot be opened raises ``InputError`` (exit 2: wrong path) or ``Dev
 from __future__ import annotations
 
 import errno
+import termios
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterator
@@ -124,7 +125,7 @@ class Gripper:
         if self._ser is not None:
             try:
                 self._ser.close()
-            except (OSError, serial.SerialException):
+            except (OSError, serial.SerialException, termios.error):
                 pass
             self._ser = None
 
@@ -139,7 +140,7 @@ class Gripper:
         try:
             self._ser.write(data)
             self._ser.flush()
-        except (OSError, serial.SerialException) as err:
+        except (OSError, serial.SerialException, termios.error) as err:
             raise PortGone(f"port {self.port} failed while writing ({err}): was it unplugged?") from None
 
     def _read_frames(self, deadline: float, give_up_on_garbage: bool = False) -> Iterator[object]:
@@ -154,9 +155,10 @@ class Gripper:
             if now >= deadline:
                 return
             try:
-                self._ser.timeout = min(deadline - now, gap)
+                if self._ser.timeout != gap:
+                    self._ser.timeout = gap  # reconfigures the port: only when it changes
                 chunk = self._ser.read(max(1, self._ser.in_waiting))
-            except (OSError, serial.SerialException) as err:
+            except (OSError, serial.SerialException, termios.error) as err:
                 raise PortGone(f"port {self.port} failed while reading ({err}): was it unplugged?") from None
             now = time.monotonic()
             if chunk:

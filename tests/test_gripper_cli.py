@@ -1,0 +1,314 @@
+"""Every `dualcarry gripper` command against the emulated firmware on a real pty (no mocked serial port),
+with its unsolicited 10 Hz frames on, in both dialects where they apply."""
+
+import json
+import os
+import random
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+from click.testing import CliRunner
+
+from dualcarry.cli import main
+from dualcarry.gripper import Emulator, record
+from dualcarry.gripper.image import to_intel_hex
+
+FAST = ["--timeout", "0.05", "--retries", "3"]
+
+
+@pytest.fixture(autouse=True)
+def _env(monkeypatch, tmp_path):
+    monkeypatch.delenv("DUALCARRY_PORT", raising=False)
+    monkeypatch.setenv("DUALCARRY_GRIPPER_CONFIG", str(tmp_path / "gripper.json"))
+
+
+@pytest.fixture
+def emu():
+    with Emulator("thesis", seed=1) as e:
+        yield e
+    assert not e._thread  # stopped: thread joined, pty closed
+
+
+@pytest.fixture
+def mrs_emu():
+    with Emulator("mrs", seed=2) as e:
+        yield e
+
+
+def run(*args, ok=True):
+    result = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+    if ok:
+        assert result.exit_code == 0, result.output
+    return result
+
+
+def js(*args):
+    return json.loads(run(*args, "--json").stdout)
+
+
+def test_status_on_off_joint_thresholds(emu):
+    port = ["--port", emu.port, *FAST]
+    s = js("gripper", "status", *port)
+    assert s["gripper_on"] is False and s["holding"] is False and s["joint_locked"] is False
+    assert s["thresholds"] == {"on": 600, "off": 850, "relative": 150}
+    assert js("gripper", "on", *port)["gripper_on"] is True
+    emu.set_object(True, False)  # under magnet 1 only: the relative rule sees it
+    time.sleep(0.25)
+    s = js("gripper", "status", *port)
+    assert s["holding"] and s["magnet1"] and not s["magnet2"]
+    assert s["hall1"] < s["hall2"]
+    assert js("gripper", "joint", "lock", *port)["joint_locked"] is True
+    assert js("gripper", "joint", "free", *port)["joint_locked"] is False
+    out = run("gripper", "set-thresholds", "--on", 500, "--off", 900, "--relative", 120, *port).output
+    assert "confirmed" in out
+    assert js("gripper", "get-thresholds", *port) == {"on": 500, "off": 900, "relative": 120}
+    # the thresholds live in EEPROM at 0x0010, big-endian u16
+    assert js("gripper", "eeprom", "read", "0x10", "6", *port)["data"] == "01f403840078"
+    assert bytes(emu.eeprom[0x10:0x16]) == bytes.fromhex("01f403840078")
+    off = js("gripper", "off", *port)
+    assert off["gripper_on"] is False and off["holding"] is False
+    text = run("gripper", "status", *port).output
+    assert "gripper   off" in text and "on=500 off=900 relative=120" in text
+
+
+def test_set_thresholds_validation(emu):
+    r = run("gripper", "set-thresholds", "--on", 900, "--off", 900, "--relative", 1, "--port", emu.port, ok=False)
+    assert r.exit_code == 2 and "on < off" in r.output
+    r = run("gripper", "set-thresholds", "--on", 1, "--off", 70000, "--relative", 1, "--port", emu.port, ok=False)
+    assert r.exit_code == 2 and "u16" in r.output
+
+
+def test_eeprom_read_write_and_dump(emu, tmp_path):
+    port = ["--port", emu.port, *FAST]
+    data = bytes(range(70))
+    run("gripper", "eeprom", "write", "0x0200", data.hex(), *port)
+    assert js("gripper", "eeprom", "read", "0x0200", "70", *port)["data"] == data.hex()
+    out = run("gripper", "eeprom", "read", "0x0200", "4", *port).output
+    assert out.strip() == "0200  00 01 02 03"
+    run("gripper", "dump", tmp_path / "e.bin", *port)
+    assert (tmp_path / "e.bin").read_bytes() == bytes(emu.eeprom)
+    run("gripper", "dump", tmp_path / "e.hex", *port)
+    assert (tmp_path / "e.hex").read_text() == to_intel_hex(bytes(emu.eeprom))
+    r = run("gripper", "eeprom", "read", "0x03FF", "2", *port, ok=False)
+    assert r.exit_code == 2 and "outside" in r.output
+    r = run("gripper", "eeprom", "write", "0", "xyz", *port, ok=False)
+    assert r.exit_code == 2 and "hexadecimal" in r.output
+
+
+def test_flash_raw_and_hex_then_verify_only(emu, tmp_path):
+    port = ["--port", emu.port, *FAST]
+    image = bytes(random.Random(7).randrange(256) for _ in range(1024))
+    (tmp_path / "img.bin").write_bytes(image)
+    rep = js("gripper", "flash", tmp_path / "img.bin", *port)
+    assert rep["ok"] and rep["verified"] == [["0x0000", "0x03FF"]] and rep["unverified"] == []
+    assert bytes(emu.eeprom) == image
+    part = bytes(range(40))
+    (tmp_path / "part.hex").write_text(to_intel_hex(part, base=0x0300))
+    out = run("gripper", "flash", tmp_path / "part.hex", *port).output
+    assert "0x0300-0x0327" in out
+    assert bytes(emu.eeprom[0x300:0x328]) == part
+    assert js("gripper", "flash", tmp_path / "part.hex", "--verify-only", *port)["ok"]
+    emu.eeprom[0x310] ^= 0xFF  # the EEPROM changed behind our back: verify-only must say where
+    r = run("gripper", "flash", tmp_path / "part.hex", "--verify-only", *port, ok=False)
+    assert r.exit_code == 1 and "0x0310-0x0310" in r.output
+    (tmp_path / "big.bin").write_bytes(b"\0" * 1025)
+    r = run("gripper", "flash", tmp_path / "big.bin", *port, ok=False)
+    assert r.exit_code == 2 and "does not fit" in r.output
+
+
+def test_flash_with_five_percent_faults_never_claims_a_mismatch(tmp_path):
+    image = bytes(random.Random(11).randrange(256) for _ in range(1024))
+    (tmp_path / "img.bin").write_bytes(image)
+    with Emulator("thesis", faults=0.05, seed=5) as emu:
+        port = ["--port", emu.port, "--timeout", "0.015", "--retries", "3"]
+        r = run("gripper", "flash", tmp_path / "img.bin", *port, "--json", ok=False)
+        rep = json.loads(r.stdout.splitlines()[0])
+        emu.control("faults 0")
+        run("gripper", "dump", tmp_path / "dump.bin", "--port", emu.port, *FAST)
+    dumped = (tmp_path / "dump.bin").read_bytes()
+    print("fault flash:", r.exit_code, rep["attempts"], rep["failed_attempts"], rep["unverified"])
+    if r.exit_code == 0:
+        assert rep["ok"] and dumped == image
+    else:
+        assert r.exit_code == 1 and rep["unverified"]
+    # whatever the outcome: every range called verified really holds the image, and no mismatching byte is
+    # outside the ranges called unverified
+    for a, b in rep["verified"]:
+        a, b = int(a, 16), int(b, 16)
+        assert dumped[a:b + 1] == image[a:b + 1]
+    bad = {i for i in range(1024) if dumped[i] != image[i]}
+    unverified = {i for a, b in rep["unverified"] for i in range(int(a, 16), int(b, 16) + 1)}
+    assert bad <= unverified
+    assert rep["failed_attempts"] > 0  # the faults were really there
+
+
+def test_port_vanishing_mid_flash(tmp_path):
+    (tmp_path / "img.bin").write_bytes(bytes(1024))
+    with Emulator("thesis", seed=3) as emu:
+        emu.vanish_after = 10  # the adapter is unplugged after ten frames
+        r = run("gripper", "flash", tmp_path / "img.bin", "--port", emu.port, *FAST, ok=False)
+    assert r.exit_code == 1
+    assert "vanish" in r.output or "unplugged" in r.output
+    assert "NOT verified: 0x" in r.output
+    assert "Traceback" not in r.output
+
+
+def test_monitor_record_and_tune(emu, tmp_path):
+    port = ["--port", emu.port, *FAST]
+    run("gripper", "on", *port)
+    emu.set_object(True, True)
+    timer = threading.Timer(1.0, emu.set_object, (False, False))
+    timer.start()
+    log = tmp_path / "hall.mcap"
+    try:
+        r = run("gripper", "monitor", "--record", log, "--duration", "2.0", *port, "--json")
+    finally:
+        timer.cancel()
+    lines = [json.loads(line) for line in r.stdout.splitlines()]
+    assert 14 <= len(lines) <= 24  # 10 Hz
+    assert any(x["gripping_object"] for x in lines) and not lines[-1]["gripping_object"]
+    recs = record.read_status(log)
+    assert len(recs) == len(lines) and {r.topic for r in recs} == {"/gripper/status"}
+    from mcap.reader import make_reader
+    with open(log, "rb") as fh:
+        msgs = list(make_reader(fh).iter_messages())
+    assert set(json.loads(msgs[0][2].data)) == {"gripper_on", "gripping_object", "hall1", "hall2"}
+    assert msgs[0][1].message_encoding == "json"
+    sug = json.loads(run("gripper", "tune", log, "--json").stdout)
+    t = sug["thresholds"]
+    # object: sum ~460, free ~1040; the suggestion must separate them with margin, and relative must sit
+    # between the noise (~10) and the change an object makes (~290)
+    assert 460 < t["on"] < t["off"] < 1040
+    assert sug["margins"]["on"] > 50 and sug["margins"]["off"] > 50
+    assert 20 < t["relative"] < 280
+    text = run("gripper", "tune", log).output
+    assert f"--on {t['on']} --off {t['off']} --relative {t['relative']}" in text
+    run("gripper", "set-thresholds", "--on", t["on"], "--off", t["off"], "--relative", t["relative"], *port)
+    emu.set_object(True, True)
+    time.sleep(0.3)
+    assert js("gripper", "status", *port)["holding"] is True
+
+
+def test_tune_rejects_logs_without_both_states(tmp_path):
+    log = tmp_path / "free.mcap"
+    with record.recording(log) as rec:
+        for i in range(30):
+            rec.write({"gripper_on": True, "gripping_object": False, "hall1": 520 + i % 3, "hall2": 519})
+    r = run("gripper", "tune", log, ok=False)
+    assert r.exit_code == 1 and "one group" in r.output
+    empty = tmp_path / "none.mcap"
+    with record.recording(empty):
+        pass
+    r = run("gripper", "tune", empty, ok=False)
+    assert r.exit_code == 1 and "no gripper status" in r.output
+    (tmp_path / "junk.mcap").write_bytes(b"not an mcap")
+    r = run("gripper", "tune", tmp_path / "junk.mcap", ok=False)
+    assert r.exit_code == 2
+
+
+def test_mrs_dialect_on_off_status_thresholds_monitor(mrs_emu, tmp_path):
+    port = ["--port", mrs_emu.port, "--dialect", "mrs", *FAST]
+    s = js("gripper", "status", *port)
+    assert s["gripper_on"] is False and s["joint_locked"] is None and s["thresholds"] is None
+    assert js("gripper", "on", *port)["gripper_on"] is True
+    # the computer applies the thresholds: store them, then status decides from the Hall values
+    run("gripper", "set-thresholds", "--on", 600, "--off", 850, "--relative", 150, *port)
+    assert js("gripper", "get-thresholds", *port) == {"on": 600, "off": 850, "relative": 150}
+    mrs_emu.set_object(True, False)
+    time.sleep(0.25)
+    s = js("gripper", "status", *port)
+    assert s["holding"] and s["magnet1"] and not s["magnet2"]  # relative rule against the stored baseline
+    lines = run("gripper", "monitor", "--count", "3", *port, "--json").stdout.splitlines()
+    assert len(lines) == 3 and all(json.loads(x)["gripping_object"] for x in lines)
+    assert js("gripper", "off", *port)["gripper_on"] is False
+    for cmd in (["joint", "lock"], ["eeprom", "read", "0"], ["dump", tmp_path / "d.bin"]):
+        r = run("gripper", *cmd, *port, ok=False)
+        assert r.exit_code == 2 and "mrs dialect" in r.output
+
+
+def test_pyserial_url_as_port():
+    # loop:// echoes what is sent: nothing answers as a gripper would, so it times out cleanly (exit 1)
+    r = run("gripper", "get-thresholds", "--port", "loop://", "--timeout", "0.02", "--retries", "1", ok=False)
+    assert r.exit_code == 1 and "no confirmed answer" in r.output
+
+
+def test_ports_lists_candidates():
+    out = json.loads(run("gripper", "ports", "--json").stdout)
+    assert isinstance(out, list) and all({"device", "usb", "description"} <= set(p) for p in out)
+
+
+# ---------------------------------------------------------------------------------------- real processes
+
+def cli(*args, env=None, prefix=(), **kw):
+    e = dict(os.environ)
+    e.pop("DUALCARRY_PORT", None)
+    e.update(env or {})
+    return subprocess.run([*prefix, sys.executable, "-m", "dualcarry", *map(str, args)], capture_output=True,
+                          text=True, env=e, timeout=60, **kw)
+
+
+def one_line_error(r, status, *words):
+    assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), r.stderr
+    for w in words:
+        assert w in lines[0]
+
+
+def test_errors_no_port_wrong_path_silent_device_permission(tmp_path):
+    usb = [p for p in json.loads(cli("gripper", "ports", "--json").stdout) if p["usb"]]
+    if not usb:  # this machine has no USB serial adapter: auto-detection finds none
+        one_line_error(cli("gripper", "status"), 2, "no USB serial adapter")
+    else:
+        r = cli("gripper", "status", "--timeout", "0.05")
+        assert r.returncode in (0, 1) and "Traceback" not in r.stderr
+    one_line_error(cli("gripper", "status", "--port", tmp_path / "ttyUSB9"), 2, "no serial port at")
+    one_line_error(cli("gripper", "on", env={"DUALCARRY_PORT": str(tmp_path / "nope")}), 2, "nope")
+    master, slave = os.openpty()  # a device that never answers
+    try:
+        one_line_error(cli("gripper", "status", "--port", os.ttyname(slave), "--timeout", "0.05", "--retries", "1"),
+                       1, "no confirmed answer")
+        one_line_error(cli("gripper", "monitor", "--port", os.ttyname(slave), "--timeout", "0.05", "--retries",
+                           "1"), 1, "sends no status")
+    finally:
+        os.close(master)
+        os.close(slave)
+    locked = tmp_path / "ttyLOCKED"
+    locked.write_bytes(b"")
+    locked.chmod(0)
+    # root opens anything: take away the capabilities that let it (util-linux's setpriv)
+    prefix = ("setpriv", "--bounding-set=-dac_override,-dac_read_search") if os.geteuid() == 0 else ()
+    one_line_error(cli("gripper", "status", "--port", locked, prefix=prefix), 1, "permission denied")
+    one_line_error(cli("gripper", "status", "--port", "bogus://x"), 2)
+    one_line_error(cli("gripper", "flash", tmp_path / "missing.bin", "--port", locked), 2, "missing.bin")
+
+
+def test_emulate_command_prints_port_takes_keys_and_persists_eeprom(tmp_path):
+    ee = tmp_path / "g.eeprom"
+    proc = subprocess.Popen([sys.executable, "-m", "dualcarry", "gripper", "emulate", "--eeprom", str(ee)],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        port = proc.stdout.readline().strip()
+        assert port.startswith("/dev/")
+        fast = ["--port", port, "--timeout", "0.1"]
+        assert cli("gripper", "on", *fast).returncode == 0
+        proc.stdin.write("attach\n")
+        proc.stdin.flush()
+        time.sleep(0.4)
+        s = json.loads(cli("gripper", "status", *fast, "--json").stdout)
+        assert s["holding"] is True and s["magnet1"] and s["magnet2"]
+        assert cli("gripper", "eeprom", "write", "0x0040", "cafe", *fast).returncode == 0
+        proc.stdin.write("quit\n")
+        proc.stdin.flush()
+        assert proc.wait(10) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    data = ee.read_bytes()
+    assert len(data) == 1024 and data[0x40:0x42] == b"\xca\xfe" and data[0x10:0x16] == bytes.fromhex("025803520096")
+    assert not os.path.exists(port)
