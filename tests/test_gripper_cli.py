@@ -312,3 +312,23 @@ def test_emulate_command_prints_port_takes_keys_and_persists_eeprom(tmp_path):
     data = ee.read_bytes()
     assert len(data) == 1024 and data[0x40:0x42] == b"\xca\xfe" and data[0x10:0x16] == bytes.fromhex("025803520096")
     assert not os.path.exists(port)
+
+
+def test_monitor_ctrl_c_keeps_a_complete_recording(emu, tmp_path):
+    import signal
+    log = tmp_path / "cut.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "dualcarry", "gripper", "monitor", "--port", emu.port,
+                             "--record", str(log), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        for _ in range(3):  # a few samples arrived
+            assert proc.stdout.readline()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and "Traceback" not in err
+    assert len(record.read_status(log)) >= 3
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []

@@ -82,22 +82,46 @@ def _valid_frames(dialect, role):
     return st.sampled_from([p.mrs_request(c) for c in (0x40, 0x41, 0x42)])
 
 
+GAP = None  # the line goes quiet here (the reader calls flush())
+
+
+def _garbage(frames):
+    """Random bytes, frames with one byte damaged (bad checksum, wrong length or code), and frames torn off
+    followed by a quiet line."""
+    damaged = st.tuples(frames, st.one_of(st.just(1), st.integers(0, 40)), st.integers(1, 255)).map(
+        lambda t: [bytes(b ^ t[2] if i == t[1] % len(t[0]) else b for i, b in enumerate(t[0]))])
+    torn = st.tuples(frames, st.integers(1, 40), st.booleans()).map(
+        lambda t: [t[0][:max(1, t[1] % len(t[0]))]] + ([GAP] if t[2] else []))
+    return st.lists(st.one_of(st.binary(max_size=20).map(lambda b: [b]), damaged, torn), max_size=3).map(
+        lambda parts: [x for part in parts for x in part])
+
+
 @pytest.mark.parametrize("dialect,role", [("thesis", "host"), ("thesis", "device"), ("mrs", "host"),
                                           ("mrs", "device")])
 def test_decoder_fuzz_recovers_every_frame_garbage_does_not_overlap(dialect, role):
-    @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(st.lists(st.tuples(st.binary(max_size=40), _valid_frames(dialect, role)), max_size=8),
-           st.binary(max_size=40), st.integers(1, 50), st.randoms(use_true_random=False))
-    def check(pieces, tail, _unused, rnd):
-        stream = b"".join(g + f for g, f in pieces) + tail
+    frames = _valid_frames(dialect, role)
+
+    @settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+    @given(st.lists(st.tuples(_garbage(frames), frames), max_size=8), _garbage(frames),
+           st.randoms(use_true_random=False))
+    def check(pieces, tail, rnd):
+        segments = [[]]
+        for garbage, frame in pieces:
+            for g in garbage:
+                segments[-1].append(g) if g is not GAP else segments.append([])
+            segments[-1].append(frame)
+        for g in tail:
+            segments[-1].append(g) if g is not GAP else segments.append([])
         dec = p.Decoder(dialect, role)
         got = []
-        i = 0
-        while i < len(stream):  # random chunking, like reads off a UART
-            n = rnd.randint(1, 40)
-            got += dec.feed(stream[i:i + n])
-            i += n
-        got += dec.flush()
+        for seg in segments:
+            stream = b"".join(seg)
+            i = 0
+            while i < len(stream):  # random chunking, like reads off a UART
+                n = rnd.randint(1, 40)
+                got += dec.feed(stream[i:i + n])
+                i += n
+            got += dec.flush()
         encoded = [p.encode_frame(f, dialect) for f in got]
         # every embedded frame comes out, in order (garbage may add frames of its own in between)
         it = iter(encoded)

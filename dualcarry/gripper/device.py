@@ -26,6 +26,15 @@ IDLE_GAP = 0.02         # s of silence after which a half-received frame is take
 STREAM_WAIT = 0.5       # s at least to wait for the 10 Hz unsolicited frames
 
 
+def _reason(err: Exception) -> str:
+    text = str(err)
+    if "returned no data" in text:
+        return "the device reports no data"
+    if len(err.args) == 2 and isinstance(err.args[1], str):
+        return err.args[1]  # termios.error and OSError: (errno, text)
+    return getattr(err, "strerror", None) or text
+
+
 class DeviceError(JobFailed):
     """The gripper did not answer, answered wrongly, or its port failed (exit 1)."""
 
@@ -141,7 +150,7 @@ class Gripper:
             self._ser.write(data)
             self._ser.flush()
         except (OSError, serial.SerialException, termios.error) as err:
-            raise PortGone(f"port {self.port} failed while writing ({err}): was it unplugged?") from None
+            raise PortGone(f"port {self.port} vanished or failed while writing (unplugged? {_reason(err)})") from None
 
     def _read_frames(self, deadline: float, give_up_on_garbage: bool = False) -> Iterator[object]:
         """Typed messages as they arrive until ``deadline``. With ``give_up_on_garbage`` (an attempt of a
@@ -159,7 +168,7 @@ class Gripper:
                     self._ser.timeout = gap  # reconfigures the port: only when it changes
                 chunk = self._ser.read(max(1, self._ser.in_waiting))
             except (OSError, serial.SerialException, termios.error) as err:
-                raise PortGone(f"port {self.port} failed while reading ({err}): was it unplugged?") from None
+                raise PortGone(f"port {self.port} vanished or failed while reading (unplugged? {_reason(err)})") from None
             now = time.monotonic()
             if chunk:
                 self.heard_since_last_attempt = True

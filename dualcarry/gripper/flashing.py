@@ -61,10 +61,15 @@ class FlashReport:
                 "elapsed": round(self.elapsed, 3), "error": self.error}
 
     def summary(self) -> str:
-        what = "verified" if self.verify_only else "written and verified"
         if self.ok:
+            what = "verified" if self.verify_only else "written and verified"
             return f"{self.size} bytes {what}: {format_ranges(self.verified)}"
-        text = (f"{what}: {format_ranges(self.verified)}; NOT verified: {format_ranges(self.unverified)}")
+        parts = []
+        if not self.verify_only:
+            parts.append(f"written and confirmed by the write's read-back: {format_ranges(self.written)}")
+        parts.append(f"verified by reading: {format_ranges(self.verified)}")
+        parts.append(f"NOT verified: {format_ranges(self.unverified)}")
+        text = "; ".join(parts)
         return f"{self.error}; {text}" if self.error else text
 
 
