@@ -204,6 +204,17 @@ def test_tune_rejects_logs_without_both_states(tmp_path):
         pass
     r = run("gripper", "tune", empty, ok=False)
     assert r.exit_code == 1 and "no gripper status" in r.output
+    # a recording cut short still gives what it holds, with a warning
+    good = tmp_path / "two.mcap"
+    with record.recording(good) as rec:
+        for i in range(40):
+            obj = i < 20
+            rec.write({"gripper_on": True, "gripping_object": obj, "hall1": (230 if obj else 520) + i % 5,
+                       "hall2": (230 if obj else 520) - i % 4})
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(good.read_bytes()[:-300])
+    r = run("gripper", "tune", cut, ok=False)
+    assert r.exit_code == 0 and "warning" in r.output and "suggested thresholds" in r.stdout
     (tmp_path / "junk.mcap").write_bytes(b"not an mcap")
     r = run("gripper", "tune", tmp_path / "junk.mcap", ok=False)
     assert r.exit_code == 2
@@ -233,6 +244,57 @@ def test_pyserial_url_as_port():
     # loop:// echoes what is sent: nothing answers as a gripper would, so it times out cleanly (exit 1)
     r = run("gripper", "get-thresholds", "--port", "loop://", "--timeout", "0.02", "--retries", "1", ok=False)
     assert r.exit_code == 1 and "no confirmed answer" in r.output
+
+
+def test_socket_url_as_port(emu):
+    """socket:// to a TCP bridge in front of the emulator's pty: the same commands work over it."""
+    import select
+    import socket
+    import tty
+
+    server = socket.create_server(("127.0.0.1", 0))
+    stop = threading.Event()
+
+    def bridge():
+        conn, _ = server.accept()
+        fd = os.open(emu.port, os.O_RDWR | os.O_NOCTTY)
+        tty.setraw(fd)
+        try:
+            while not stop.is_set():
+                ready, _, _ = select.select([conn, fd], [], [], 0.05)
+                if conn in ready:
+                    data = conn.recv(4096)
+                    if not data:
+                        return
+                    os.write(fd, data)
+                if fd in ready:
+                    conn.sendall(os.read(fd, 4096))
+        finally:
+            os.close(fd)
+            conn.close()
+
+    t = threading.Thread(target=bridge, daemon=True)
+    t.start()
+    try:
+        url = f"socket://127.0.0.1:{server.getsockname()[1]}"
+        assert js("gripper", "on", "--port", url, *FAST)["gripper_on"] is True
+    finally:
+        stop.set()
+        t.join(5)
+        server.close()
+    assert emu.gripper_on
+
+
+def test_output_folder_missing_is_a_usage_error(emu, tmp_path):
+    r = run("gripper", "dump", tmp_path / "no" / "e.bin", "--port", emu.port, ok=False)
+    assert r.exit_code == 2 and "does not exist" in r.output
+    r = run("gripper", "monitor", "--record", tmp_path / "no" / "x.mcap", "--port", emu.port, ok=False)
+    assert r.exit_code == 2 and "does not exist" in r.output
+
+
+def test_monitor_text_output(emu):
+    out = run("gripper", "monitor", "--count", "2", "--port", emu.port, *FAST).stdout.splitlines()
+    assert len(out) == 2 and all("hall" in line and "free" in line and "off" in line for line in out)
 
 
 def test_ports_lists_candidates():

@@ -167,3 +167,17 @@ def test_intel_hex_round_trip_and_errors(tmp_path):
     with pytest.raises(InputError, match="does not fit"):
         (tmp_path / "hi.hex").write_text(to_intel_hex(b"\1\2", base=0x03FF))
         load_image(tmp_path / "hi.hex")
+
+
+def test_chunk_sizer_picks_frames_for_the_noise():
+    from dualcarry.gripper.flashing import ChunkSizer
+    clean = ChunkSizer()
+    for _ in range(10):
+        clean.record(clean.size, True)
+    assert clean.size == 32
+    noisy = ChunkSizer()
+    rng = random.Random(3)
+    for _ in range(200):  # 5 % of bytes damaged: the best frame carries about 10 bytes
+        n = noisy.size
+        noisy.record(n, rng.random() < 0.95 ** (2 * n + 12))
+    assert 5 <= noisy.size <= 16

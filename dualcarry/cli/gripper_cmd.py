@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 import re
 import sys
 import time
@@ -23,6 +24,16 @@ def _int(text: str, what: str) -> int:
         return int(text, 0)
     except ValueError:
         raise InputError(f"{what}: not a number: {text!r} (decimal, or hex like 0x10)") from None
+
+
+def _output_path(path: str) -> str:
+    """Refuse an output file whose folder does not exist before any work is done (exit 2)."""
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise InputError(f"{path}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"{path}: folder {parent} is not writable")
+    return path
 
 
 def _open(connect) -> dev.Gripper:
@@ -291,6 +302,7 @@ def dump_cmd(connect, as_json: bool, file: str) -> None:
     Example:
       dualcarry gripper dump eeprom.bin --port /dev/ttyUSB0
     """
+    _output_path(file)
     gripper = _open(connect)
     cb, finish = _progress("dump", not as_json)
     try:
@@ -347,7 +359,10 @@ def monitor_cmd(connect, as_json: bool, record_path: str | None, duration: float
     Example:
       dualcarry gripper monitor --record hall.mcap --port /dev/ttyUSB0
     """
+    if record_path is not None:
+        _output_path(record_path)
     gripper = _open(connect)
+
     def show(sample: dev.Sample) -> None:
         if as_json:
             click.echo(json.dumps({"t": round(sample.t, 3), **sample.record(), "magnet1": sample.magnet1,
@@ -379,7 +394,10 @@ def tune_cmd(log: str, as_json: bool) -> None:
       dualcarry gripper monitor --record hall.mcap --duration 20   # hold the object, then take it away
       dualcarry gripper tune hall.mcap
     """
-    sug = tunemod.suggest(record.read_status(log))
+    warnings: list[str] = []
+    sug = tunemod.suggest(record.read_status(log, warnings))
+    for w in warnings:
+        click.echo(f"warning: {w}", err=True)
     t = sug.thresholds
     if as_json:
         click.echo(json.dumps(sug.as_dict(), sort_keys=True))
@@ -413,6 +431,8 @@ def emulate_cmd(dialect: str, eeprom_path: str | None, faults: float, seed: int,
     Example:
       dualcarry gripper emulate --eeprom gripper.eeprom --faults 0.01
     """
+    if eeprom_path:
+        _output_path(eeprom_path)
     emu = Emulator(dialect, eeprom_path=eeprom_path, faults=faults, seed=seed, link=link)
     emu.start()
     try:

@@ -74,10 +74,12 @@ class Record:
     hall2: int
 
 
-def read_status(path: str | os.PathLike) -> list[Record]:
-    """Every gripper status in the log, in log-time order. JobFailed when it has none."""
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
+def read_status(path: str | os.PathLike, warnings: list[str] | None = None) -> list[Record]:
+    """Every gripper status in the log, sorted by log time. JobFailed when it has none.
+
+    The file is read linearly, so a log cut short (a recording that lost power) yields what it holds up to
+    the damage; a note about the damage goes into ``warnings``."""
+    from mcap.reader import NonSeekingReader
 
     try:
         fh = open(path, "rb")
@@ -86,28 +88,21 @@ def read_status(path: str | os.PathLike) -> list[Record]:
     except OSError as err:
         raise InputError(f"{path}: {err.strerror}") from None
     out: list[Record] = []
-    topics = set()
     with fh:
+        if fh.read(8) != b"\x89MCAP0\r\n":
+            raise InputError(f"{path}: not an MCAP file")
+        fh.seek(0)
+        cdr_decoders: dict = {}
         try:
-            reader = make_reader(fh)
-            summary = reader.get_summary()
-            if summary is None:
-                raise McapError("no summary")
-            cdr_decoders = {}
-            for schema, channel, message in reader.iter_messages():
+            for schema, channel, message in NonSeekingReader(fh).iter_messages(log_time_order=False):
                 if not any(pt.match(channel.topic) for pt in TOPIC_PATTERNS):
                     continue
                 rec = _decode(schema, channel, message, cdr_decoders)
-                if rec is None:
-                    continue
-                topics.add(channel.topic)
-                out.append(Record(message.log_time / 1e9, channel.topic, *rec))
-        except (McapError, ValueError, EOFError, OSError) as err:
-            if not out:
-                raise InputError(f"{path}: not a readable MCAP file ({type(err).__name__}: {err})") from None
-        except Exception as err:  # zstandard errors and other damage inside chunks
-            if not out:
-                raise InputError(f"{path}: damaged MCAP file ({type(err).__name__})") from None
+                if rec is not None:
+                    out.append(Record(message.log_time / 1e9, channel.topic, *rec))
+        except Exception as err:  # McapError, EndOfFile, zstandard errors: damage; keep what came before
+            if warnings is not None:
+                warnings.append(f"{path}: damaged after {len(out)} gripper messages ({type(err).__name__})")
     if not out:
         raise JobFailed(f"{path}: no gripper status messages (looked for {TOPIC}, /uavN/gripper/status and "
                         f"/uavN/mrs_gripper/gripper_diagnostics)")
