@@ -145,6 +145,20 @@ def test_flash_with_five_percent_faults_never_claims_a_mismatch(tmp_path):
     assert rep["failed_attempts"] > 0  # the faults were really there
 
 
+def test_worn_eeprom_cell_is_a_wrong_answer_not_a_success(emu, tmp_path):
+    port = ["--port", emu.port, *FAST]
+    emu.stuck = {0x0123}
+    r = run("gripper", "eeprom", "write", "0x0120", "01020304", *port, ok=False)
+    assert r.exit_code == 1 and "0x0123 reads back 0xFF after writing 0x04" in r.output
+    image = bytes(range(256)) * 2
+    (tmp_path / "img.bin").write_bytes(image)
+    t0 = time.monotonic()
+    r = run("gripper", "flash", tmp_path / "img.bin", *port, ok=False)
+    assert r.exit_code == 1 and "NOT verified: 0x0123-0x0123" in r.output
+    assert "verified by reading: 0x0000-0x0122, 0x0124-0x01FF" in r.output
+    assert time.monotonic() - t0 < 10  # a wrong answer ends an attempt at once, no timeout to sit out
+
+
 def test_port_vanishing_mid_flash(tmp_path):
     (tmp_path / "img.bin").write_bytes(bytes(1024))
     with Emulator("thesis", seed=3) as emu:

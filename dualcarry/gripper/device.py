@@ -39,6 +39,17 @@ class DeviceError(JobFailed):
     """The gripper did not answer, answered wrongly, or its port failed (exit 1)."""
 
 
+class WrongAnswer(DeviceError):
+    """The gripper answered the request, but not as asked (a write that reads back different...)."""
+
+
+@dataclass(frozen=True)
+class Wrong:
+    """What a confirm function returns for a reply to the request that contradicts it."""
+
+    detail: str
+
+
 class PortGone(DeviceError):
     """The port vanished or failed while in use."""
 
@@ -209,15 +220,21 @@ class Gripper:
         """Send ``frame`` until a received message makes ``confirm`` return something other than None."""
         if self._ser is None:
             raise DeviceError("port is closed")
+        wrong: Wrong | None = None
         for attempt in range(self.retries + 1):
             self.attempts += 1
             self.heard_since_last_attempt = False
             self._write(frame)
             for msg in self._read_frames(time.monotonic() + self.timeout, give_up_on_garbage=True):
                 result = confirm(msg)
+                if isinstance(result, Wrong):
+                    wrong = result  # an answer to this request, but not the one asked for: try again now
+                    break
                 if result is not None:
                     return result
             self.failed_attempts += 1
+        if wrong is not None:
+            raise WrongAnswer(f"the gripper on {self.port} answers {what} wrongly: {wrong.detail}")
         raise DeviceError(f"no confirmed answer from the gripper on {self.port} to {what} after "
                           f"{self.retries + 1} attempts ({self.timeout:g} s each)")
 
@@ -275,10 +292,11 @@ class Gripper:
         if self.dialect == "mrs":
             self.thresholds = thresholds
             return thresholds
-        got = self.request(p.thresholds_request(thresholds),
-                           lambda m: m if isinstance(m, p.Thresholds) and m == thresholds else None,
-                           "setting the thresholds")
-        return got
+        def confirm(m):
+            if not isinstance(m, p.Thresholds):
+                return None
+            return m if m == thresholds else Wrong(f"it keeps on={m.on} off={m.off} relative={m.relative}")
+        return self.request(p.thresholds_request(thresholds), confirm, "setting the thresholds")
 
     def status(self) -> Status:
         if self.dialect == "mrs":
@@ -313,9 +331,15 @@ class Gripper:
                             else None, f"reading EEPROM 0x{addr:04X}+{n}")
 
     def _write_chunk(self, addr: int, data: bytes) -> None:
-        self.request(p.eeprom_write_request(addr, data),
-                     lambda m: True if isinstance(m, p.EepromData) and m.addr == addr and m.data == data else None,
-                     f"writing EEPROM 0x{addr:04X}+{len(data)}")
+        def confirm(m):
+            if not isinstance(m, p.EepromData) or m.addr != addr or len(m.data) != len(data):
+                return None
+            if m.data == data:
+                return True
+            bad = [addr + i for i, (a, b) in enumerate(zip(m.data, data)) if a != b]
+            return Wrong(f"0x{bad[0]:04X} reads back 0x{m.data[bad[0] - addr]:02X} after writing "
+                         f"0x{data[bad[0] - addr]:02X} ({len(bad)} byte(s) differ)")
+        self.request(p.eeprom_write_request(addr, data), confirm, f"writing EEPROM 0x{addr:04X}+{len(data)}")
 
     def eeprom_write(self, addr: int, data: bytes) -> None:
         """Write ``data`` at ``addr`` in frames of up to 32 bytes, each confirmed by its read-back reply."""

@@ -73,6 +73,7 @@ class Emulator:
         self.hall = (HALL_OFF, HALL_OFF)
         self.frames_received = 0
         self.vanish_after: int | None = None  # close the pty after this many received frames (tests)
+        self.stuck: set[int] = set()  # worn EEPROM cells: writes there do not change them
         self._decoder = p.Decoder(dialect, "device")
         self._out: list[tuple[float, bytes]] = []  # (due time, bytes) scheduled for sending
         self._master = self._slave = None
@@ -272,7 +273,9 @@ class Emulator:
             if count < 1 or count > p.MAX_CHUNK or addr + count > p.EEPROM_SIZE:
                 return None
             if code == p.CMD_EEPROM_WRITE:
-                self.eeprom[addr:addr + count] = payload
+                for i, b in enumerate(payload):
+                    if addr + i not in self.stuck:
+                        self.eeprom[addr + i] = b
                 self._dirty = True
             return p.encode(p.MSG_EEPROM, d[:2] + bytes(self.eeprom[addr:addr + count]), start=p.FROM_GRIPPER)
         if code == p.CMD_THRESHOLDS:
