@@ -87,12 +87,15 @@ class ChunkSizer:
 
     GRID = [10 ** (-4 + 3.5 * k / 48) for k in range(49)]  # 1e-4 .. ~0.3
 
-    def __init__(self, window: int = 24):
+    def __init__(self, window: int = 24, adaptive: bool = True):
         self.window = window
+        self.adaptive = adaptive
         self.history: list[tuple[int, bool]] = []
         self.size = p.MAX_CHUNK
 
     def record(self, n: int, ok: bool) -> None:
+        if not self.adaptive:
+            return
         self.history.append((n, ok))
         del self.history[:-self.window]
         if all(ok for _, ok in self.history):
@@ -110,11 +113,11 @@ class ChunkSizer:
 
 
 def _adaptive(addrs: list[int], do_chunk: Callable[[int, int], bool], budget: int,
-              progress: Callable[[int], None] | None) -> set[int]:
+              progress: Callable[[int], None] | None, adaptive: bool = True) -> set[int]:
     """Walk ``addrs`` (sorted) in runs of consecutive addresses with chunks of adaptive size; ``do_chunk(addr,
     n)`` returns True on success. Returns the addresses whose chunk never succeeded within ``budget`` attempts."""
     failed: set[int] = set()
-    sizer = ChunkSizer()
+    sizer = ChunkSizer(adaptive=adaptive)
     for first, last in ranges(addrs):
         addr = first
         misses = 0
@@ -190,9 +193,10 @@ def read_eeprom(gripper: Gripper, addr: int = 0, count: int = p.EEPROM_SIZE,
 
 
 def flash(gripper: Gripper, image: Image, *, verify_only: bool = False, rounds: int = 3,
-          progress: Callable[[int, int, str], None] | None = None) -> FlashReport:
+          progress: Callable[[int, int, str], None] | None = None, adaptive: bool = True) -> FlashReport:
     """Write (unless ``verify_only``) and verify ``image``; raises FlashFailed (exit 1) unless every byte of
-    the image reads back equal. ``progress(done, total, phase)`` is called as bytes are handled."""
+    the image reads back equal. ``progress(done, total, phase)`` is called as bytes are handled.
+    ``adaptive=False`` keeps every frame at 32 bytes (the benchmark's baseline)."""
     want = image.byte_map()
     report = FlashReport(size=len(want), verify_only=verify_only)
     t0 = time.monotonic()
@@ -231,8 +235,10 @@ def flash(gripper: Gripper, image: Image, *, verify_only: bool = False, rounds: 
         todo = sorted(want)
         for rnd in range(rounds):
             if not verify_only:
-                _adaptive(todo, write_chunk, budget, stepper("write" if rnd == 0 else f"rewrite {rnd}", len(todo)))
-            _adaptive(todo, read_chunk, budget, stepper("verify" if rnd == 0 else f"verify {rnd}", len(todo)))
+                _adaptive(todo, write_chunk, budget, stepper("write" if rnd == 0 else f"rewrite {rnd}", len(todo)),
+                          adaptive)
+            _adaptive(todo, read_chunk, budget, stepper("verify" if rnd == 0 else f"verify {rnd}", len(todo)),
+                      adaptive)
             todo = sorted(set(want) - verified)
             if not todo or verify_only:
                 break
