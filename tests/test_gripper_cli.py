@@ -408,3 +408,21 @@ def test_monitor_ctrl_c_keeps_a_complete_recording(emu, tmp_path):
     assert proc.returncode == 130 and "Traceback" not in err
     assert len(record.read_status(log)) >= 3
     assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+def test_emulate_mrs_dialect_command():
+    proc = subprocess.Popen([sys.executable, "-m", "dualcarry", "gripper", "emulate", "--dialect", "mrs"],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        port = proc.stdout.readline().strip()
+        r = cli("gripper", "on", "--port", port, "--dialect", "mrs", "--timeout", "0.1", "--json")
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["gripper_on"] is True
+        proc.stdin.write("vanish\n")  # the port goes away: the emulator says so and exits 1
+        proc.stdin.flush()
+        assert proc.wait(10) == 1
+        assert "closed" in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
