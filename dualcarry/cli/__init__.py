@@ -40,3 +40,7 @@ def main() -> None:
 from .map_cmd import map_group  # noqa: E402
 
 main.add_command(map_group)
+
+from .gripper_cmd import gripper as _gripper  # noqa: E402
+
+main.add_command(_gripper)
