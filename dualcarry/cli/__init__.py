@@ -41,6 +41,10 @@ from .map_cmd import map_group  # noqa: E402
 
 main.add_command(map_group)
 
+from .gripper_cmd import gripper as _gripper  # noqa: E402
+
+main.add_command(_gripper)
+
 from .analyze_cmd import analyze_cmd  # noqa: E402
 
 main.add_command(analyze_cmd)
