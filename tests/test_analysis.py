@@ -241,3 +241,20 @@ def test_no_pose_topics_exits_1_listing_topics(tmp_path):
     tg = np.arange(0.0, 2.0, 0.5)
     path = _log(tmp_path / "g.mcap", [], [synth.GripperStates("/gripper/status", tg, tg > 0, tg > 1)])
     assert_one_line_error(run_cli("analyze", path), 1, "/gripper/status")
+
+
+def test_reads_the_gripper_monitor_recording(tmp_path):
+    from dualcarry.analysis import scan_log
+    from dualcarry.gripper.record import recording
+
+    path = tmp_path / "monitor.mcap"
+    with recording(path) as rec:
+        for i in range(20):
+            rec.write({"gripper_on": i >= 2, "gripping_object": 5 <= i < 15, "hall1": 100 + i, "hall2": 200 - i},
+                      log_time_ns=synth.EPOCH_NS + i * 100_000_000)
+    scan = scan_log(path)
+    (g,) = scan.grippers.values()
+    assert g.topic == "/gripper/status"
+    assert g.gripping.tolist() == [5 <= i < 15 for i in range(20)]
+    assert g.hall1.tolist() == [100 + i for i in range(20)]
+    assert np.array_equal(g.t_ns, synth.EPOCH_NS + np.arange(20) * 100_000_000)
