@@ -41,6 +41,14 @@ from .map_cmd import map_group  # noqa: E402
 
 main.add_command(map_group)
 
+from .gripper_cmd import gripper as _gripper  # noqa: E402
+
+main.add_command(_gripper)
+
+from .analyze_cmd import analyze_cmd  # noqa: E402
+
+main.add_command(analyze_cmd)
+
 from .export_cmd import export_cmd  # noqa: E402
 
 main.add_command(export_cmd)
