@@ -236,3 +236,19 @@ def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
         exports.write_csv(traj, tmp_path / "t.csv")
     assert list(tmp_path.iterdir()) == []
     assert configs(traj).shape == (len(traj.t), 4)
+
+
+def test_mcap_export_reads_back_through_dualcarry_analyze(planned):
+    """SPEC §5: the exported MCAP is a flight log `dualcarry analyze` understands; flown exactly as planned,
+    it tracks the plan and the two UAVs are in sync."""
+    import json
+
+    _, _, plan_file, out, _ = planned
+    result = _cli("analyze", out / "np1.mcap", "--map", MAPS / "narrow-passage-1.yaml", "--plan", plan_file,
+                  "--json", "-", "-q")
+    assert result.returncode == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["topics"]["uav1"] == "/uav1/planned_pose" and report["topics"]["uav2"] == "/uav2/planned_pose"
+    assert report["distance"]["within_limits"] == 1.0
+    assert report["tracking"]["uav1"]["rms"] < 1e-3 and report["tracking"]["uav2"]["max"] < 1e-3
+    assert report["sync_lag"]["max"] < 1e-6
