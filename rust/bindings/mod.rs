@@ -5,6 +5,8 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
+mod grid;
+
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
 
 impl From<CoreError> for PyErr {
@@ -18,5 +20,6 @@ impl From<CoreError> for PyErr {
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    grid::register(m)?;
     Ok(())
 }
