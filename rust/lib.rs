@@ -3,6 +3,8 @@
 
 pub mod error;
 pub mod grid;
+pub mod polygon;
+pub mod world;
 
 #[cfg(feature = "python")]
 mod bindings;

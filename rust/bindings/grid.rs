@@ -20,19 +20,12 @@ fn owned<T: numpy::Element + Copy>(a: &PyReadonlyArray2<'_, T>) -> (Vec<T>, usiz
 
 fn cell(c: (i64, i64), name: &str) -> Result<[usize; 2], CoreError> {
     if c.0 < 0 || c.1 < 0 {
-        return Err(CoreError::InvalidInput(format!(
-            "{name} cell {c:?} has a negative index"
-        )));
+        return Err(CoreError::InvalidInput(format!("{name} cell {c:?} has a negative index")));
     }
     Ok([c.0 as usize, c.1 as usize])
 }
 
-fn to_py<'py>(
-    py: Python<'py>,
-    rows: usize,
-    cols: usize,
-    v: Vec<f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn to_py<'py>(py: Python<'py>, rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let a = Array2::from_shape_vec((rows, cols), v).map_err(|e| CoreError::Shape(e.to_string()))?;
     Ok(a.into_pyarray(py))
 }
@@ -43,13 +36,8 @@ fn path_to_py(py: Python<'_>, p: Option<search::GridPath>) -> PyResult<PyPath<'_
     Ok(match p {
         None => None,
         Some(p) => {
-            let flat: Vec<i64> = p
-                .cells
-                .iter()
-                .flat_map(|c| [c[0] as i64, c[1] as i64])
-                .collect();
-            let a = Array2::from_shape_vec((p.cells.len(), 2), flat)
-                .map_err(|e| CoreError::Shape(e.to_string()))?;
+            let flat: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
+            let a = Array2::from_shape_vec((p.cells.len(), 2), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
             Some((a.into_pyarray(py), p.length))
         }
     })
@@ -100,10 +88,7 @@ fn grid_dijkstra<'py>(
         Some(w) => {
             let (w, wr, wc) = owned(w);
             if (wr, wc) != (rows, cols) {
-                return Err(CoreError::Shape(format!(
-                    "weights are {wr} × {wc}, the grid {rows} × {cols}"
-                ))
-                .into());
+                return Err(CoreError::Shape(format!("weights are {wr} × {wc}, the grid {rows} × {cols}")).into());
             }
             Some(w)
         }

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use crate::CoreError;
 
 mod grid;
+pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
 
@@ -20,6 +21,7 @@ impl From<CoreError> for PyErr {
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    world::register(m)?;
     grid::register(m)?;
     Ok(())
 }

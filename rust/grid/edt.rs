@@ -54,9 +54,7 @@ fn check_shape(occupied: &[bool], rows: usize, cols: usize) -> Result<(), CoreEr
     }
     // Squared distances of up to (rows + cols)^2 must fit comfortably in i64 and index maths in i64.
     if rows > (1 << 24) || cols > (1 << 24) {
-        return Err(CoreError::InvalidInput(format!(
-            "grid of {rows} × {cols} cells is too large"
-        )));
+        return Err(CoreError::InvalidInput(format!("grid of {rows} × {cols} cells is too large")));
     }
     Ok(())
 }
@@ -76,33 +74,15 @@ pub fn distance_transform(
 }
 
 /// Exact squared Euclidean distance transform, in cells²; `u64::MAX` everywhere when nothing is occupied.
-pub fn exact_edt_squared(
-    occupied: &[bool],
-    rows: usize,
-    cols: usize,
-) -> Result<Vec<u64>, CoreError> {
+pub fn exact_edt_squared(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<u64>, CoreError> {
     check_shape(occupied, rows, cols)?;
-    exact_edt_with(
-        occupied,
-        rows,
-        cols,
-        u64::MAX,
-        vec![0u64; rows * cols],
-        |d2| d2 as u64,
-    )
+    exact_edt_with(occupied, rows, cols, u64::MAX, vec![0u64; rows * cols], |d2| d2 as u64)
 }
 
 /// Exact Euclidean distance transform, in cells.
 pub fn exact_edt(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<f64>, CoreError> {
     check_shape(occupied, rows, cols)?;
-    exact_edt_with(
-        occupied,
-        rows,
-        cols,
-        f64::INFINITY,
-        vec![0f64; rows * cols],
-        |d2| (d2 as f64).sqrt(),
-    )
+    exact_edt_with(occupied, rows, cols, f64::INFINITY, vec![0f64; rows * cols], |d2| (d2 as f64).sqrt())
 }
 
 /// The exact transform, each squared distance mapped through `map` into `out` (which has `rows × cols`
@@ -138,10 +118,7 @@ where
     let mut g = vec![0u32; n];
     let threads = rayon::current_num_threads().max(1);
     let band = cols.div_ceil(threads * 4).max(64).min(cols);
-    let bands: Vec<(usize, usize)> = (0..cols)
-        .step_by(band)
-        .map(|c0| (c0, (c0 + band).min(cols)))
-        .collect();
+    let bands: Vec<(usize, usize)> = (0..cols).step_by(band).map(|c0| (c0, (c0 + band).min(cols))).collect();
     {
         let g_addr = g.as_mut_ptr() as usize;
         bands.par_iter().for_each(|&(c0, c1)| {
@@ -153,24 +130,14 @@ where
     }
 
     // Phase 2: along each row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
-    out.par_chunks_mut(cols)
-        .zip(g.par_chunks(cols))
-        .for_each_init(
-            || (vec![0i64; cols], vec![0u32; cols], vec![0u32; cols]),
-            |(f, s, t), (out_row, g_row)| row_pass(g_row, f, s, t, |u, d2| out_row[u] = map(d2)),
-        );
+    out.par_chunks_mut(cols).zip(g.par_chunks(cols)).for_each_init(
+        || (vec![0i64; cols], vec![0u32; cols], vec![0u32; cols]),
+        |(f, s, t), (out_row, g_row)| row_pass(g_row, f, s, t, |u, d2| out_row[u] = map(d2)),
+    );
     Ok(out)
 }
 
-fn column_pass(
-    occupied: &[bool],
-    g: &mut [u32],
-    rows: usize,
-    cols: usize,
-    c0: usize,
-    c1: usize,
-    far: u32,
-) {
+fn column_pass(occupied: &[bool], g: &mut [u32], rows: usize, cols: usize, c0: usize, c1: usize, far: u32) {
     // Downward sweep: distance to the nearest occupied cell at or above.
     for c in c0..c1 {
         g[c] = if occupied[c] { 0 } else { far };
@@ -196,13 +163,7 @@ fn column_pass(
 
 /// The lower envelope of the parabolas `(x - i)^2 + g(i)^2` along one row (Meijster's second phase), in
 /// integers; `emit(x, squared distance)` for every x. `f`, `s`, `t` are scratch of the row's length.
-fn row_pass(
-    g: &[u32],
-    f: &mut [i64],
-    s: &mut [u32],
-    t: &mut [u32],
-    mut emit: impl FnMut(usize, i64),
-) {
+fn row_pass(g: &[u32], f: &mut [i64], s: &mut [u32], t: &mut [u32], mut emit: impl FnMut(usize, i64)) {
     let m = g.len();
     assert!(f.len() >= m && s.len() >= m && t.len() >= m);
     for (f, &g) in f.iter_mut().zip(g) {
@@ -270,10 +231,7 @@ enum Mask {
 fn chamfer(occupied: &[bool], rows: usize, cols: usize, mask: Mask) -> Result<Vec<f64>, CoreError> {
     check_shape(occupied, rows, cols)?;
     let n = rows * cols;
-    let mut v: Vec<f64> = occupied
-        .iter()
-        .map(|&o| if o { 0.0 } else { f64::INFINITY })
-        .collect();
+    let mut v: Vec<f64> = occupied.iter().map(|&o| if o { 0.0 } else { f64::INFINITY }).collect();
     if n == 0 {
         return Ok(v);
     }
@@ -331,18 +289,12 @@ mod tests {
     use rand_pcg::Pcg64Mcg;
 
     fn brute_force_sq(occ: &[bool], rows: usize, cols: usize) -> Vec<u64> {
-        let feats: Vec<(i64, i64)> = (0..rows * cols)
-            .filter(|&i| occ[i])
-            .map(|i| ((i / cols) as i64, (i % cols) as i64))
-            .collect();
+        let feats: Vec<(i64, i64)> =
+            (0..rows * cols).filter(|&i| occ[i]).map(|i| ((i / cols) as i64, (i % cols) as i64)).collect();
         (0..rows * cols)
             .map(|i| {
                 let (r, c) = ((i / cols) as i64, (i % cols) as i64);
-                feats
-                    .iter()
-                    .map(|&(fr, fc)| ((r - fr).pow(2) + (c - fc).pow(2)) as u64)
-                    .min()
-                    .unwrap_or(u64::MAX)
+                feats.iter().map(|&(fr, fc)| ((r - fr).pow(2) + (c - fc).pow(2)) as u64).min().unwrap_or(u64::MAX)
             })
             .collect()
     }
@@ -360,11 +312,7 @@ mod tests {
             let p = [0.0, 0.002, 0.01, 0.05, 0.3, 0.9, 1.0][case % 7];
             let occ = random_grid(&mut rng, rows, cols, p);
             let got = exact_edt_squared(&occ, rows, cols).unwrap();
-            assert_eq!(
-                got,
-                brute_force_sq(&occ, rows, cols),
-                "case {case}: {rows}x{cols} p={p}"
-            );
+            assert_eq!(got, brute_force_sq(&occ, rows, cols), "case {case}: {rows}x{cols} p={p}");
         }
     }
 
@@ -373,10 +321,7 @@ mod tests {
         let mut rng = Pcg64Mcg::seed_from_u64(5);
         for &(rows, cols) in &[(3, 700), (700, 3), (1, 300), (300, 1), (130, 257)] {
             let occ = random_grid(&mut rng, rows, cols, 0.003);
-            assert_eq!(
-                exact_edt_squared(&occ, rows, cols).unwrap(),
-                brute_force_sq(&occ, rows, cols)
-            );
+            assert_eq!(exact_edt_squared(&occ, rows, cols).unwrap(), brute_force_sq(&occ, rows, cols));
         }
     }
 
@@ -395,14 +340,8 @@ mod tests {
 
     #[test]
     fn shape_mismatch_is_an_error() {
-        assert!(matches!(
-            exact_edt(&[false; 5], 2, 3),
-            Err(CoreError::Shape(_))
-        ));
-        assert!(matches!(
-            distance_transform(&[false; 5], 2, 2, DtMethod::Chamfer3),
-            Err(CoreError::Shape(_))
-        ));
+        assert!(matches!(exact_edt(&[false; 5], 2, 3), Err(CoreError::Shape(_))));
+        assert!(matches!(distance_transform(&[false; 5], 2, 2, DtMethod::Chamfer3), Err(CoreError::Shape(_))));
         assert!(DtMethod::from_name("manhattan").is_err());
     }
 
@@ -414,19 +353,15 @@ mod tests {
             let cols = rng.random_range(1..50);
             let occ = random_grid(&mut rng, rows, cols, [0.003, 0.02, 0.2][case % 3]);
             let exact = exact_edt(&occ, rows, cols).unwrap();
-            for (m, bound) in [
-                (DtMethod::Chamfer3, CHAMFER3_MAX_RELATIVE_ERROR),
-                (DtMethod::Chamfer5, CHAMFER5_MAX_RELATIVE_ERROR),
-            ] {
+            for (m, bound) in
+                [(DtMethod::Chamfer3, CHAMFER3_MAX_RELATIVE_ERROR), (DtMethod::Chamfer5, CHAMFER5_MAX_RELATIVE_ERROR)]
+            {
                 let ch = distance_transform(&occ, rows, cols, m).unwrap();
                 for (&e, &c) in exact.iter().zip(&ch) {
                     if e.is_infinite() {
                         assert!(c.is_infinite());
                     } else {
-                        assert!(
-                            c >= e - 1e-9 && c <= e * (1.0 + bound) + 1e-9,
-                            "{m:?}: exact {e} chamfer {c}"
-                        );
+                        assert!(c >= e - 1e-9 && c <= e * (1.0 + bound) + 1e-9, "{m:?}: exact {e} chamfer {c}");
                     }
                 }
             }
@@ -440,21 +375,12 @@ mod tests {
         let mut occ = vec![false; n * n];
         occ[0] = true;
         let exact = exact_edt(&occ, n, n).unwrap();
-        for (m, bound) in [
-            (DtMethod::Chamfer3, CHAMFER3_MAX_RELATIVE_ERROR),
-            (DtMethod::Chamfer5, CHAMFER5_MAX_RELATIVE_ERROR),
-        ] {
+        for (m, bound) in
+            [(DtMethod::Chamfer3, CHAMFER3_MAX_RELATIVE_ERROR), (DtMethod::Chamfer5, CHAMFER5_MAX_RELATIVE_ERROR)]
+        {
             let ch = distance_transform(&occ, n, n, m).unwrap();
-            let worst = exact
-                .iter()
-                .zip(&ch)
-                .skip(1)
-                .map(|(e, c)| c / e - 1.0)
-                .fold(0.0, f64::max);
-            assert!(
-                worst <= bound + 1e-12 && worst > bound * 0.98,
-                "{m:?}: worst {worst} bound {bound}"
-            );
+            let worst = exact.iter().zip(&ch).skip(1).map(|(e, c)| c / e - 1.0).fold(0.0, f64::max);
+            assert!(worst <= bound + 1e-12 && worst > bound * 0.98, "{m:?}: worst {worst} bound {bound}");
         }
     }
 }

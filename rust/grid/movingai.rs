@@ -37,29 +37,15 @@ pub fn parse_map(text: &str) -> Result<MovingAiMap, CoreError> {
         let mut it = line.split_whitespace();
         match (it.next(), it.next()) {
             (Some("type"), _) => {}
-            (Some("height"), Some(v)) => {
-                height = Some(v.parse::<usize>().map_err(|e| bad("map", no + 1, e))?)
-            }
-            (Some("width"), Some(v)) => {
-                width = Some(v.parse::<usize>().map_err(|e| bad("map", no + 1, e))?)
-            }
+            (Some("height"), Some(v)) => height = Some(v.parse::<usize>().map_err(|e| bad("map", no + 1, e))?),
+            (Some("width"), Some(v)) => width = Some(v.parse::<usize>().map_err(|e| bad("map", no + 1, e))?),
             (Some("map"), None) => break,
-            _ => {
-                return Err(bad(
-                    "map",
-                    no + 1,
-                    format!("unexpected header line {line:?}"),
-                ))
-            }
+            _ => return Err(bad("map", no + 1, format!("unexpected header line {line:?}"))),
         }
     }
     let (height, width) = match (height, width) {
         (Some(h), Some(w)) => (h, w),
-        _ => {
-            return Err(CoreError::InvalidInput(
-                "map header lacks height or width".into(),
-            ))
-        }
+        _ => return Err(CoreError::InvalidInput("map header lacks height or width".into())),
     };
     let mut free = Vec::with_capacity(height * width);
     let mut rows = 0;
@@ -69,25 +55,15 @@ pub fn parse_map(text: &str) -> Result<MovingAiMap, CoreError> {
             continue;
         }
         if line.len() != width {
-            return Err(bad(
-                "map",
-                no + 1,
-                format!("{} characters, expected {width}", line.len()),
-            ));
+            return Err(bad("map", no + 1, format!("{} characters, expected {width}", line.len())));
         }
         free.extend(line.bytes().map(|b| matches!(b, b'.' | b'G' | b'S')));
         rows += 1;
     }
     if rows != height {
-        return Err(CoreError::InvalidInput(format!(
-            "map has {rows} rows, its header says {height}"
-        )));
+        return Err(CoreError::InvalidInput(format!("map has {rows} rows, its header says {height}")));
     }
-    Ok(MovingAiMap {
-        height,
-        width,
-        free,
-    })
+    Ok(MovingAiMap { height, width, free })
 }
 
 /// Parses the text of a `.scen` file.
@@ -100,11 +76,7 @@ pub fn parse_scen(text: &str) -> Result<Vec<Scenario>, CoreError> {
         }
         let f: Vec<&str> = line.split_whitespace().collect();
         if f.len() != 9 {
-            return Err(bad(
-                "scen",
-                no + 1,
-                format!("{} fields, expected 9", f.len()),
-            ));
+            return Err(bad("scen", no + 1, format!("{} fields, expected 9", f.len())));
         }
         let num = |i: usize| f[i].parse::<usize>().map_err(|e| bad("scen", no + 1, e));
         out.push(Scenario {
@@ -137,29 +109,19 @@ mod tests {
                 return cand;
             }
         }
-        panic!(
-            "no shared/movingai folder above {}; set DUALCARRY_MOVINGAI",
-            here.display()
-        );
+        panic!("no shared/movingai folder above {}; set DUALCARRY_MOVINGAI", here.display());
     }
 
     fn load(name: &str) -> (MovingAiMap, Vec<Scenario>) {
         let dir = movingai_dir();
-        let map =
-            parse_map(&std::fs::read_to_string(dir.join(format!("{name}.map"))).unwrap()).unwrap();
-        let scen =
-            parse_scen(&std::fs::read_to_string(dir.join(format!("{name}.map.scen"))).unwrap())
-                .unwrap();
+        let map = parse_map(&std::fs::read_to_string(dir.join(format!("{name}.map"))).unwrap()).unwrap();
+        let scen = parse_scen(&std::fs::read_to_string(dir.join(format!("{name}.map.scen"))).unwrap()).unwrap();
         (map, scen)
     }
 
     fn check_all(name: &str, min_count: usize) {
         let (map, scen) = load(name);
-        assert!(
-            scen.len() >= min_count,
-            "{name}: only {} scenarios",
-            scen.len()
-        );
+        assert!(scen.len() >= min_count, "{name}: only {} scenarios", scen.len());
         // Every scenario, spread over the cores (the maze's 8000 long queries dominate the suite's time).
         scen.par_iter().enumerate().for_each(|(i, s)| {
             let got = grid_astar(&map.free, map.height, map.width, s.start, s.goal).unwrap();
@@ -169,12 +131,7 @@ mod tests {
             }
             let p = got.unwrap_or_else(|| panic!("{name} #{i}: no path, expected {}", s.optimal));
             let rel = (p.length - s.optimal).abs() / s.optimal.max(1.0);
-            assert!(
-                rel <= 1e-4,
-                "{name} #{i}: length {} vs optimal {}",
-                p.length,
-                s.optimal
-            );
+            assert!(rel <= 1e-4, "{name} #{i}: length {} vs optimal {}", p.length, s.optimal);
         });
     }
 

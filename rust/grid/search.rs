@@ -36,11 +36,7 @@ impl PartialOrd for Open {
 impl Ord for Open {
     fn cmp(&self, other: &Self) -> Ordering {
         // BinaryHeap is a max-heap: the "greatest" entry is the one with the smallest f.
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
-            .then_with(|| other.node.cmp(&self.node))
+        other.f.total_cmp(&self.f).then_with(|| self.g.total_cmp(&other.g)).then_with(|| other.node.cmp(&self.node))
     }
 }
 
@@ -68,11 +64,7 @@ where
     let mut g: Vec<f64> = vec![0.0];
     index.insert(start.clone(), 0);
     let mut open = BinaryHeap::new();
-    open.push(Open {
-        f: heuristic(start),
-        g: 0.0,
-        node: 0,
-    });
+    open.push(Open { f: heuristic(start), g: 0.0, node: 0 });
     while let Some(Open { g: gu, node: u, .. }) = open.pop() {
         if gu > g[u] {
             continue; // stale entry
@@ -110,11 +102,7 @@ where
                 }
             };
             let h = heuristic(&nodes[k]);
-            open.push(Open {
-                f: gv + h,
-                g: gv,
-                node: k,
-            });
+            open.push(Open { f: gv + h, g: gv, node: k });
         }
     }
     None
@@ -139,32 +127,14 @@ pub fn octile(a: [usize; 2], b: [usize; 2]) -> f64 {
 }
 
 /// The 8 moves (drow, dcol); the first four are orthogonal.
-pub const MOVES: [(isize, isize); 8] = [
-    (-1, 0),
-    (1, 0),
-    (0, -1),
-    (0, 1),
-    (-1, -1),
-    (-1, 1),
-    (1, -1),
-    (1, 1),
-];
+pub const MOVES: [(isize, isize); 8] = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)];
 
 /// The neighbours of `cell` reachable in one move on a `rows × cols` grid, with the move's length
 /// (1 or √2), without corner cutting. For the generic searches and for tests; the fast grid searches
 /// below do the same on a padded flat array.
-pub fn grid_successors(
-    free: &[bool],
-    rows: usize,
-    cols: usize,
-    cell: [usize; 2],
-) -> Vec<([usize; 2], f64)> {
+pub fn grid_successors(free: &[bool], rows: usize, cols: usize, cell: [usize; 2]) -> Vec<([usize; 2], f64)> {
     let ok = |r: isize, c: isize| {
-        r >= 0
-            && c >= 0
-            && (r as usize) < rows
-            && (c as usize) < cols
-            && free[r as usize * cols + c as usize]
+        r >= 0 && c >= 0 && (r as usize) < rows && (c as usize) < cols && free[r as usize * cols + c as usize]
     };
     let (r, c) = (cell[0] as isize, cell[1] as isize);
     let mut out = Vec::with_capacity(8);
@@ -175,10 +145,7 @@ pub fn grid_successors(
         if k >= 4 && !(ok(r + dr, c) && ok(r, c + dc)) {
             continue;
         }
-        out.push((
-            [(r + dr) as usize, (c + dc) as usize],
-            if k < 4 { 1.0 } else { SQRT_2 },
-        ));
+        out.push(([(r + dr) as usize, (c + dc) as usize], if k < 4 { 1.0 } else { SQRT_2 }));
     }
     out
 }
@@ -209,10 +176,7 @@ struct RadixHeap {
 
 impl RadixHeap {
     fn new() -> Self {
-        RadixHeap {
-            last: 0,
-            buckets: (0..65).map(|_| Vec::new()).collect(),
-        }
+        RadixHeap { last: 0, buckets: (0..65).map(|_| Vec::new()).collect() }
     }
 
     #[inline(always)]
@@ -304,23 +268,14 @@ fn grid_search(
     heuristic: bool,
 ) -> Result<Option<GridPath>, CoreError> {
     if rows.checked_mul(cols) != Some(free.len()) {
-        return Err(CoreError::Shape(format!(
-            "grid has {} cells, not {rows} × {cols}",
-            free.len()
-        )));
+        return Err(CoreError::Shape(format!("grid has {} cells, not {rows} × {cols}", free.len())));
     }
     if let Some(w) = weights {
         if w.len() != free.len() {
-            return Err(CoreError::Shape(format!(
-                "weights have {} cells, the grid {}",
-                w.len(),
-                free.len()
-            )));
+            return Err(CoreError::Shape(format!("weights have {} cells, the grid {}", w.len(), free.len())));
         }
         if let Some(bad) = w.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-            return Err(CoreError::InvalidInput(format!(
-                "cell weights must be finite and ≥ 0, found {bad}"
-            )));
+            return Err(CoreError::InvalidInput(format!("cell weights must be finite and ≥ 0, found {bad}")));
         }
     }
     check_cell("start", start, rows, cols)?;
@@ -329,19 +284,13 @@ fn grid_search(
     let padded = (rows + 2)
         .checked_mul(width)
         .filter(|&n| n < u32::MAX as usize)
-        .ok_or_else(|| {
-            CoreError::InvalidInput(format!("grid of {rows} × {cols} cells is too large"))
-        })?;
+        .ok_or_else(|| CoreError::InvalidInput(format!("grid of {rows} × {cols} cells is too large")))?;
     let at = |cell: [usize; 2]| (cell[0] + 1) * width + cell[1] + 1;
     if !free[start[0] * cols + start[1]] || !free[goal[0] * cols + goal[1]] {
         return Ok(None);
     }
     if start == goal {
-        return Ok(Some(GridPath {
-            cells: vec![start],
-            length: 0.0,
-            cost: 0.0,
-        }));
+        return Ok(Some(GridPath { cells: vec![start], length: 0.0, cost: 0.0 }));
     }
 
     // Cell states: BLOCKED (the frame and obstacles), OPEN (free, not yet expanded), CLOSED (expanded).
@@ -356,8 +305,7 @@ fn grid_search(
     let wpad: Option<Vec<f64>> = weights.map(|w| {
         let mut p = vec![0.0; padded];
         for r in 0..rows {
-            p[(r + 1) * width + 1..(r + 1) * width + 1 + cols]
-                .copy_from_slice(&w[r * cols..(r + 1) * cols]);
+            p[(r + 1) * width + 1..(r + 1) * width + 1 + cols].copy_from_slice(&w[r * cols..(r + 1) * cols]);
         }
         p
     });
@@ -441,11 +389,7 @@ fn grid_search(
     }
     cells.reverse();
     let length = path_length(&cells);
-    Ok(Some(GridPath {
-        cells,
-        length,
-        cost: g[t],
-    }))
+    Ok(Some(GridPath { cells, length, cost: g[t] }))
 }
 
 #[cfg(test)]
@@ -456,33 +400,15 @@ mod tests {
 
     fn parse(rows: &[&str]) -> (Vec<bool>, usize, usize) {
         let cols = rows[0].len();
-        (
-            rows.iter()
-                .flat_map(|r| r.bytes().map(|b| b == b'.'))
-                .collect(),
-            rows.len(),
-            cols,
-        )
+        (rows.iter().flat_map(|r| r.bytes().map(|b| b == b'.')).collect(), rows.len(), cols)
     }
 
-    fn valid_path(
-        free: &[bool],
-        rows: usize,
-        cols: usize,
-        p: &GridPath,
-        s: [usize; 2],
-        t: [usize; 2],
-    ) {
+    fn valid_path(free: &[bool], rows: usize, cols: usize, p: &GridPath, s: [usize; 2], t: [usize; 2]) {
         assert_eq!(p.cells.first(), Some(&s));
         assert_eq!(p.cells.last(), Some(&t));
         for w in p.cells.windows(2) {
             let succ = grid_successors(free, rows, cols, w[0]);
-            assert!(
-                succ.iter().any(|(n, _)| *n == w[1]),
-                "illegal move {:?} -> {:?}",
-                w[0],
-                w[1]
-            );
+            assert!(succ.iter().any(|(n, _)| *n == w[1]), "illegal move {:?} -> {:?}", w[0], w[1]);
         }
     }
 
@@ -491,9 +417,7 @@ mod tests {
         let (free, rows, cols) = parse(&[".#", "#."]);
         assert_eq!(grid_astar(&free, rows, cols, [0, 0], [1, 1]).unwrap(), None);
         let (free, rows, cols) = parse(&["..", "#.", ".."]);
-        let p = grid_astar(&free, rows, cols, [0, 0], [2, 0])
-            .unwrap()
-            .unwrap();
+        let p = grid_astar(&free, rows, cols, [0, 0], [2, 0]).unwrap().unwrap();
         // (0,0) -> (0,1) -> (1,1) -> (2,0) would cut the corner of (1,0): four orthogonal moves instead.
         assert!((p.length - 4.0).abs() < 1e-12, "{p:?}");
         valid_path(&free, rows, cols, &p, [0, 0], [2, 0]);
@@ -502,9 +426,7 @@ mod tests {
     #[test]
     fn trivial_and_blocked_queries() {
         let (free, rows, cols) = parse(&["...", ".#.", "..."]);
-        let p = grid_astar(&free, rows, cols, [0, 0], [0, 0])
-            .unwrap()
-            .unwrap();
+        let p = grid_astar(&free, rows, cols, [0, 0], [0, 0]).unwrap().unwrap();
         assert_eq!(p.cells, vec![[0, 0]]);
         assert_eq!(p.length, 0.0);
         assert_eq!(grid_astar(&free, rows, cols, [0, 0], [1, 1]).unwrap(), None);
@@ -521,9 +443,7 @@ mod tests {
             let rows = rng.random_range(1..30);
             let cols = rng.random_range(1..30);
             let free: Vec<bool> = (0..rows * cols).map(|_| rng.random_bool(0.7)).collect();
-            let weights: Vec<f64> = (0..rows * cols)
-                .map(|_| rng.random_range(0.5..3.0))
-                .collect();
+            let weights: Vec<f64> = (0..rows * cols).map(|_| rng.random_range(0.5..3.0)).collect();
             let s = [rng.random_range(0..rows), rng.random_range(0..cols)];
             let t = [rng.random_range(0..rows), rng.random_range(0..cols)];
             let fa = grid_astar(&free, rows, cols, s, t).unwrap();
@@ -531,12 +451,7 @@ mod tests {
             let fw = grid_dijkstra(&free, rows, cols, s, t, Some(&weights)).unwrap();
             let ok = |c: &[usize; 2]| free[c[0] * cols + c[1]];
             let reference = if ok(&s) && ok(&t) {
-                astar(
-                    &s,
-                    |c| grid_successors(&free, rows, cols, *c),
-                    |c| octile(*c, t),
-                    |c| *c == t,
-                )
+                astar(&s, |c| grid_successors(&free, rows, cols, *c), |c| octile(*c, t), |c| *c == t)
             } else {
                 None
             };
@@ -563,18 +478,12 @@ mod tests {
                 }
                 Some((_, len)) => {
                     let (fa, fd, fw) = (fa.unwrap(), fd.unwrap(), fw.unwrap());
-                    assert!(
-                        (fa.length - len).abs() < 1e-9 && (fd.length - len).abs() < 1e-9,
-                        "case {case}"
-                    );
+                    assert!((fa.length - len).abs() < 1e-9 && (fd.length - len).abs() < 1e-9, "case {case}");
                     valid_path(&free, rows, cols, &fa, s, t);
                     valid_path(&free, rows, cols, &fd, s, t);
                     valid_path(&free, rows, cols, &fw, s, t);
                     let (_, wcost) = weighted.unwrap();
-                    assert!(
-                        (fw.cost - wcost).abs() < 1e-9 * wcost.max(1.0),
-                        "case {case}"
-                    );
+                    assert!((fw.cost - wcost).abs() < 1e-9 * wcost.max(1.0), "case {case}");
                     assert!(fw.length >= len - 1e-9);
                 }
             }
