@@ -3,8 +3,12 @@
 //! Grids are row-major slices of `rows × cols` cells; a cell is addressed as `[row, col]`.
 
 pub mod edt;
+pub mod guide;
 pub mod movingai;
+pub mod raster;
 pub mod search;
 
 pub use edt::{distance_transform, exact_edt, DtMethod};
 pub use search::{grid_astar, grid_dijkstra, GridPath};
+pub use guide::{guiding_path, GuideMethod, GuideOptions, GuidePath};
+pub use raster::OccupancyGrid;
