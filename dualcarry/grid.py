@@ -6,6 +6,7 @@ ones √2, and a diagonal step needs both cells beside it free (no corner cuttin
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Optional, Tuple
 
 import numpy as np
@@ -13,9 +14,15 @@ import numpy as np
 from . import _core
 from .errors import InputError
 
-__all__ = ["distance_transform", "astar", "dijkstra", "METHODS"]
+__all__ = [
+    "distance_transform", "astar", "dijkstra", "METHODS",
+    "DistanceMap", "GuidePath", "distance_map", "guiding_path", "GUIDE_METHODS", "DEFAULT_RESOLUTION",
+    "draw_distance_map", "draw_guide", "overlay",
+]
 
 METHODS = ("exact", "chamfer3", "chamfer5")
+GUIDE_METHODS = ("astar", "dijkstra")
+DEFAULT_RESOLUTION = 0.1
 
 
 def _grid(a, name: str) -> np.ndarray:
@@ -84,3 +91,152 @@ def dijkstra(free, start, goal, weights=None) -> Optional[Tuple[np.ndarray, floa
         if w.shape != f.shape:
             raise InputError(f"weights have shape {w.shape}, the grid {f.shape}")
     return _call(_core.grid_dijkstra, f, s, g, w)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Map-based layer: the conservative occupancy grid of a `dualcarry.maps.Map`, its distance map, and the
+# guiding path of the object's centre (docs/grid.md says exactly which cells and which costs).
+
+
+@dataclass(frozen=True)
+class DistanceMap:
+    """A map's conservative occupancy grid and exact distance map.
+
+    ``distance[r, c]``: metres from the centre of cell (r, c) to the nearest occupied cell centre (within
+    ``resolution / √2`` of the true clearance; 0 on occupied cells). Row r covers
+    ``y0 + r·res .. y0 + (r+1)·res`` (rows grow with y, so plot with ``origin="lower"``); the grid has one
+    ring of occupied cells around the border's bounding box.
+    """
+
+    occupied: np.ndarray
+    distance: np.ndarray
+    origin: Tuple[float, float]
+    resolution: float
+
+    @property
+    def extent(self) -> Tuple[float, float, float, float]:
+        """``(xmin, xmax, ymin, ymax)`` for matplotlib's ``imshow(..., extent=..., origin="lower")``."""
+        h, w = self.distance.shape
+        x0, y0 = self.origin
+        return (x0, x0 + w * self.resolution, y0, y0 + h * self.resolution)
+
+    def cell_centres(self, cells) -> np.ndarray:
+        """World coordinates (K, 2) of the centres of (K, 2) ``(row, col)`` cells."""
+        cells = np.asarray(cells, dtype=float).reshape(-1, 2)
+        x0, y0 = self.origin
+        return np.column_stack([x0 + (cells[:, 1] + 0.5) * self.resolution, y0 + (cells[:, 0] + 0.5) * self.resolution])
+
+
+@dataclass(frozen=True)
+class GuidePath:
+    """The guiding path of the object's centre.
+
+    ``cells`` (K, 2) grid cells from start to goal; ``points`` (K, 2) world coordinates: the exact start, the
+    inner cell centres, the exact goal (2 points when start and goal share a cell); ``length`` of that
+    polyline in metres; ``min_clearance``: the smallest distance-map value on the path's cells (metres).
+    """
+
+    method: str
+    resolution: float
+    cells: np.ndarray
+    points: np.ndarray
+    length: float
+    min_clearance: float
+
+
+def _world(m):
+    world = getattr(m, "world", None)
+    if not isinstance(world, _core.World):
+        raise InputError(f"expected a dualcarry.maps.Map (with a .world), got {type(m).__name__}")
+    return world
+
+
+def _resolution(resolution) -> float:
+    try:
+        res = float(resolution)
+    except (TypeError, ValueError):
+        raise InputError(f"resolution must be a number of metres, got {resolution!r}") from None
+    if not (np.isfinite(res) and res > 0):
+        raise InputError(f"resolution must be a positive number of metres, got {resolution!r}")
+    return res
+
+
+def distance_map(m, resolution: float = DEFAULT_RESOLUTION) -> DistanceMap:
+    """The conservative occupancy grid of map ``m`` at ``resolution`` metres and its exact distance map."""
+    res = _resolution(resolution)
+    occ, dist, origin = _call(_core.grid_world_distance_map, _world(m), res)
+    return DistanceMap(occupied=occ, distance=dist, origin=tuple(origin), resolution=res)
+
+
+def guiding_path(m, method: str = "astar", resolution: float = DEFAULT_RESOLUTION,
+                 start=None, goal=None) -> Optional[GuidePath]:
+    """The guiding path of the object's centre on map ``m`` (thesis §6.2), or None when there is none.
+
+    ``method``: ``"astar"`` (the shortest path through the cells where the pair, turned in line with its
+    motion, has the clearance it needs) or ``"dijkstra"`` (the widest path, clearance-weighted: it keeps
+    as far from obstacles as the map allows). ``start``, ``goal``: (x, y) of the object's centre, the map's
+    start and goal by default.
+    """
+    if method not in GUIDE_METHODS:
+        raise InputError(f"unknown guide method {method!r}; choose one of {', '.join(GUIDE_METHODS)}")
+    res = _resolution(resolution)
+    world = _world(m)
+
+    def point(p, default, name):
+        if p is None:
+            return (float(default.x), float(default.y))
+        arr = np.asarray(p, dtype=float).reshape(-1)
+        if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+            raise InputError(f"{name} must be a finite (x, y) pair, got {p!r}")
+        return (float(arr[0]), float(arr[1]))
+
+    s = point(start, getattr(m, "start", None), "start")
+    g = point(goal, getattr(m, "goal", None), "goal")
+    out = _call(_core.grid_guiding_path, world, s, g, method, res)
+    if out is None:
+        return None
+    cells, points, length, min_clearance = out
+    return GuidePath(method=method, resolution=res, cells=cells, points=points, length=float(length),
+                     min_clearance=float(min_clearance))
+
+
+GUIDE_COLORS = {"astar": "tab:blue", "dijkstra": "tab:purple"}
+
+
+def draw_distance_map(ax, dm: DistanceMap, cmap: str = "viridis", alpha: float = 0.75, colorbar: bool = True):
+    """Draw the distance map under the map's outlines (occupied cells blank); returns the image."""
+    data = np.ma.masked_where(dm.occupied, dm.distance)
+    img = ax.imshow(data, origin="lower", extent=dm.extent, cmap=cmap, alpha=alpha, interpolation="nearest",
+                    zorder=0)
+    if colorbar:
+        ax.figure.colorbar(img, ax=ax, shrink=0.8, label="distance to nearest obstacle [m]")
+    return img
+
+
+def draw_guide(ax, guide: GuidePath, color: Optional[str] = None, label: Optional[str] = None):
+    """Draw a guiding path as a line through its points."""
+    color = color or GUIDE_COLORS.get(guide.method, "tab:blue")
+    label = label or (f"guide ({guide.method}): {guide.length:.1f} m, "
+                      f"min clearance {guide.min_clearance:.2f} m")
+    (line,) = ax.plot(guide.points[:, 0], guide.points[:, 1], color=color, linewidth=1.8, label=label, zorder=5)
+    return line
+
+
+def overlay(ax, m, distance: bool = False, guide: Optional[str] = None,
+            resolution: float = DEFAULT_RESOLUTION) -> Optional[GuidePath]:
+    """The hook for ``dualcarry map show --distance --guide astar|dijkstra``: on an axis already showing map
+    ``m`` (``dualcarry.maps.plot.map_figure``), draw its distance map and/or guiding path. Returns the guide
+    drawn (None when none was asked for); raises JobFailed when a guide was asked for and none exists.
+    """
+    from .errors import JobFailed
+
+    if distance:
+        draw_distance_map(ax, distance_map(m, resolution))
+    if guide is None:
+        return None
+    path = guiding_path(m, method=guide, resolution=resolution)
+    if path is None:
+        raise JobFailed(f"no {guide} guiding path from start to goal on map {getattr(m, 'name', '?')}")
+    draw_guide(ax, path)
+    ax.legend(loc="upper right", fontsize=8)
+    return path

@@ -5,6 +5,8 @@ use numpy::prelude::*;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
+use super::world::PyWorld;
+use crate::grid::guide::{self, GuideGrid, GuideMethod};
 use crate::grid::{edt, search};
 use crate::CoreError;
 
@@ -97,7 +99,53 @@ fn grid_dijkstra<'py>(
     path_to_py(py, p)
 }
 
+/// The world's conservative occupancy grid and its distance map in metres at `resolution`:
+/// `(occupied (H, W) bool, distance (H, W) float, (x0, y0))`, `(x0, y0)` the lower-left corner of cell (0, 0).
+#[pyfunction]
+fn grid_world_distance_map<'py>(
+    py: Python<'py>,
+    world: &Bound<'py, PyWorld>,
+    resolution: f64,
+) -> PyResult<(Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>, (f64, f64))> {
+    let w = world.get().inner.clone();
+    let gg = py.detach(move || GuideGrid::new(&w, resolution))?;
+    let (rows, cols) = (gg.grid.rows, gg.grid.cols);
+    let occ = Array2::from_shape_vec((rows, cols), gg.grid.occupied).map_err(|e| CoreError::Shape(e.to_string()))?;
+    Ok((occ.into_pyarray(py), to_py(py, rows, cols, gg.distance)?, (gg.grid.origin[0], gg.grid.origin[1])))
+}
+
+type PyGuide<'py> = Option<(Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<f64>>, f64, f64)>;
+
+/// The guiding path of the object's centre: `(cells (K, 2), points (K', 2), length m, min_clearance m)`
+/// or None when there is none.
+#[pyfunction]
+fn grid_guiding_path<'py>(
+    py: Python<'py>,
+    world: &Bound<'py, PyWorld>,
+    start: [f64; 2],
+    goal: [f64; 2],
+    method: &str,
+    resolution: f64,
+) -> PyResult<PyGuide<'py>> {
+    let method = GuideMethod::from_name(method)?;
+    let w = world.get().inner.clone();
+    let opts = guide::GuideOptions { method, resolution };
+    let p = py.detach(move || guide::guiding_path(&w, start, goal, &opts))?;
+    Ok(match p {
+        None => None,
+        Some(p) => {
+            let cells: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
+            let cells = Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
+            let pts: Vec<f64> = p.points.iter().flatten().copied().collect();
+            let pts = Array2::from_shape_vec((p.points.len(), 2), pts).map_err(|e| CoreError::Shape(e.to_string()))?;
+            Some((cells.into_pyarray(py), pts.into_pyarray(py), p.length, p.min_clearance))
+        }
+    })
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(grid_world_distance_map, m)?)?;
+    m.add_function(wrap_pyfunction!(grid_guiding_path, m)?)?;
     m.add_function(wrap_pyfunction!(grid_distance_transform, m)?)?;
     m.add_function(wrap_pyfunction!(grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(grid_dijkstra, m)?)?;
