@@ -83,9 +83,12 @@ def test_blocked_goal_has_no_guide_and_overlay_says_so():
     # A goal inside the wall's solid part: its cell is occupied, so there is no guide (None, not an error).
     for method in grid.GUIDE_METHODS:
         assert grid.guiding_path(m, method=method, goal=(20.0, 3.0)) is None
+    import matplotlib.pyplot as plt
+
     fig, ax = map_figure(m)
     with pytest.raises(JobFailed, match="no astar guiding path"):
         grid.overlay(ax, MovedGoal(m, (20.0, 3.0)), guide="astar")
+    plt.close(fig)
 
 
 def test_overlay_draws_distance_and_guide(tmp_path):

@@ -135,7 +135,8 @@ fn grid_guiding_path<'py>(
         None => None,
         Some(p) => {
             let cells: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
-            let cells = Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
+            let cells =
+                Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
             let pts: Vec<f64> = p.points.iter().flatten().copied().collect();
             let pts = Array2::from_shape_vec((p.points.len(), 2), pts).map_err(|e| CoreError::Shape(e.to_string()))?;
             Some((cells.into_pyarray(py), pts.into_pyarray(py), p.length, p.min_clearance))

@@ -76,26 +76,18 @@ pub fn distance_transform(
 /// Exact squared Euclidean distance transform, in cells²; `u64::MAX` everywhere when nothing is occupied.
 pub fn exact_edt_squared(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<u64>, CoreError> {
     check_shape(occupied, rows, cols)?;
-    exact_edt_with(occupied, rows, cols, u64::MAX, vec![0u64; rows * cols], |d2| d2 as u64)
+    exact_edt_with(occupied, rows, cols, u64::MAX, |d2| d2 as u64)
 }
 
 /// Exact Euclidean distance transform, in cells.
 pub fn exact_edt(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<f64>, CoreError> {
     check_shape(occupied, rows, cols)?;
-    exact_edt_with(occupied, rows, cols, f64::INFINITY, vec![0f64; rows * cols], |d2| (d2 as f64).sqrt())
+    exact_edt_with(occupied, rows, cols, f64::INFINITY, |d2| (d2 as f64).sqrt())
 }
 
-/// The exact transform, each squared distance mapped through `map` into `out` (which has `rows × cols`
-/// elements; a zeroed allocation from the caller costs no memset), or `none` everywhere when nothing is
+/// The exact transform, each squared distance mapped through `map`, or `none` everywhere when nothing is
 /// occupied.
-fn exact_edt_with<T, F>(
-    occupied: &[bool],
-    rows: usize,
-    cols: usize,
-    none: T,
-    mut out: Vec<T>,
-    map: F,
-) -> Result<Vec<T>, CoreError>
+fn exact_edt_with<T, F>(occupied: &[bool], rows: usize, cols: usize, none: T, map: F) -> Result<Vec<T>, CoreError>
 where
     T: Copy + Send + Sync,
     F: Fn(i64) -> T + Sync,
@@ -108,57 +100,103 @@ where
     // squared distance in the grid, so such a column never wins a row's minimum while the row sees any
     // column that has an obstacle (and with at least one obstacle, every row does).
     if !occupied.iter().any(|&o| o) {
-        out.fill(none);
-        return Ok(out);
+        return Ok(vec![none; n]);
     }
     let far = (rows + cols) as u32;
 
-    // Phase 1: g[r][c] = vertical distance from (r, c) to the nearest occupied cell in column c.
-    // Row-major data, so each thread sweeps down and up a band of whole columns.
-    let mut g = vec![0u32; n];
-    let threads = rayon::current_num_threads().max(1);
-    let band = cols.div_ceil(threads * 4).max(64).min(cols);
-    let bands: Vec<(usize, usize)> = (0..cols).step_by(band).map(|c0| (c0, (c0 + band).min(cols))).collect();
-    {
-        let g_addr = g.as_mut_ptr() as usize;
-        bands.par_iter().for_each(|&(c0, c1)| {
-            // SAFETY: each band writes only the columns c0..c1 of every row, and bands are disjoint,
-            // so no two threads touch the same element; `g` outlives the parallel loop.
-            let g = unsafe { std::slice::from_raw_parts_mut(g_addr as *mut u32, n) };
-            column_pass(occupied, g, rows, cols, c0, c1, far);
-        });
-    }
-
-    // Phase 2: along each row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
-    out.par_chunks_mut(cols).zip(g.par_chunks(cols)).for_each_init(
-        || (vec![0i64; cols], vec![0u32; cols], vec![0u32; cols]),
-        |(f, s, t), (out_row, g_row)| row_pass(g_row, f, s, t, |u, d2| out_row[u] = map(d2)),
-    );
-    Ok(out)
-}
-
-fn column_pass(occupied: &[bool], g: &mut [u32], rows: usize, cols: usize, c0: usize, c1: usize, far: u32) {
-    // Downward sweep: distance to the nearest occupied cell at or above.
-    for c in c0..c1 {
-        g[c] = if occupied[c] { 0 } else { far };
-    }
-    for r in 1..rows {
-        let (prev, cur) = g[(r - 1) * cols..(r + 1) * cols].split_at_mut(cols);
-        let occ = &occupied[r * cols + c0..r * cols + c1];
-        for ((cur, &prev), &o) in cur[c0..c1].iter_mut().zip(&prev[c0..c1]).zip(occ) {
-            *cur = if o { 0 } else { (prev + 1).min(far) };
-        }
-    }
-    // Upward sweep: or below.
-    for r in (0..rows.saturating_sub(1)).rev() {
-        let (cur, next) = g[r * cols..(r + 2) * cols].split_at_mut(cols);
-        for (cur, &next) in cur[c0..c1].iter_mut().zip(&next[c0..c1]) {
-            let below = next + 1;
-            if below < *cur {
-                *cur = below;
+    // The grid is cut into blocks of BLOCK rows. Phase 1 (each column's vertical distance g to the
+    // nearest occupied cell) needs, at a block's edges, the vertical distances just above and just below
+    // it: these come from one scan per block (its first and last occupied row in every column) and a
+    // short sequential combination over the blocks. Then every block, in parallel, sweeps down and up its
+    // own rows in a cache-resident buffer and runs phase 2 (Meijster's lower envelope of parabolas) on
+    // each finished row straight away: g never goes through main memory.
+    const BLOCK: usize = 32;
+    let nblocks = rows.div_ceil(BLOCK);
+    let span = |b: usize| (b * BLOCK, ((b + 1) * BLOCK).min(rows));
+    const NONE: u32 = u32::MAX;
+    // (first, last) occupied row offset within the block per column, NONE when the column is clear there.
+    let extremes: Vec<(Vec<u32>, Vec<u32>)> = (0..nblocks)
+        .into_par_iter()
+        .map(|b| {
+            let (r0, r1) = span(b);
+            let mut first = vec![NONE; cols];
+            let mut last = vec![NONE; cols];
+            for r in r0..r1 {
+                let off = (r - r0) as u32;
+                for (c, &o) in occupied[r * cols..(r + 1) * cols].iter().enumerate() {
+                    if o {
+                        if first[c] == NONE {
+                            first[c] = off;
+                        }
+                        last[c] = off;
+                    }
+                }
             }
+            (first, last)
+        })
+        .collect();
+    // above[b][c]: vertical distance at row r0 - 1 to the nearest occupied cell at or above it;
+    // below[b][c]: at row r1 to the nearest at or below it (`far` beyond the grid or without one).
+    let mut above = vec![vec![far; cols]; nblocks];
+    let mut below = vec![vec![far; cols]; nblocks];
+    for b in 1..nblocks {
+        let (r0, r1) = span(b - 1);
+        let (prev, cur) = above.split_at_mut(b);
+        for c in 0..cols {
+            let last = extremes[b - 1].1[c];
+            cur[0][c] =
+                if last == NONE { (prev[b - 1][c] + (r1 - r0) as u32).min(far) } else { (r1 - 1 - r0) as u32 - last };
         }
     }
+    for b in (0..nblocks.saturating_sub(1)).rev() {
+        let (r0, r1) = span(b + 1);
+        let (cur, next) = below.split_at_mut(b + 1);
+        for c in 0..cols {
+            let first = extremes[b + 1].0[c];
+            cur[b][c] = if first == NONE { (next[0][c] + (r1 - r0) as u32).min(far) } else { first };
+        }
+    }
+
+    // The output is written once per cell, so it is not initialised first (a 32 MB memset on 2000²).
+    let mut out: Vec<T> = Vec::with_capacity(n);
+    out.spare_capacity_mut()[..n].par_chunks_mut(BLOCK * cols).enumerate().for_each_init(
+        || {
+            let row = || vec![0u32; cols];
+            (vec![0u32; BLOCK * cols], row(), row(), vec![0i64; cols], row(), row())
+        },
+        |(down, up, vert, f, s, t), (b, out_block)| {
+            let (r0, r1) = span(b);
+            // Down: distance to the nearest occupied cell at or above, in the block's buffer.
+            for r in r0..r1 {
+                let i = r - r0;
+                let (done, rest) = down.split_at_mut(i * cols);
+                let prev: &[u32] = if i == 0 { &above[b] } else { &done[(i - 1) * cols..] };
+                let occ = &occupied[r * cols..(r + 1) * cols];
+                for ((d, &p), &o) in rest[..cols].iter_mut().zip(prev).zip(occ) {
+                    *d = if o { 0 } else { (p + 1).min(far) };
+                }
+            }
+            // Up: distance to the nearest occupied cell at or below; the smaller of both is the row's
+            // vertical distance, and the row's envelope follows at once.
+            up.copy_from_slice(&below[b]);
+            for r in (r0..r1).rev() {
+                let i = r - r0;
+                let occ = &occupied[r * cols..(r + 1) * cols];
+                let dn = &down[i * cols..(i + 1) * cols];
+                for (((u, v), &o), &d) in up.iter_mut().zip(vert.iter_mut()).zip(occ).zip(dn) {
+                    *u = if o { 0 } else { (*u + 1).min(far) };
+                    *v = (*u).min(d);
+                }
+                let out_row = &mut out_block[i * cols..(i + 1) * cols];
+                row_pass(vert, f, s, t, |x, d2| {
+                    out_row[x].write(map(d2));
+                });
+            }
+        },
+    );
+    // SAFETY: every block's rows are all written, and `row_pass` emits every x of a row exactly once.
+    unsafe { out.set_len(n) };
+    Ok(out)
 }
 
 /// The lower envelope of the parabolas `(x - i)^2 + g(i)^2` along one row (Meijster's second phase), in

@@ -37,7 +37,9 @@ impl OccupancyGrid {
     /// outlines rather than with the area.
     pub fn from_world(world: &World, resolution: f64) -> Result<OccupancyGrid, CoreError> {
         if !(resolution.is_finite() && resolution > 0.0) {
-            return Err(CoreError::InvalidInput(format!("grid resolution must be a positive number of metres, got {resolution}")));
+            return Err(CoreError::InvalidInput(format!(
+                "grid resolution must be a positive number of metres, got {resolution}"
+            )));
         }
         let [xmin, ymin, xmax, ymax] = world.bounds();
         let cols = ((xmax - xmin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
@@ -48,8 +50,13 @@ impl OccupancyGrid {
             )));
         }
         let (rows, cols) = (rows as usize, cols as usize);
-        let mut grid =
-            OccupancyGrid { resolution, origin: [xmin - resolution, ymin - resolution], rows, cols, occupied: vec![false; rows * cols] };
+        let mut grid = OccupancyGrid {
+            resolution,
+            origin: [xmin - resolution, ymin - resolution],
+            rows,
+            cols,
+            occupied: vec![false; rows * cols],
+        };
         grid.fill(world, 0, rows, 0, cols);
         Ok(grid)
     }
