@@ -56,8 +56,8 @@ def _call(fn, *args):
 def distance_transform(occupied, method: str = "exact") -> np.ndarray:
     """Distance from every cell centre to the nearest occupied cell centre, in cells.
 
-    ``occupied``: (H, W) bool, True = obstacle. ``method``: ``"exact"`` (exact Euclidean, Meijster's
-    algorithm), ``"chamfer3"`` or ``"chamfer5"`` (the thesis's two-pass mask transform with 3×3 or 5×5
+    ``occupied``: (H, W) bool, True = obstacle. ``method``: ``"exact"`` (exact Euclidean, a separable
+    linear-time algorithm in integer arithmetic), ``"chamfer3"`` or ``"chamfer5"`` (the thesis's two-pass mask transform with 3×3 or 5×5
     Euclidean masks: never below the exact value, at most 8.24 % / 2.75 % above it). Returns (H, W) float64,
     0 on obstacles, ``inf`` everywhere when there is no obstacle.
     """

@@ -99,6 +99,8 @@ fn grid_dijkstra<'py>(
     path_to_py(py, p)
 }
 
+type PyDistanceMap<'py> = (Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>, (f64, f64));
+
 /// The world's conservative occupancy grid and its distance map in metres at `resolution`:
 /// `(occupied (H, W) bool, distance (H, W) float, (x0, y0))`, `(x0, y0)` the lower-left corner of cell (0, 0).
 #[pyfunction]
@@ -106,7 +108,7 @@ fn grid_world_distance_map<'py>(
     py: Python<'py>,
     world: &Bound<'py, PyWorld>,
     resolution: f64,
-) -> PyResult<(Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>, (f64, f64))> {
+) -> PyResult<PyDistanceMap<'py>> {
     let w = world.get().inner.clone();
     let gg = py.detach(move || GuideGrid::new(&w, resolution))?;
     let (rows, cols) = (gg.grid.rows, gg.grid.cols);

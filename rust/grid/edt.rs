@@ -1,6 +1,6 @@
-//! Distance transforms of a binary grid, in cells: the exact Euclidean one (Meijster, Roerdink and
-//! Hesselink's separable linear-time algorithm, in integer arithmetic) and the two-pass chamfer mask
-//! transforms of the thesis (§8.1) with Euclidean 3×3 and 5×5 masks.
+//! Distance transforms of a binary grid, in cells: the exact Euclidean one (the separable linear-time
+//! algorithm of Felzenszwalb–Huttenlocher and Meijster et al., entirely in integer arithmetic) and the
+//! two-pass chamfer mask transforms of the thesis (§8.1) with Euclidean 3×3 and 5×5 masks.
 //!
 //! Every function takes a row-major `occupied` slice (`true` = obstacle, the feature pixels) of
 //! `rows × cols` cells and returns, for every cell, the distance from its centre to the centre of the
@@ -14,7 +14,8 @@ use crate::CoreError;
 /// Which distance transform [`distance_transform`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DtMethod {
-    /// Exact Euclidean distance (Meijster et al.), parallel over columns then rows.
+    /// Exact Euclidean distance (separable: vertical distances, then the lower envelope of parabolas
+    /// along each row), parallel over blocks of rows.
     Exact,
     /// Two-pass chamfer transform, 3×3 mask with local distances 1 and √2 (never below the exact
     /// distance, at most 8.24 % above it).
@@ -52,8 +53,8 @@ fn check_shape(occupied: &[bool], rows: usize, cols: usize) -> Result<(), CoreEr
             occupied.len()
         )));
     }
-    // Squared distances of up to (rows + cols)^2 must fit comfortably in i64 and index maths in i64.
-    if rows > (1 << 24) || cols > (1 << 24) {
+    // The envelope multiplies squared distances (up to (rows + cols)^2) by 2·cols: keep that in i64.
+    if rows > (1 << 19) || cols > (1 << 19) {
         return Err(CoreError::InvalidInput(format!("grid of {rows} × {cols} cells is too large")));
     }
     Ok(())
@@ -82,7 +83,7 @@ pub fn exact_edt_squared(occupied: &[bool], rows: usize, cols: usize) -> Result<
 /// Exact Euclidean distance transform, in cells.
 pub fn exact_edt(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<f64>, CoreError> {
     check_shape(occupied, rows, cols)?;
-    exact_edt_with(occupied, rows, cols, f64::INFINITY, |d2| (d2 as f64).sqrt())
+    exact_edt_with(occupied, rows, cols, f64::INFINITY, f64::sqrt)
 }
 
 /// The exact transform, each squared distance mapped through `map`, or `none` everywhere when nothing is
@@ -90,7 +91,7 @@ pub fn exact_edt(occupied: &[bool], rows: usize, cols: usize) -> Result<Vec<f64>
 fn exact_edt_with<T, F>(occupied: &[bool], rows: usize, cols: usize, none: T, map: F) -> Result<Vec<T>, CoreError>
 where
     T: Copy + Send + Sync,
-    F: Fn(i64) -> T + Sync,
+    F: Fn(f64) -> T + Sync,
 {
     let n = rows * cols;
     if n == 0 {
@@ -108,7 +109,7 @@ where
     // nearest occupied cell) needs, at a block's edges, the vertical distances just above and just below
     // it: these come from one scan per block (its first and last occupied row in every column) and a
     // short sequential combination over the blocks. Then every block, in parallel, sweeps down and up its
-    // own rows in a cache-resident buffer and runs phase 2 (Meijster's lower envelope of parabolas) on
+    // own rows in a cache-resident buffer and runs phase 2 (the lower envelope of parabolas, [`row_pass`]) on
     // each finished row straight away: g never goes through main memory.
     const BLOCK: usize = 32;
     let nblocks = rows.div_ceil(BLOCK);
@@ -162,9 +163,10 @@ where
     out.spare_capacity_mut()[..n].par_chunks_mut(BLOCK * cols).enumerate().for_each_init(
         || {
             let row = || vec![0u32; cols];
-            (vec![0u32; BLOCK * cols], row(), row(), vec![0i64; cols], row(), row())
+            let wide = || vec![0i64; cols];
+            (vec![0u32; BLOCK * cols], row(), row(), wide(), row(), wide(), wide(), vec![0f64; cols])
         },
-        |(down, up, vert, f, s, t), (b, out_block)| {
+        |(down, up, vert, h, v, zn, zd, d2), (b, out_block)| {
             let (r0, r1) = span(b);
             // Down: distance to the nearest occupied cell at or above, in the block's buffer.
             for r in r0..r1 {
@@ -187,10 +189,11 @@ where
                     *u = if o { 0 } else { (*u + 1).min(far) };
                     *v = (*u).min(d);
                 }
-                let out_row = &mut out_block[i * cols..(i + 1) * cols];
-                row_pass(vert, f, s, t, |x, d2| {
-                    out_row[x].write(map(d2));
-                });
+                row_pass(vert, h, v, zn, zd, d2);
+                // A separate loop, so that the square roots vectorise.
+                for (o, &d) in out_block[i * cols..(i + 1) * cols].iter_mut().zip(d2.iter()) {
+                    o.write(map(d));
+                }
             }
         },
     );
@@ -199,61 +202,55 @@ where
     Ok(out)
 }
 
-/// The lower envelope of the parabolas `(x - i)^2 + g(i)^2` along one row (Meijster's second phase), in
-/// integers; `emit(x, squared distance)` for every x. `f`, `s`, `t` are scratch of the row's length.
-fn row_pass(g: &[u32], f: &mut [i64], s: &mut [u32], t: &mut [u32], mut emit: impl FnMut(usize, i64)) {
+/// The lower envelope of the parabolas `(x - i)^2 + g(i)^2` along one row (the second phase of the
+/// separable algorithms), in integers; writes the squared distance of every x to `out[x]` (exact: below
+/// 2^53). Felzenszwalb–Huttenlocher's envelope, but with each breakpoint kept as an exact fraction
+/// `zn / zd` and compared by cross-multiplication: no division at all, so the loop-carried chain from one
+/// parabola to the next is a few integer multiplications long. `h`, `zn`, `zd`, `v` are scratch of the
+/// row's length.
+fn row_pass(g: &[u32], h: &mut [i64], v: &mut [u32], zn: &mut [i64], zd: &mut [i64], out: &mut [f64]) {
     let m = g.len();
-    assert!(f.len() >= m && s.len() >= m && t.len() >= m);
-    for (f, &g) in f.iter_mut().zip(g) {
-        *f = g as i64 * g as i64;
+    assert!(h.len() >= m && v.len() >= m && zn.len() >= m && zd.len() >= m && out.len() >= m);
+    // h[i] = g(i)^2 + i^2: the parabola of column i is x^2 - 2·i·x + h[i].
+    for (i, (h, &g)) in h.iter_mut().zip(g).enumerate() {
+        *h = g as i64 * g as i64 + (i * i) as i64;
     }
-    // SAFETY: every index below is < m (u < m, s[q] and t[q] hold values < m, 0 ≤ q < m), and the
+    // SAFETY: every index below is < m (k ≤ q < m and k + 1 ≤ top < m, v[k] < m, x < m), and the
     // slices are at least m long (asserted above).
     unsafe {
-        let fv = |i: usize| *f.get_unchecked(i);
-        // s[q]: the column whose parabola is the q-th segment of the envelope; t[q]: where that segment starts.
-        let mut q: isize = 0;
-        *s.get_unchecked_mut(0) = 0;
-        *t.get_unchecked_mut(0) = 0;
-        for u in 1..m {
-            let fu = fv(u);
-            let ui = u as i64;
-            while q >= 0 {
-                let sq = *s.get_unchecked(q as usize) as i64;
-                let tq = *t.get_unchecked(q as usize) as i64;
-                if (tq - sq) * (tq - sq) + fv(sq as usize) > (tq - ui) * (tq - ui) + fu {
-                    q -= 1;
-                } else {
-                    break;
+        let hv = |i: usize| *h.get_unchecked(i);
+        // v[0..=k]: the columns whose parabolas form the envelope so far; parabola v[j] is lowest from
+        // breakpoint zn[j] / zd[j] (zd > 0) to the next one (j = 0: from minus infinity).
+        let mut k = 0usize;
+        *v.get_unchecked_mut(0) = 0;
+        for q in 1..m {
+            let hq = hv(q);
+            loop {
+                let vk = *v.get_unchecked(k) as usize;
+                // Where parabola q crosses parabola v[k]: (h[q] - h[vk]) / (2 (q - vk)).
+                let num = hq - hv(vk);
+                let den = 2 * (q - vk) as i64;
+                // Parabola v[k] never lowest (q beats it from its own breakpoint on): drop it.
+                if k > 0 && num * *zd.get_unchecked(k) <= *zn.get_unchecked(k) * den {
+                    k -= 1;
+                    continue;
                 }
-            }
-            if q < 0 {
-                q = 0;
-                *s.get_unchecked_mut(0) = u as u32;
-            } else {
-                let sq = *s.get_unchecked(q as usize) as i64;
-                // First x at which u's parabola lies strictly below sq's: 1 + floor(separator). The
-                // quotient of two integers below 2^53 in f64 is correctly rounded, and a non-integer
-                // quotient n/d lies at least 1/d from the nearest integer, far more than an ulp, so the
-                // floor is exact (and a floating division is much cheaper than an integer one).
-                let num = ui * ui - sq * sq + fu - fv(sq as usize);
-                let quot = num as f64 / (2 * (ui - sq)) as f64;
-                let trunc = quot as i64; // toward zero; `f64::floor` would be a libm call here
-                let w = 1 + trunc - ((trunc as f64) > quot) as i64;
-                if w < m as i64 {
-                    q += 1;
-                    *s.get_unchecked_mut(q as usize) = u as u32;
-                    *t.get_unchecked_mut(q as usize) = w as u32;
-                }
+                k += 1;
+                *v.get_unchecked_mut(k) = q as u32;
+                *zn.get_unchecked_mut(k) = num;
+                *zd.get_unchecked_mut(k) = den;
+                break;
             }
         }
-        for u in (0..m).rev() {
-            let sq = *s.get_unchecked(q as usize) as usize;
-            let d = u as i64 - sq as i64;
-            emit(u, d * d + fv(sq));
-            if u == *t.get_unchecked(q as usize) as usize {
-                q -= 1;
+        let top = k;
+        k = 0;
+        for x in 0..m {
+            let xi = x as i64;
+            while k < top && *zn.get_unchecked(k + 1) < xi * *zd.get_unchecked(k + 1) {
+                k += 1;
             }
+            let vk = *v.get_unchecked(k) as i64;
+            *out.get_unchecked_mut(x) = (xi * xi - 2 * xi * vk + hv(vk as usize)) as f64;
         }
     }
 }

@@ -44,7 +44,8 @@ impl OccupancyGrid {
         let [xmin, ymin, xmax, ymax] = world.bounds();
         let cols = ((xmax - xmin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
         let rows = ((ymax - ymin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
-        if !(rows * cols <= MAX_CELLS as f64) {
+        let cells = rows * cols; // finite: the bounds and the resolution are
+        if cells.is_nan() || cells > MAX_CELLS as f64 {
             return Err(CoreError::InvalidInput(format!(
                 "a {resolution} m grid of this map would have {rows} × {cols} cells, more than {MAX_CELLS}; use a coarser resolution"
             )));
