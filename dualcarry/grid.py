@@ -6,6 +6,7 @@ ones √2, and a diagonal step needs both cells beside it free (no corner cuttin
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
@@ -38,7 +39,7 @@ def _grid(a, name: str) -> np.ndarray:
 
 def _cell(c, shape, name: str) -> Tuple[int, int]:
     try:
-        r, k = (int(v) for v in c)
+        r, k = (operator.index(v) for v in c)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a (row, col) pair of integers, got {c!r}") from None
     if not (0 <= r < shape[0] and 0 <= k < shape[1]):

@@ -173,6 +173,9 @@ def test_search_bad_input(fn):
         fn(free, (-1, 0), (1, 1))
     with pytest.raises(InputError, match="pair"):
         fn(free, (0,), (1, 1))
+    with pytest.raises(InputError, match="pair"):
+        fn(free, (0.5, 1), (1, 1))
+    assert fn(free, (np.int64(0), np.int32(0)), (3, 4))[1] == pytest.approx(3 * math.sqrt(2) + 1)
     with pytest.raises(InputError, match="2-D"):
         fn(np.ones(5, bool), (0, 0), (0, 1))
 
