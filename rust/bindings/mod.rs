@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
+mod flightlog;
 mod grid;
 pub mod world;
 
@@ -21,6 +22,7 @@ impl From<CoreError> for PyErr {
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    flightlog::register(m)?;
     world::register(m)?;
     grid::register(m)?;
     Ok(())
