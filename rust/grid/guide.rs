@@ -129,23 +129,31 @@ pub fn guiding_path_on(
     let (s, g) = (locate("start", start)?, locate("goal", goal)?);
     let free = grid.free();
     let (rows, cols) = (grid.rows, grid.cols);
-    let Some(bottleneck) = widest_bottleneck(&free, &gg.distance, rows, cols, s, g) else {
-        return Ok(None);
-    };
     let d = &gg.distance;
+    let region = |t: f64| -> Vec<bool> { d.iter().map(|&v| v >= t).collect() };
+    let widest = || widest_bottleneck(&free, d, rows, cols, s, g);
     let path = match method {
         GuideMethod::AStar => {
-            let t = required_clearance(world, grid.resolution).min(bottleneck);
-            let region: Vec<bool> = d.iter().map(|&v| v >= t).collect();
-            grid_astar(&region, rows, cols, s, g)?
+            // The cells with the required clearance connect start and goal exactly when B reaches it,
+            // so the widest path is only needed when they do not.
+            let t = required_clearance(world, grid.resolution);
+            match grid_astar(&region(t), rows, cols, s, g)? {
+                Some(p) => Some(p),
+                None => match widest() {
+                    Some(b) => grid_astar(&region(b.min(t)), rows, cols, s, g)?,
+                    None => None,
+                },
+            }
         }
         GuideMethod::Dijkstra => {
+            let Some(b) = widest() else {
+                return Ok(None);
+            };
             let f = world.formation();
             let rho = f.ideal_distance / 2.0 + f.uav_radius;
-            let region: Vec<bool> = d.iter().map(|&v| v >= bottleneck).collect();
             let weights: Vec<f64> =
                 d.iter().map(|&v| if v > 0.0 && v.is_finite() { (rho / v).max(1.0).powi(2) } else { 1.0 }).collect();
-            grid_dijkstra(&region, rows, cols, s, g, Some(&weights))?
+            grid_dijkstra(&region(b), rows, cols, s, g, Some(&weights))?
         }
     };
     let Some(path) = path else {

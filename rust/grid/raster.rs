@@ -16,7 +16,7 @@ pub const DEFAULT_RESOLUTION: f64 = 0.1;
 /// How much each cell is shrunk before it is tested against the world (metres).
 pub const EDGE_SLACK: f64 = 1e-9;
 /// The largest grid the rasteriser builds (cells).
-pub const MAX_CELLS: usize = 100_000_000;
+pub const MAX_CELLS: usize = 25_000_000;
 
 /// A conservative occupancy grid of a world.
 #[derive(Debug, Clone, PartialEq)]
