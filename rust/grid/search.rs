@@ -162,8 +162,11 @@ pub struct GridPath {
 }
 
 const BLOCKED: u8 = 0;
-const OPEN: u8 = 1;
-const CLOSED: u8 = 2;
+/// Free and not reached yet: its `g` and parent are not set.
+const NEW: u8 = 1;
+/// Reached: `g` and parent hold the best path found so far.
+const OPEN: u8 = 2;
+const CLOSED: u8 = 3;
 
 /// A monotone priority queue (radix heap) on non-negative f64 keys, which order like their bit patterns.
 /// A* with a consistent heuristic and Dijkstra with non-negative costs pop keys in non-decreasing order,
@@ -293,12 +296,13 @@ fn grid_search(
         return Ok(Some(GridPath { cells: vec![start], length: 0.0, cost: 0.0 }));
     }
 
-    // Cell states: BLOCKED (the frame and obstacles), OPEN (free, not yet expanded), CLOSED (expanded).
+    // Cell states: BLOCKED (the frame and obstacles), NEW, OPEN, CLOSED (expanded). Only reached cells'
+    // g and parent are read, so those arrays start zeroed (untouched pages cost nothing).
     let mut state = vec![BLOCKED; padded];
     for r in 0..rows {
         let dst = &mut state[(r + 1) * width + 1..(r + 1) * width + 1 + cols];
         for (d, &f) in dst.iter_mut().zip(&free[r * cols..(r + 1) * cols]) {
-            *d = if f { OPEN } else { BLOCKED };
+            *d = if f { NEW } else { BLOCKED };
         }
     }
     // Cell weights on the padded frame (blocked cells are never entered, their weight does not matter).
@@ -309,20 +313,6 @@ fn grid_search(
         }
         p
     });
-
-    let w = width as isize;
-    // (drow, dcol, offset, length, side offset a, side offset b); orthogonal moves repeat their own
-    // offset as both sides, so one test covers both kinds.
-    let moves: [(isize, isize, isize, f64, isize, isize); 8] = [
-        (-1, 0, -w, 1.0, -w, -w),
-        (1, 0, w, 1.0, w, w),
-        (0, -1, -1, 1.0, -1, -1),
-        (0, 1, 1, 1.0, 1, 1),
-        (-1, -1, -w - 1, SQRT_2, -w, -1),
-        (-1, 1, -w + 1, SQRT_2, -w, 1),
-        (1, -1, w - 1, SQRT_2, w, -1),
-        (1, 1, w + 1, SQRT_2, w, 1),
-    ];
 
     let (gr, gc) = (goal[0] as isize, goal[1] as isize);
     let h = |r: isize, c: isize| -> f64 {
@@ -335,11 +325,12 @@ fn grid_search(
         hi as f64 + (SQRT_2 - 1.0) * lo as f64
     };
 
-    let mut g = vec![f64::INFINITY; padded];
-    let mut parent = vec![u32::MAX; padded];
+    let mut g = vec![0f64; padded];
+    let mut parent = vec![0u32; padded];
     let s = at(start);
     let t = at(goal);
     g[s] = 0.0;
+    state[s] = OPEN;
     let mut open = RadixHeap::new();
     open.push(h(start[0] as isize, start[1] as isize), s as u32);
     let mut found = false;
@@ -356,36 +347,59 @@ fn grid_search(
         let gu = g[u];
         let r = (u / width) as isize - 1;
         let c = (u % width) as isize - 1;
-        for &(dr, dc, off, len, sa, sb) in &moves {
-            // u is an interior cell of the padded frame, so u + off and the side cells are in range.
-            let v = (u as isize + off) as usize;
-            if state[v] != OPEN
-                || state[(u as isize + sa) as usize] == BLOCKED
-                || state[(u as isize + sb) as usize] == BLOCKED
-            {
-                continue;
-            }
-            let step = match &wpad {
-                None => len,
-                Some(wp) => len * 0.5 * (wp[u] + wp[v]),
-            };
-            let gv = gu + step;
-            if gv < g[v] {
-                g[v] = gv;
-                parent[v] = u as u32;
-                open.push(gv + h(r + dr, c + dc), v as u32);
-            }
+        // Relaxes the move to v (drow, dcol, length); u is an interior cell of the padded frame, so its
+        // eight neighbours are in range.
+        macro_rules! relax {
+            ($v:expr, $dr:expr, $dc:expr, $len:expr) => {{
+                let v: usize = $v;
+                let sv = state[v];
+                if sv == NEW || sv == OPEN {
+                    let step = match &wpad {
+                        None => $len,
+                        Some(wp) => $len * 0.5 * (wp[u] + wp[v]),
+                    };
+                    let gv = gu + step;
+                    if sv == NEW || gv < g[v] {
+                        g[v] = gv;
+                        parent[v] = u as u32;
+                        state[v] = OPEN;
+                        open.push(gv + h(r + $dr, c + $dc), v as u32);
+                    }
+                }
+            }};
+        }
+        let (up, down, left, right) = (u - width, u + width, u - 1, u + 1);
+        let pass = |i: usize| state[i] != BLOCKED;
+        let (pu, pd, pl, pr) = (pass(up), pass(down), pass(left), pass(right));
+        relax!(up, -1, 0, 1.0);
+        relax!(down, 1, 0, 1.0);
+        relax!(left, 0, -1, 1.0);
+        relax!(right, 0, 1, 1.0);
+        // No corner cutting: a diagonal move needs both orthogonal neighbours beside it passable.
+        if pu && pl {
+            relax!(up - 1, -1, -1, SQRT_2);
+        }
+        if pu && pr {
+            relax!(up + 1, -1, 1, SQRT_2);
+        }
+        if pd && pl {
+            relax!(down - 1, 1, -1, SQRT_2);
+        }
+        if pd && pr {
+            relax!(down + 1, 1, 1, SQRT_2);
         }
     }
     if !found {
         return Ok(None);
     }
     let mut cells = Vec::new();
-    let mut k = t as u32;
-    while k != u32::MAX {
-        let k_us = k as usize;
-        cells.push([k_us / width - 1, k_us % width - 1]);
-        k = parent[k_us];
+    let mut k = t;
+    loop {
+        cells.push([k / width - 1, k % width - 1]);
+        if k == s {
+            break;
+        }
+        k = parent[k] as usize;
     }
     cells.reverse();
     let length = path_length(&cells);
