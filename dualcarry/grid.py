@@ -6,6 +6,7 @@ ones √2, and a diagonal step needs both cells beside it free (no corner cuttin
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
@@ -38,7 +39,7 @@ def _grid(a, name: str) -> np.ndarray:
 
 def _cell(c, shape, name: str) -> Tuple[int, int]:
     try:
-        r, k = (int(v) for v in c)
+        r, k = (operator.index(v) for v in c)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a (row, col) pair of integers, got {c!r}") from None
     if not (0 <= r < shape[0] and 0 <= k < shape[1]):
@@ -56,8 +57,8 @@ def _call(fn, *args):
 def distance_transform(occupied, method: str = "exact") -> np.ndarray:
     """Distance from every cell centre to the nearest occupied cell centre, in cells.
 
-    ``occupied``: (H, W) bool, True = obstacle. ``method``: ``"exact"`` (exact Euclidean, Meijster's
-    algorithm), ``"chamfer3"`` or ``"chamfer5"`` (the thesis's two-pass mask transform with 3×3 or 5×5
+    ``occupied``: (H, W) bool, True = obstacle. ``method``: ``"exact"`` (exact Euclidean, a separable
+    linear-time algorithm in integer arithmetic), ``"chamfer3"`` or ``"chamfer5"`` (the thesis's two-pass mask transform with 3×3 or 5×5
     Euclidean masks: never below the exact value, at most 8.24 % / 2.75 % above it). Returns (H, W) float64,
     0 on obstacles, ``inf`` everywhere when there is no obstacle.
     """

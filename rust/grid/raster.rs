@@ -16,7 +16,7 @@ pub const DEFAULT_RESOLUTION: f64 = 0.1;
 /// How much each cell is shrunk before it is tested against the world (metres).
 pub const EDGE_SLACK: f64 = 1e-9;
 /// The largest grid the rasteriser builds (cells).
-pub const MAX_CELLS: usize = 100_000_000;
+pub const MAX_CELLS: usize = 25_000_000;
 
 /// A conservative occupancy grid of a world.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,19 +37,27 @@ impl OccupancyGrid {
     /// outlines rather than with the area.
     pub fn from_world(world: &World, resolution: f64) -> Result<OccupancyGrid, CoreError> {
         if !(resolution.is_finite() && resolution > 0.0) {
-            return Err(CoreError::InvalidInput(format!("grid resolution must be a positive number of metres, got {resolution}")));
+            return Err(CoreError::InvalidInput(format!(
+                "grid resolution must be a positive number of metres, got {resolution}"
+            )));
         }
         let [xmin, ymin, xmax, ymax] = world.bounds();
         let cols = ((xmax - xmin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
         let rows = ((ymax - ymin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
-        if !(rows * cols <= MAX_CELLS as f64) {
+        let cells = rows * cols; // finite: the bounds and the resolution are
+        if cells.is_nan() || cells > MAX_CELLS as f64 {
             return Err(CoreError::InvalidInput(format!(
                 "a {resolution} m grid of this map would have {rows} × {cols} cells, more than {MAX_CELLS}; use a coarser resolution"
             )));
         }
         let (rows, cols) = (rows as usize, cols as usize);
-        let mut grid =
-            OccupancyGrid { resolution, origin: [xmin - resolution, ymin - resolution], rows, cols, occupied: vec![false; rows * cols] };
+        let mut grid = OccupancyGrid {
+            resolution,
+            origin: [xmin - resolution, ymin - resolution],
+            rows,
+            cols,
+            occupied: vec![false; rows * cols],
+        };
         grid.fill(world, 0, rows, 0, cols);
         Ok(grid)
     }
