@@ -174,3 +174,23 @@ def test_cli_on_random_garbage_exits_2_without_traceback(tmp_path):
     path = tmp_path / "garbage.yaml"
     path.write_bytes(bytes(range(256)) * 3)
     assert_one_line_error(run_cli("map", "check", path), 2, "garbage.yaml")
+
+
+def test_map_show_with_distance_map_and_guide(tmp_path):
+    out = tmp_path / "guide.png"
+    result = run_cli("map", "show", MAPS / "complex.yaml", "--distance", "--guide", "dijkstra", "-o", out)
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    plain = tmp_path / "plain.png"
+    assert run_cli("map", "show", MAPS / "complex.yaml", "-o", plain).returncode == 0
+    assert out.stat().st_size > plain.stat().st_size  # the distance image adds detail
+
+
+def test_map_show_without_a_guiding_path_exits_1_and_writes_nothing(tmp_path):
+    walled = broken("  - circle: {center: [10, 5], radius: 0.4}",
+                    "  - circle: {center: [10, 5], radius: 0.4}\n  - polygon: [[18, 8], [22, 8], [22, 20], [18, 20]]")
+    path = tmp_path / "walled.yaml"
+    path.write_text(walled)
+    out = tmp_path / "walled.png"
+    assert_one_line_error(run_cli("map", "show", path, "--guide", "astar", "-o", out), 1, "no astar guiding path")
+    assert not out.exists()

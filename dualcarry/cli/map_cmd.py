@@ -38,15 +38,22 @@ def check(maps: tuple[Path, ...]) -> None:
 @map_group.command("show")
 @click.argument("map_file", metavar="MAP", type=click.Path(path_type=Path))
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="PNG to write (default: MAP stem + .png).")
-def show(map_file: Path, output: Path | None) -> None:
-    """Draw MAP as a PNG: border, obstacles, start (green) and goal (red) pairs with the object.
+@click.option("--distance", is_flag=True, help="Draw the distance map (metres to the nearest obstacle) underneath.")
+@click.option("--guide", type=click.Choice(["astar", "dijkstra"]), help="Draw the guiding path of the object's centre.")
+@click.option("--resolution", type=click.FloatRange(min=0.01, max=5.0), default=0.1, show_default=True,
+              help="Grid cell size in metres for --distance and --guide.")
+def show(map_file: Path, output: Path | None, distance: bool, guide: str | None, resolution: float) -> None:
+    """Draw MAP as a PNG: border, obstacles, start (green) and goal (red) pairs with the object; with
+    --distance over its distance map, with --guide and the A* (shortest) or Dijkstra (safest) guiding path.
 
     \b
-    Example:
+    Examples:
       dualcarry map show maps/narrow-passage-1.yaml -o narrow-passage-1.png
+      dualcarry map show maps/complex.yaml --distance --guide dijkstra -o complex-guide.png
     """
     from ..maps.plot import render_map  # matplotlib loads only for commands that draw
 
     m = load_map(map_file)
-    written = render_map(m, output or Path(map_file.stem + ".png"))
+    written = render_map(m, output or Path(map_file.stem + ".png"), distance=distance, guide=guide,
+                         resolution=resolution)
     click.echo(f"wrote {written}")

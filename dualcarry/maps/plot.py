@@ -76,7 +76,16 @@ def map_figure(m: Map, title: str | None = None):
     return fig, ax
 
 
-def render_map(m: Map, output: str | Path) -> Path:
-    """`dualcarry map show`: the map with start and goal, as a PNG."""
-    fig, _ = map_figure(m)
+def render_map(m: Map, output: str | Path, distance: bool = False, guide: str | None = None,
+               resolution: float = 0.1) -> Path:
+    """`dualcarry map show`: the map with start and goal, optionally over its distance map and with a
+    guiding path (`guide` "astar" or "dijkstra"), as a PNG."""
+    from .. import grid
+
+    fig, ax = map_figure(m)
+    try:
+        grid.overlay(ax, m, distance=distance, guide=guide, resolution=resolution)
+    except BaseException:
+        plt.close(fig)
+        raise
     return save_figure(fig, output)
