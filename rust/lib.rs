@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod flightlog;
+pub mod grid;
 pub mod polygon;
 pub mod world;
 

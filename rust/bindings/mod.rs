@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use crate::CoreError;
 
 mod flightlog;
+mod grid;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
@@ -23,5 +24,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     flightlog::register(m)?;
     world::register(m)?;
+    grid::register(m)?;
     Ok(())
 }
