@@ -2,6 +2,7 @@
 //! knows PyO3; everything else returns `Result<_, CoreError>`.
 
 pub mod error;
+pub mod planning;
 
 #[cfg(feature = "python")]
 mod bindings;

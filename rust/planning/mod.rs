@@ -1,0 +1,279 @@
+//! The four planners of thesis chapter 6 for the carrying pair: RRT (Algorithm 1), RRT-Path (Algorithm 2),
+//! T-RRT (Algorithms 3 and 4) and T-RRT-Path (Algorithm 5), one loop with two switches (guided sampling,
+//! transition test). A tree node holds both UAV positions; an expansion moves each UAV at most one step
+//! toward its own target (§3.2) and every added edge passes the continuous motion check.
+//!
+//! The planners are generic over [`ConfigSpace`] (the collision world implements it); the guiding path is an
+//! input (`&[[f64; 2]]`, object-centre points from start to goal) so that the grid layer stays a separate seam.
+
+pub mod params;
+pub mod sampling;
+pub mod transition;
+pub mod tree;
+
+#[cfg(test)]
+mod tests;
+
+use std::time::Instant;
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+use crate::CoreError;
+pub use params::{Algorithm, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
+use sampling::{resample_guide, sample_pair, steer, Region, Sample};
+pub use transition::{config_cost, path_cost, uav_distance};
+use transition::TransitionTest;
+use tree::Tree;
+
+/// x1, y1, x2, y2: the two UAV centres.
+pub type Config = [f64; 4];
+
+/// What the planners need of the world.
+pub trait ConfigSpace {
+    /// SPEC §1 feasibility of one configuration, distance bounds included.
+    fn config_feasible(&self, q: &Config) -> bool;
+    /// The straight motion a → b, checked continuously.
+    fn motion_feasible(&self, a: &Config, b: &Config) -> bool;
+    /// xmin, ymin, xmax, ymax of the map.
+    fn bounds(&self) -> [f64; 4];
+}
+
+/// Start, goal and the formation's distances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Problem {
+    pub start: Config,
+    pub goal: Config,
+    pub ideal_distance: f64,
+    pub min_distance: f64,
+    pub max_distance: f64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    GoalReached,
+    NodeLimit,
+    IterationLimit,
+}
+
+impl StopReason {
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::GoalReached => "goal reached",
+            StopReason::NodeLimit => "node limit",
+            StopReason::IterationLimit => "iteration limit",
+        }
+    }
+}
+
+/// The result of one run.
+#[derive(Debug, Clone)]
+pub struct PlanOutcome {
+    pub success: bool,
+    pub stop: StopReason,
+    /// Start to goal (empty when no path was found).
+    pub path: Vec<Config>,
+    pub path_cost: f64,
+    /// Every tree node and its parent index (`u32::MAX` for the root), for plots.
+    pub tree_nodes: Vec<Config>,
+    pub tree_parents: Vec<u32>,
+    /// The resampled guiding path the run followed (empty for unguided planners).
+    pub guide: Vec<[f64; 2]>,
+    pub iterations: usize,
+    pub rejected_infeasible: usize,
+    pub rejected_transition: usize,
+    /// Expansions that could not move (the sample coincided with its nearest node).
+    pub rejected_no_motion: usize,
+    /// Furthest guiding index reached.
+    pub guide_index: usize,
+    pub final_temperature: f64,
+    pub c_max: f64,
+    /// Seconds spent in the search loop.
+    pub plan_time: f64,
+}
+
+/// The default c_max: the cost at the farther of the two distance limits, so the transition test never forbids
+/// a distance feasibility allows (the pair may close up to pass an acute corner, thesis fig. 6.3).
+pub fn default_c_max(problem: &Problem) -> f64 {
+    let cost_at = |d: f64| ((d - problem.ideal_distance) * 10.0).powi(4);
+    cost_at(problem.min_distance).max(cost_at(problem.max_distance))
+}
+
+fn check_problem(problem: &Problem) -> Result<(), CoreError> {
+    let all = problem.start.iter().chain(problem.goal.iter());
+    if !all.clone().all(|v| v.is_finite()) {
+        return Err(CoreError::InvalidInput("start and goal must be finite".into()));
+    }
+    let (l, lo, hi) = (problem.ideal_distance, problem.min_distance, problem.max_distance);
+    if !(lo.is_finite() && hi.is_finite() && l.is_finite() && 0.0 < lo && lo <= l && l <= hi) {
+        return Err(CoreError::InvalidInput(format!(
+            "formation distances must satisfy 0 < min ({lo}) <= ideal ({l}) <= max ({hi})"
+        )));
+    }
+    Ok(())
+}
+
+fn within_tolerance(q: &Config, goal: &Config, tol: f64) -> bool {
+    (q[0] - goal[0]).hypot(q[1] - goal[1]) <= tol && (q[2] - goal[2]).hypot(q[3] - goal[3]) <= tol
+}
+
+#[inline]
+fn centre(q: &Config) -> [f64; 2] {
+    [0.5 * (q[0] + q[2]), 0.5 * (q[1] + q[3])]
+}
+
+/// Run one planner. `guide` (object-centre points from start to goal) is required by the guided planners and
+/// ignored by the others. Start and goal must be feasible (the map loader checks them); an infeasible start
+/// is an input error.
+pub fn plan<S: ConfigSpace + ?Sized>(
+    space: &S,
+    problem: &Problem,
+    guide: Option<&[[f64; 2]]>,
+    params: &PlanParams,
+) -> Result<PlanOutcome, CoreError> {
+    params.validate()?;
+    check_problem(problem)?;
+    let algorithm = params.algorithm;
+    let guide: Vec<[f64; 2]> = if algorithm.guided() {
+        let g = guide.filter(|g| !g.is_empty()).ok_or_else(|| {
+            CoreError::InvalidInput(format!("{} needs a guiding path", algorithm.name()))
+        })?;
+        if !g.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
+            return Err(CoreError::InvalidInput("guiding path must be finite".into()));
+        }
+        resample_guide(g, params.guide_spacing)
+    } else {
+        Vec::new()
+    };
+    if !space.config_feasible(&problem.start) {
+        return Err(CoreError::InvalidInput("the start configuration is not feasible".into()));
+    }
+    if !space.config_feasible(&problem.goal) {
+        return Err(CoreError::InvalidInput("the goal configuration is not feasible".into()));
+    }
+
+    let clock = Instant::now();
+    let l = problem.ideal_distance;
+    let c_max = params.c_max.unwrap_or_else(|| default_c_max(problem));
+    let mut rng = Pcg64Mcg::seed_from_u64(params.seed);
+    let mut transition = TransitionTest::new(params, c_max);
+    let bounds = space.bounds();
+    let capacity = params.max_nodes.min(1 << 16);
+    let mut tree = Tree::new(problem.start, config_cost(&problem.start, l), capacity);
+
+    let mut guide_index = 0usize;
+    let mut iterations = 0usize;
+    let (mut rej_infeasible, mut rej_transition, mut rej_still) = (0usize, 0usize, 0usize);
+    let mut goal_node: Option<usize> = None;
+    let mut stop = StopReason::IterationLimit;
+
+    // A start already within tolerance of the goal connects directly.
+    if within_tolerance(&problem.start, &problem.goal, params.goal_tolerance) {
+        goal_node = connect_goal(space, &mut tree, 0, problem);
+    }
+
+    if goal_node.is_none() {
+        loop {
+            if tree.len() >= params.max_nodes {
+                stop = StopReason::NodeLimit;
+                break;
+            }
+            if iterations >= params.max_iterations {
+                stop = StopReason::IterationLimit;
+                break;
+            }
+            iterations += 1;
+
+            let sample = if rng.random::<f64>() < params.goal_bias {
+                Sample::Goal
+            } else {
+                let region = if algorithm.guided() {
+                    Region::Disc { center: guide[guide_index], radius: params.guide_radius }
+                } else {
+                    Region::Bounds(bounds)
+                };
+                sample_pair(&mut rng, region, problem.min_distance, problem.max_distance)
+            };
+            let (near, target) = match sample {
+                Sample::Goal => (tree.nearest(&problem.goal).0, problem.goal),
+                Sample::Pair([a, b]) => {
+                    let (ia, da) = tree.nearest(&a);
+                    let (ib, db) = tree.nearest(&b);
+                    if db < da { (ib, b) } else { (ia, a) }
+                }
+            };
+            let q_near = *tree.node(near);
+            let q_new = steer(&q_near, &target, params.step);
+            if q_new == q_near {
+                rej_still += 1;
+                continue;
+            }
+            if !(space.config_feasible(&q_new) && space.motion_feasible(&q_near, &q_new)) {
+                rej_infeasible += 1;
+                continue;
+            }
+            let c_new = config_cost(&q_new, l);
+            if algorithm.uses_transition_test() && !transition.accept(tree.cost(near), c_new, &mut rng) {
+                rej_transition += 1;
+                continue;
+            }
+            let new = tree.add(q_new, c_new, near);
+
+            if algorithm.guided() {
+                let c = centre(&q_new);
+                let g = guide[guide_index];
+                if guide_index + 1 < guide.len() && (c[0] - g[0]).hypot(c[1] - g[1]) < params.guide_tolerance {
+                    guide_index += 1;
+                }
+            }
+            if within_tolerance(&q_new, &problem.goal, params.goal_tolerance) {
+                goal_node = connect_goal(space, &mut tree, new, problem);
+                if goal_node.is_some() {
+                    break;
+                }
+            }
+        }
+    }
+
+    let plan_time = clock.elapsed().as_secs_f64();
+    let (success, path) = match goal_node {
+        Some(i) => {
+            stop = StopReason::GoalReached;
+            (true, tree.path_to(i))
+        }
+        None => (false, Vec::new()),
+    };
+    let path_cost = path_cost(&path, l);
+    let tree_parents = tree.parents().to_vec();
+    Ok(PlanOutcome {
+        success,
+        stop,
+        path,
+        path_cost,
+        tree_nodes: tree.nodes().to_vec(),
+        tree_parents,
+        guide,
+        iterations,
+        rejected_infeasible: rej_infeasible,
+        rejected_transition: rej_transition,
+        rejected_no_motion: rej_still,
+        guide_index,
+        final_temperature: transition.temperature(),
+        c_max,
+        plan_time,
+    })
+}
+
+/// Node `from` is within tolerance: end the path on the exact goal if that last motion is feasible.
+fn connect_goal<S: ConfigSpace + ?Sized>(space: &S, tree: &mut Tree, from: usize, problem: &Problem) -> Option<usize> {
+    let q = *tree.node(from);
+    if q == problem.goal {
+        return Some(from);
+    }
+    if space.motion_feasible(&q, &problem.goal) {
+        Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance), from))
+    } else {
+        None
+    }
+}

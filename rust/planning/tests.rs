@@ -1,0 +1,208 @@
+//! Planner tests on a small analytic configuration space (axis-aligned box obstacles, sampled checks).
+
+use super::*;
+
+/// A rectangle with box obstacles; UAV discs and the object segment (thickened by `half_width`) must stay
+/// clear. Checks sample the segment and the motion finely: slow but independent of the collision world.
+struct BoxSpace {
+    bounds: [f64; 4],
+    boxes: Vec<[f64; 4]>,
+    radius: f64,
+    half_width: f64,
+    min_d: f64,
+    max_d: f64,
+}
+
+impl BoxSpace {
+    fn point_clear(&self, p: [f64; 2], r: f64) -> bool {
+        let [x0, y0, x1, y1] = self.bounds;
+        if p[0] - r < x0 || p[0] + r > x1 || p[1] - r < y0 || p[1] + r > y1 {
+            return false;
+        }
+        self.boxes.iter().all(|b| {
+            let dx = (b[0] - p[0]).max(0.0).max(p[0] - b[2]);
+            let dy = (b[1] - p[1]).max(0.0).max(p[1] - b[3]);
+            dx * dx + dy * dy > r * r
+        })
+    }
+}
+
+impl ConfigSpace for BoxSpace {
+    fn config_feasible(&self, q: &Config) -> bool {
+        let d = uav_distance(q);
+        if d < self.min_d || d > self.max_d {
+            return false;
+        }
+        if !self.point_clear([q[0], q[1]], self.radius) || !self.point_clear([q[2], q[3]], self.radius) {
+            return false;
+        }
+        let n = (d / 0.05).ceil() as usize;
+        (0..=n).all(|i| {
+            let t = i as f64 / n as f64;
+            self.point_clear([q[0] + (q[2] - q[0]) * t, q[1] + (q[3] - q[1]) * t], self.half_width)
+        })
+    }
+
+    fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]).max((b[2] - a[2]).hypot(b[3] - a[3]));
+        let n = ((len / 0.02).ceil() as usize).max(1);
+        (0..=n).all(|i| {
+            let t = i as f64 / n as f64;
+            let q = [0, 1, 2, 3].map(|k| a[k] + (b[k] - a[k]) * t);
+            self.config_feasible(&q)
+        })
+    }
+
+    fn bounds(&self) -> [f64; 4] {
+        self.bounds
+    }
+}
+
+fn pair(cx: f64, cy: f64, yaw_deg: f64, d: f64) -> Config {
+    let (s, c) = yaw_deg.to_radians().sin_cos();
+    [cx - 0.5 * d * c, cy - 0.5 * d * s, cx + 0.5 * d * c, cy + 0.5 * d * s]
+}
+
+fn open_space() -> (BoxSpace, Problem) {
+    let space = BoxSpace { bounds: [0.0, 0.0, 20.0, 10.0], boxes: vec![], radius: 0.4, half_width: 0.2, min_d: 2.2, max_d: 3.4 };
+    let problem = Problem {
+        start: pair(3.0, 5.0, 0.0, 3.0),
+        goal: pair(17.0, 5.0, 90.0, 3.0),
+        ideal_distance: 3.0,
+        min_distance: 2.2,
+        max_distance: 3.4,
+    };
+    (space, problem)
+}
+
+/// A wall across the map at x = 9..11 with a gap of `gap` metres around y = 5.
+fn wall(gap: f64) -> (BoxSpace, Problem, Vec<[f64; 2]>) {
+    let (mut space, problem) = open_space();
+    space.boxes = vec![[9.0, 0.0, 11.0, 5.0 - gap / 2.0], [9.0, 5.0 + gap / 2.0, 11.0, 10.0]];
+    let problem = Problem { goal: pair(17.0, 5.0, 0.0, 3.0), ..problem };
+    let guide = vec![[3.0, 5.0], [8.0, 5.0], [12.0, 5.0], [17.0, 5.0]];
+    (space, problem, guide)
+}
+
+fn params(algorithm: Algorithm, seed: u64) -> PlanParams {
+    PlanParams { algorithm, seed, ..PlanParams::default() }
+}
+
+/// The independent check: ends, node and edge feasibility, step lengths.
+fn check_path(space: &BoxSpace, problem: &Problem, out: &PlanOutcome, params: &PlanParams) {
+    assert!(out.success, "no path: {:?}", out.stop);
+    assert_eq!(out.stop, StopReason::GoalReached);
+    assert_eq!(out.path[0], problem.start);
+    assert_eq!(*out.path.last().unwrap(), problem.goal);
+    for q in &out.path {
+        assert!(space.config_feasible(q));
+        let d = uav_distance(q);
+        assert!(d >= problem.min_distance && d <= problem.max_distance);
+    }
+    for w in out.path.windows(2) {
+        assert!(space.motion_feasible(&w[0], &w[1]));
+        for k in [0, 2] {
+            let m = (w[1][k] - w[0][k]).hypot(w[1][k + 1] - w[0][k + 1]);
+            assert!(m <= params.step.max(params.goal_tolerance) + 1e-9, "UAV moved {m}");
+        }
+    }
+    assert!((out.path_cost - path_cost(&out.path, problem.ideal_distance)).abs() < 1e-9);
+}
+
+#[test]
+fn every_planner_crosses_open_space() {
+    let (space, problem) = open_space();
+    let guide = [[3.0, 5.0], [17.0, 5.0]];
+    for algorithm in [Algorithm::Rrt, Algorithm::RrtPath, Algorithm::Trrt, Algorithm::TrrtPath] {
+        let p = params(algorithm, 7);
+        let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+        check_path(&space, &problem, &out, &p);
+        assert_eq!(out.tree_nodes.len(), out.tree_parents.len());
+        assert!(out.iterations >= out.tree_nodes.len() - 1);
+    }
+}
+
+#[test]
+fn every_tree_edge_is_feasible() {
+    let (space, problem, guide) = wall(1.6);
+    let p = params(Algorithm::TrrtPath, 3);
+    let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+    check_path(&space, &problem, &out, &p);
+    for (i, q) in out.tree_nodes.iter().enumerate().skip(1) {
+        let parent = &out.tree_nodes[out.tree_parents[i] as usize];
+        assert!(space.config_feasible(q));
+        assert!(space.motion_feasible(parent, q));
+    }
+}
+
+#[test]
+fn seeded_runs_repeat_exactly() {
+    let (space, problem, guide) = wall(1.6);
+    for algorithm in [Algorithm::Rrt, Algorithm::TrrtPath] {
+        let a = plan(&space, &problem, Some(&guide), &params(algorithm, 11)).unwrap();
+        let b = plan(&space, &problem, Some(&guide), &params(algorithm, 11)).unwrap();
+        let c = plan(&space, &problem, Some(&guide), &params(algorithm, 12)).unwrap();
+        assert_eq!(a.path, b.path);
+        assert_eq!(a.tree_nodes, b.tree_nodes);
+        assert_eq!(a.iterations, b.iterations);
+        assert_ne!(a.tree_nodes, c.tree_nodes);
+    }
+}
+
+#[test]
+fn guided_planners_pass_the_gap_and_trrt_path_is_cheaper() {
+    let (space, problem, guide) = wall(1.6);
+    let mut rrt_path = Vec::new();
+    let mut trrt_path = Vec::new();
+    for seed in 0..10 {
+        let p = params(Algorithm::RrtPath, seed);
+        let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+        check_path(&space, &problem, &out, &p);
+        rrt_path.push(out.path_cost);
+        let p = params(Algorithm::TrrtPath, seed);
+        let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+        check_path(&space, &problem, &out, &p);
+        trrt_path.push(out.path_cost);
+    }
+    rrt_path.sort_by(f64::total_cmp);
+    trrt_path.sort_by(f64::total_cmp);
+    assert!(trrt_path[5] * 10.0 < rrt_path[5], "T-RRT-Path {trrt_path:?} vs RRT-Path {rrt_path:?}");
+}
+
+#[test]
+fn jaillet_transition_test_plans_too() {
+    let (space, problem, guide) = wall(1.6);
+    let p = PlanParams { transition: TransitionKind::Jaillet, ..params(Algorithm::TrrtPath, 5) };
+    let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+    check_path(&space, &problem, &out, &p);
+}
+
+#[test]
+fn a_closed_wall_stops_at_the_node_limit() {
+    let (mut space, problem, guide) = wall(1.6);
+    space.boxes = vec![[9.0, 0.0, 11.0, 10.0]];
+    let p = PlanParams { max_nodes: 300, ..params(Algorithm::RrtPath, 1) };
+    let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+    assert!(!out.success);
+    assert_eq!(out.stop, StopReason::NodeLimit);
+    assert!(out.path.is_empty());
+    assert_eq!(out.tree_nodes.len(), 300);
+    let p = PlanParams { max_iterations: 50, ..params(Algorithm::Rrt, 1) };
+    let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+    assert_eq!(out.stop, StopReason::IterationLimit);
+    assert_eq!(out.iterations, 50);
+}
+
+#[test]
+fn start_at_goal_and_bad_input() {
+    let (space, problem) = open_space();
+    let at_goal = Problem { goal: problem.start, ..problem };
+    let out = plan(&space, &at_goal, None, &params(Algorithm::Rrt, 1)).unwrap();
+    assert!(out.success);
+    assert_eq!(out.path, vec![problem.start]);
+    assert!(plan(&space, &problem, None, &params(Algorithm::RrtPath, 1)).is_err(), "guided without a guide");
+    let bad = Problem { start: pair(0.0, 0.0, 0.0, 3.0), ..problem };
+    assert!(plan(&space, &bad, None, &params(Algorithm::Rrt, 1)).is_err(), "infeasible start");
+    let p = PlanParams { step: -1.0, ..params(Algorithm::Rrt, 1) };
+    assert!(plan(&space, &problem, None, &p).is_err());
+}

@@ -1,0 +1,167 @@
+//! The configuration cost (thesis eq. 6.1) and the two transition tests of the T-RRT planners.
+
+use rand::RngExt;
+use rand_pcg::Pcg64Mcg;
+
+use super::params::{PlanParams, TransitionKind};
+use super::Config;
+
+/// Lowest temperature the thesis test keeps. Algorithm 4 sets `T = c_new` on an accepted uphill move; a cost of
+/// exactly 0 would make T = 0 absorbing (0 · ratio = 0), so T is floored here. Far below any cost that matters.
+pub const MIN_TEMPERATURE: f64 = 1e-12;
+
+/// Distance between the two UAV centres.
+#[inline]
+pub fn uav_distance(q: &Config) -> f64 {
+    (q[2] - q[0]).hypot(q[3] - q[1])
+}
+
+/// Equation 6.1: c(q) = ((d − l) · 10)^4, d the UAV distance, l the ideal distance.
+#[inline]
+pub fn config_cost(q: &Config, ideal_distance: f64) -> f64 {
+    let e = (uav_distance(q) - ideal_distance) * 10.0;
+    let e2 = e * e;
+    e2 * e2
+}
+
+/// Path cost as in Table 6.1: the sum of the node costs.
+pub fn path_cost(path: &[Config], ideal_distance: f64) -> f64 {
+    path.iter().map(|q| config_cost(q, ideal_distance)).sum()
+}
+
+/// The transition test with its state (the temperature and, for Jaillet's test, the refusal count).
+#[derive(Debug, Clone)]
+pub struct TransitionTest {
+    kind: TransitionKind,
+    temperature: f64,
+    ratio: f64,
+    c_max: f64,
+    k: f64,
+    max_fails: u32,
+    fails: u32,
+}
+
+impl TransitionTest {
+    pub fn new(params: &PlanParams, c_max: f64) -> TransitionTest {
+        TransitionTest {
+            kind: params.transition,
+            temperature: params.initial_temperature,
+            ratio: params.temperature_ratio,
+            c_max,
+            k: params.jaillet_k,
+            max_fails: params.jaillet_max_fails,
+            fails: 0,
+        }
+    }
+
+    pub fn temperature(&self) -> f64 {
+        self.temperature
+    }
+
+    /// May a node of cost `c_new` join the tree as a child of a node of cost `c_near`?
+    pub fn accept(&mut self, c_near: f64, c_new: f64, rng: &mut Pcg64Mcg) -> bool {
+        match self.kind {
+            TransitionKind::Thesis => self.thesis(c_near, c_new),
+            TransitionKind::Jaillet => self.jaillet(c_near, c_new, rng),
+        }
+    }
+
+    /// Algorithm 4, line by line.
+    fn thesis(&mut self, c_near: f64, c_new: f64) -> bool {
+        if c_new > self.c_max {
+            return false;
+        }
+        if c_new < c_near {
+            return true;
+        }
+        if c_new < self.temperature {
+            self.temperature = c_new.max(MIN_TEMPERATURE);
+            true
+        } else {
+            self.temperature *= self.ratio;
+            false
+        }
+    }
+
+    /// Jaillet et al.'s Metropolis test with adaptive temperature.
+    fn jaillet(&mut self, c_near: f64, c_new: f64, rng: &mut Pcg64Mcg) -> bool {
+        if c_new > self.c_max {
+            return false;
+        }
+        if c_new <= c_near {
+            return true;
+        }
+        let p = (-(c_new - c_near) / (self.k * self.temperature)).exp();
+        if rng.random::<f64>() < p {
+            self.temperature = (self.temperature / self.ratio).max(MIN_TEMPERATURE);
+            self.fails = 0;
+            true
+        } else {
+            if self.fails >= self.max_fails {
+                self.temperature *= self.ratio;
+                self.fails = 0;
+            } else {
+                self.fails += 1;
+            }
+            false
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planning::params::THESIS_TEMPERATURE_RATIO;
+    use rand::SeedableRng;
+
+    #[test]
+    fn cost_is_equation_6_1() {
+        let q = [0.0, 0.0, 3.1, 0.0];
+        assert!((config_cost(&q, 3.0) - 1.0).abs() < 1e-9);
+        let q = [0.0, 0.0, 0.0, 2.8];
+        assert!((config_cost(&q, 3.0) - 16.0).abs() < 1e-9);
+        assert_eq!(config_cost(&[0.0, 0.0, 3.0, 0.0], 3.0), 0.0);
+        assert!((path_cost(&[[0.0, 0.0, 3.1, 0.0], [0.0, 0.0, 2.8, 0.0]], 3.0) - 17.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn thesis_test_follows_algorithm_4() {
+        let params = PlanParams { initial_temperature: 1.0, ..PlanParams::default() };
+        let mut t = TransitionTest::new(&params, 100.0);
+        let mut rng = Pcg64Mcg::seed_from_u64(0);
+        assert!(!t.accept(0.0, 101.0, &mut rng), "above c_max");
+        assert_eq!(t.temperature(), 1.0, "c_max refusal leaves T alone");
+        assert!(t.accept(5.0, 4.0, &mut rng), "downhill");
+        assert_eq!(t.temperature(), 1.0);
+        assert!(t.accept(0.1, 0.5, &mut rng), "uphill below T");
+        assert_eq!(t.temperature(), 0.5, "T drops to the accepted cost");
+        assert!(!t.accept(0.1, 0.6, &mut rng), "uphill above T");
+        assert!((t.temperature() - 0.5 * THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
+        assert!((2f64.powf(0.8) - THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
+        // T = 0 would never recover; the floor keeps the increase working.
+        assert!(t.accept(0.0, 0.0, &mut rng));
+        assert_eq!(t.temperature(), MIN_TEMPERATURE);
+        assert!(t.accept(0.0, 0.0, &mut rng), "zero-cost moves stay acceptable");
+        assert!(!t.accept(0.0, 1e-6, &mut rng));
+        assert!(t.temperature() > MIN_TEMPERATURE);
+    }
+
+    #[test]
+    fn jaillet_test_adapts() {
+        let params = PlanParams {
+            transition: TransitionKind::Jaillet,
+            initial_temperature: 1e-6,
+            jaillet_max_fails: 2,
+            ..PlanParams::default()
+        };
+        let mut t = TransitionTest::new(&params, 100.0);
+        let mut rng = Pcg64Mcg::seed_from_u64(0);
+        assert!(t.accept(2.0, 1.0, &mut rng));
+        assert!(!t.accept(0.0, 101.0, &mut rng));
+        // Very cold: uphill refused; the temperature rises after max_fails + 1 refusals.
+        for _ in 0..3 {
+            assert!(!t.accept(0.0, 1.0, &mut rng));
+        }
+        assert!(t.temperature() > 1e-6);
+    }
+}
