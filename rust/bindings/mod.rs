@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
+mod planning;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
@@ -21,5 +22,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     world::register(m)?;
+    planning::register(m)?;
     Ok(())
 }

@@ -21,22 +21,48 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::CoreError;
 pub use params::{Algorithm, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
-use sampling::{resample_guide, sample_pair, steer, Region, Sample};
+use sampling::{guide_yaws, resample_guide, sample_pair, steer, Region, Sample};
 pub use transition::{config_cost, path_cost, uav_distance};
 use transition::TransitionTest;
 use tree::Tree;
 
-/// x1, y1, x2, y2: the two UAV centres.
-pub type Config = [f64; 4];
+pub use crate::world::Config;
+use crate::world::World;
 
 /// What the planners need of the world.
 pub trait ConfigSpace {
     /// SPEC §1 feasibility of one configuration, distance bounds included.
     fn config_feasible(&self, q: &Config) -> bool;
-    /// The straight motion a → b, checked continuously.
+    /// The straight motion a → b, checked continuously, both end configurations included.
     fn motion_feasible(&self, a: &Config, b: &Config) -> bool;
     /// xmin, ymin, xmax, ymax of the map.
     fn bounds(&self) -> [f64; 4];
+}
+
+impl ConfigSpace for World {
+    fn config_feasible(&self, q: &Config) -> bool {
+        World::config_feasible(self, q)
+    }
+    fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
+        World::motion_feasible(self, a, b)
+    }
+    fn bounds(&self) -> [f64; 4] {
+        World::bounds(self)
+    }
+}
+
+impl Problem {
+    /// Start and goal on `world` with the world's formation distances.
+    pub fn on_world(world: &World, start: Config, goal: Config) -> Problem {
+        let f = world.formation();
+        Problem {
+            start,
+            goal,
+            ideal_distance: f.ideal_distance,
+            min_distance: f.min_distance,
+            max_distance: f.max_distance,
+        }
+    }
 }
 
 /// Start, goal and the formation's distances.
@@ -93,11 +119,12 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost at the farther of the two distance limits, so the transition test never forbids
-/// a distance feasibility allows (the pair may close up to pass an acute corner, thesis fig. 6.3).
+/// The default c_max: the cost of a deviation of three quarters of the smaller distance margin
+/// (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that is 0.3 m, cost 81. Nodes dearer
+/// than that are refused outright, whatever the temperature.
 pub fn default_c_max(problem: &Problem) -> f64 {
-    let cost_at = |d: f64| ((d - problem.ideal_distance) * 10.0).powi(4);
-    cost_at(problem.min_distance).max(cost_at(problem.max_distance))
+    let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
+    (0.75 * margin * 10.0).powi(4)
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {
@@ -162,6 +189,9 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     let capacity = params.max_nodes.min(1 << 16);
     let mut tree = Tree::new(problem.start, config_cost(&problem.start, l), capacity);
 
+    let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
+    let start_yaw = (problem.start[3] - problem.start[1]).atan2(problem.start[2] - problem.start[0]);
+    let yaws = if guide.is_empty() { Vec::new() } else { guide_yaws(&guide, start_yaw, goal_yaw, l) };
     let mut guide_index = 0usize;
     let mut iterations = 0usize;
     let (mut rej_infeasible, mut rej_transition, mut rej_still) = (0usize, 0usize, 0usize);
@@ -188,16 +218,23 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             let sample = if rng.random::<f64>() < params.goal_bias {
                 Sample::Goal
             } else {
-                let region = if algorithm.guided() {
-                    Region::Disc { center: guide[guide_index], radius: params.guide_radius }
+                let (region, aligned) = if algorithm.guided() {
+                    let region = Region::Disc { center: guide[guide_index], radius: params.guide_radius };
+                    let aligned = (rng.random::<f64>() < params.aligned_share)
+                        .then(|| (yaws[guide_index], params.aligned_spread));
+                    (region, aligned)
                 } else {
-                    Region::Bounds(bounds)
+                    (Region::Bounds(bounds), None)
                 };
-                sample_pair(&mut rng, region, problem.min_distance, problem.max_distance)
+                let spread = params.sample_distance_spread;
+                let lo = l + (problem.min_distance - l) * spread;
+                let hi = l + (problem.max_distance - l) * spread;
+                sample_pair(&mut rng, region, lo, hi, aligned)
             };
             let (near, target) = match sample {
                 Sample::Goal => (tree.nearest(&problem.goal).0, problem.goal),
-                Sample::Pair([a, b]) => {
+                Sample::Ordered(a) => (tree.nearest(&a).0, a),
+                Sample::Unordered([a, b]) => {
                     let (ia, da) = tree.nearest(&a);
                     let (ib, db) = tree.nearest(&b);
                     if db < da { (ib, b) } else { (ia, a) }
@@ -209,11 +246,17 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 rej_still += 1;
                 continue;
             }
-            if !(space.config_feasible(&q_new) && space.motion_feasible(&q_near, &q_new)) {
+            let c_new = config_cost(&q_new, l);
+            // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
+            // check changes no outcome, only the work.
+            if algorithm.uses_transition_test() && c_new > c_max {
+                rej_transition += 1;
+                continue;
+            }
+            if !space.motion_feasible(&q_near, &q_new) {
                 rej_infeasible += 1;
                 continue;
             }
-            let c_new = config_cost(&q_new, l);
             if algorithm.uses_transition_test() && !transition.accept(tree.cost(near), c_new, &mut rng) {
                 rej_transition += 1;
                 continue;

@@ -96,18 +96,30 @@ pub struct PlanParams {
     pub goal_tolerance: f64,
     /// Share of samples that are the goal configuration itself.
     pub goal_bias: f64,
+    /// Sampled UAV distance: uniform in [l − s·(l − min), l + s·(max − l)], l the ideal distance, s this
+    /// spread (0: always the ideal distance, 1: the whole feasible range).
+    pub sample_distance_spread: f64,
     /// Guided planners: samples are drawn within this radius around the current guiding-path point (m).
     pub guide_radius: f64,
     /// Guided planners: the guiding index advances when a new node's object centre comes this close (m).
     pub guide_tolerance: f64,
+    /// Guided planners: share of samples oriented along the guiding path (the goal's orientation near the goal)
+    /// rather than uniformly.
+    pub aligned_share: f64,
+    /// Guided planners: aligned samples deviate uniformly up to this much from the path's direction (rad).
+    pub aligned_spread: f64,
     /// Guided planners: the guiding path is resampled at this arc-length spacing (m).
     pub guide_spacing: f64,
     pub transition: TransitionKind,
     /// Initial temperature of the transition test (cost units).
     pub initial_temperature: f64,
+    /// The temperature never drops below this (cost units): Algorithm 4's `T = c_new` would otherwise let one
+    /// near-zero-cost move reset T to about 0 and starve every later uphill move.
+    pub min_temperature: f64,
     /// Temperature change ratio (thesis: 2^0.8).
     pub temperature_ratio: f64,
-    /// Nodes dearer than this are refused by the transition test; None: the cost at the farther distance limit.
+    /// Nodes dearer than this are refused by the transition test; None: `default_c_max` (a 0.3 m deviation for
+    /// the shipped formation).
     pub c_max: Option<f64>,
     /// Jaillet test: cost normalisation K.
     pub jaillet_k: f64,
@@ -125,11 +137,15 @@ impl Default for PlanParams {
             step: 0.25,
             goal_tolerance: 0.25,
             goal_bias: 0.05,
+            sample_distance_spread: 1.0,
             guide_radius: 1.5,
             guide_tolerance: 1.0,
             guide_spacing: 0.75,
+            aligned_share: 0.5,
+            aligned_spread: 0.26,
             transition: TransitionKind::Thesis,
             initial_temperature: 0.0625,
+            min_temperature: 0.0625,
             temperature_ratio: THESIS_TEMPERATURE_RATIO,
             c_max: None,
             jaillet_k: 1.0,
@@ -155,6 +171,12 @@ impl PlanParams {
                 return Err(CoreError::InvalidInput(format!("{name} must be a positive number, not {value}")));
             }
         }
+        if !(self.min_temperature.is_finite() && self.min_temperature >= 0.0) {
+            return Err(CoreError::InvalidInput(format!(
+                "min_temperature must be a non-negative number, not {}",
+                self.min_temperature
+            )));
+        }
         if !(self.temperature_ratio.is_finite() && self.temperature_ratio > 1.0) {
             return Err(CoreError::InvalidInput(format!(
                 "temperature_ratio must be greater than 1, not {}",
@@ -163,6 +185,21 @@ impl PlanParams {
         }
         if !(0.0..1.0).contains(&self.goal_bias) {
             return Err(CoreError::InvalidInput(format!("goal_bias must lie in [0, 1), not {}", self.goal_bias)));
+        }
+        if !(0.0..=1.0).contains(&self.aligned_share) {
+            return Err(CoreError::InvalidInput(format!("aligned_share must lie in [0, 1], not {}", self.aligned_share)));
+        }
+        if !(self.aligned_spread.is_finite() && self.aligned_spread >= 0.0) {
+            return Err(CoreError::InvalidInput(format!(
+                "aligned_spread must be a non-negative number, not {}",
+                self.aligned_spread
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.sample_distance_spread) {
+            return Err(CoreError::InvalidInput(format!(
+                "sample_distance_spread must lie in [0, 1], not {}",
+                self.sample_distance_spread
+            )));
         }
         if self.max_nodes < 2 {
             return Err(CoreError::InvalidInput(format!("max_nodes must be at least 2, not {}", self.max_nodes)));

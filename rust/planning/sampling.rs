@@ -21,15 +21,25 @@ pub enum Region {
     Disc { center: [f64; 2], radius: f64 },
 }
 
-/// One sample: either the ordered goal, or an unordered pair given as its two assignments.
+/// One sample: the goal, an ordered pair (UAV1, UAV2 targets), or an unordered pair given as its two
+/// assignments.
 #[derive(Debug, Clone, Copy)]
 pub enum Sample {
     Goal,
-    Pair([Config; 2]),
+    Ordered(Config),
+    Unordered([Config; 2]),
 }
 
-/// Draw a pair sample in `region`.
-pub fn sample_pair(rng: &mut Pcg64Mcg, region: Region, min_distance: f64, max_distance: f64) -> Sample {
+/// Draw a pair sample in `region`. `aligned`: `(yaw, spread)` draws an ordered pair (UAV2 ahead along the yaw)
+/// with the orientation uniform within `yaw ± spread`; otherwise the orientation is uniform over [0, π) and
+/// the pair unordered.
+pub fn sample_pair(
+    rng: &mut Pcg64Mcg,
+    region: Region,
+    min_distance: f64,
+    max_distance: f64,
+    aligned: Option<(f64, f64)>,
+) -> Sample {
     let center = match region {
         Region::Bounds([x0, y0, x1, y1]) => [x0 + (x1 - x0) * rng.random::<f64>(), y0 + (y1 - y0) * rng.random::<f64>()],
         Region::Disc { center, radius } => {
@@ -39,38 +49,38 @@ pub fn sample_pair(rng: &mut Pcg64Mcg, region: Region, min_distance: f64, max_di
             [center[0] + r * a.cos(), center[1] + r * a.sin()]
         }
     };
-    let yaw = PI * rng.random::<f64>();
+    let yaw = match aligned {
+        None => PI * rng.random::<f64>(),
+        Some((yaw, spread)) => yaw + spread * (2.0 * rng.random::<f64>() - 1.0),
+    };
     let d = min_distance + (max_distance - min_distance) * rng.random::<f64>();
     let (s, c) = yaw.sin_cos();
     let (hx, hy) = (0.5 * d * c, 0.5 * d * s);
     let a = [center[0] - hx, center[1] - hy, center[0] + hx, center[1] + hy];
+    if aligned.is_some() {
+        return Sample::Ordered(a);
+    }
     let b = [a[2], a[3], a[0], a[1]];
-    Sample::Pair([a, b])
+    Sample::Unordered([a, b])
 }
 
-/// §3.2 for both UAVs at once: each UAV moves straight toward its own target by at most `step`
-/// (reaching it when it is nearer than that).
+/// §3.2 for both UAVs at once: each UAV flies straight toward its own target, both commanded together so that
+/// they arrive at the same time; the UAV with the longer way moves `step` (or reaches its target when nearer),
+/// the other proportionally less. Each UAV thus moves at most one step toward its own target, and the pair's
+/// shape changes smoothly from the node's toward the sample's.
 #[inline]
 pub fn steer(from: &Config, target: &Config, step: f64) -> Config {
-    let mut out = *from;
-    for k in [0, 2] {
-        let dx = target[k] - from[k];
-        let dy = target[k + 1] - from[k + 1];
-        let len = dx.hypot(dy);
-        if len <= step {
-            out[k] = target[k];
-            out[k + 1] = target[k + 1];
-        } else {
-            let f = step / len;
-            out[k] = from[k] + dx * f;
-            out[k + 1] = from[k + 1] + dy * f;
-        }
+    let m1 = (target[0] - from[0]).hypot(target[1] - from[1]);
+    let m2 = (target[2] - from[2]).hypot(target[3] - from[3]);
+    let longest = m1.max(m2);
+    if longest <= step {
+        return *target;
     }
-    out
+    let f = step / longest;
+    [0, 1, 2, 3].map(|k| from[k] + (target[k] - from[k]) * f)
 }
 
-/// The guiding path resampled at arc-length `spacing` (start and end kept, no point dropped at corners
-/// closer than the spacing: every original vertex farther than `spacing` from the last kept point adds points).
+/// The guiding path resampled at arc-length `spacing` along the polyline; the first and last points are kept.
 pub fn resample_guide(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = Vec::new();
     let Some(first) = points.first() else { return out };
@@ -97,6 +107,59 @@ pub fn resample_guide(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
     out
 }
 
+/// The orientation the pair should have at each guiding point: along the path (the object carried lengthwise,
+/// which is how it fits through passages), and the goal's orientation within `goal_zone` of the goal. Along
+/// the path each point may face either way; the ends are chosen (two-state dynamic programme) so that the
+/// total turning from `start_yaw` to `goal_yaw` is least, so the pair never arrives the wrong way round.
+pub fn guide_yaws(guide: &[[f64; 2]], start_yaw: f64, goal_yaw: f64, goal_zone: f64) -> Vec<f64> {
+    let n = guide.len();
+    let end = guide[n - 1];
+    let axis: Vec<Option<f64>> = (0..n)
+        .map(|i| {
+            let p = guide[i];
+            if n < 2 || (p[0] - end[0]).hypot(p[1] - end[1]) < goal_zone {
+                return None; // the goal's own orientation
+            }
+            let (a, b) = if i + 1 < n { (p, guide[i + 1]) } else { (guide[i - 1], p) };
+            Some((b[1] - a[1]).atan2(b[0] - a[0]))
+        })
+        .collect();
+    let turn = |a: f64, b: f64| {
+        let d = (b - a).rem_euclid(2.0 * PI);
+        d.min(2.0 * PI - d)
+    };
+    let choice = |i: usize, s: usize| match axis[i] {
+        Some(a) => a + PI * s as f64,
+        None => goal_yaw,
+    };
+    // cost[i][s]: least turning from the start to point i facing choice(i, s); from[i][s]: the best s at i − 1.
+    let mut cost = vec![[0.0f64; 2]; n];
+    let mut from = vec![[0usize; 2]; n];
+    for s in 0..2 {
+        cost[0][s] = turn(start_yaw, choice(0, s));
+    }
+    for i in 1..n {
+        for s in 0..2 {
+            let (best, c) = (0..2)
+                .map(|t| (t, cost[i - 1][t] + turn(choice(i - 1, t), choice(i, s))))
+                .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+            cost[i][s] = c;
+            from[i][s] = best;
+        }
+    }
+    let mut s = if cost[n - 1][0] + turn(choice(n - 1, 0), goal_yaw) <= cost[n - 1][1] + turn(choice(n - 1, 1), goal_yaw) {
+        0
+    } else {
+        1
+    };
+    let mut out = vec![0.0; n];
+    for i in (0..n).rev() {
+        out[i] = choice(i, s);
+        s = from[i][s];
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,16 +169,18 @@ mod tests {
     fn steer_moves_each_uav_at_most_one_step() {
         let from = [0.0, 0.0, 3.0, 0.0];
         let q = steer(&from, &[10.0, 0.0, 3.0, 0.1], 0.25);
-        assert!((q[0] - 0.25).abs() < 1e-12 && q[1] == 0.0);
-        assert_eq!([q[2], q[3]], [3.0, 0.1], "a target within one step is reached");
+        assert!((q[0] - 0.25).abs() < 1e-12 && q[1] == 0.0, "the longer way moves one step");
+        assert!((q[3] - 0.0025).abs() < 1e-12 && q[2] == 3.0, "the shorter way moves proportionally");
+        let near = [0.1, 0.0, 3.0, 0.2];
+        assert_eq!(steer(&from, &near, 0.25), near, "targets within one step are reached");
     }
 
     #[test]
     fn pair_samples_lie_in_their_region_with_distances_in_range() {
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         for _ in 0..1000 {
-            let Sample::Pair([a, b]) =
-                sample_pair(&mut rng, Region::Disc { center: [5.0, 5.0], radius: 1.0 }, 2.0, 3.0)
+            let Sample::Unordered([a, b]) =
+                sample_pair(&mut rng, Region::Disc { center: [5.0, 5.0], radius: 1.0 }, 2.0, 3.0, None)
             else {
                 panic!("pair expected")
             };
@@ -125,6 +190,18 @@ mod tests {
             assert!((c[0] - 5.0).hypot(c[1] - 5.0) <= 1.0 + 1e-12);
             assert_eq!([a[0], a[1]], [b[2], b[3]]);
         }
+    }
+
+    #[test]
+    fn guide_yaws_turn_the_short_way_and_end_on_the_goal_yaw() {
+        let guide: Vec<[f64; 2]> = (0..21).map(|i| [i as f64, 0.0]).collect();
+        // Start facing up, goal facing +x: the path direction must be taken as +x, not −x.
+        let yaws = guide_yaws(&guide, PI / 2.0, 0.0, 3.0);
+        assert!(yaws[..17].iter().all(|&y| y.abs() < 1e-12), "{yaws:?}");
+        assert!(yaws[18..].iter().all(|&y| y == 0.0));
+        // Goal facing −x: the whole path is flown facing −x.
+        let yaws = guide_yaws(&guide, PI / 2.0, PI, 3.0);
+        assert!(yaws[..17].iter().all(|&y| (y - PI).abs() < 1e-12), "{yaws:?}");
     }
 
     #[test]

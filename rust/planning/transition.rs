@@ -6,8 +6,8 @@ use rand_pcg::Pcg64Mcg;
 use super::params::{PlanParams, TransitionKind};
 use super::Config;
 
-/// Lowest temperature the thesis test keeps. Algorithm 4 sets `T = c_new` on an accepted uphill move; a cost of
-/// exactly 0 would make T = 0 absorbing (0 · ratio = 0), so T is floored here. Far below any cost that matters.
+/// Absolute lowest temperature: Algorithm 4 sets `T = c_new` on an accepted uphill move, and T = 0 would be
+/// absorbing (0 · ratio = 0). `PlanParams::min_temperature` is the documented, larger floor.
 pub const MIN_TEMPERATURE: f64 = 1e-12;
 
 /// Distance between the two UAV centres.
@@ -34,6 +34,7 @@ pub fn path_cost(path: &[Config], ideal_distance: f64) -> f64 {
 pub struct TransitionTest {
     kind: TransitionKind,
     temperature: f64,
+    floor: f64,
     ratio: f64,
     c_max: f64,
     k: f64,
@@ -46,6 +47,7 @@ impl TransitionTest {
         TransitionTest {
             kind: params.transition,
             temperature: params.initial_temperature,
+            floor: params.min_temperature.max(MIN_TEMPERATURE),
             ratio: params.temperature_ratio,
             c_max,
             k: params.jaillet_k,
@@ -75,7 +77,7 @@ impl TransitionTest {
             return true;
         }
         if c_new < self.temperature {
-            self.temperature = c_new.max(MIN_TEMPERATURE);
+            self.temperature = c_new.max(self.floor);
             true
         } else {
             self.temperature *= self.ratio;
@@ -93,7 +95,7 @@ impl TransitionTest {
         }
         let p = (-(c_new - c_near) / (self.k * self.temperature)).exp();
         if rng.random::<f64>() < p {
-            self.temperature = (self.temperature / self.ratio).max(MIN_TEMPERATURE);
+            self.temperature = (self.temperature / self.ratio).max(self.floor);
             self.fails = 0;
             true
         } else {
@@ -126,7 +128,7 @@ mod tests {
 
     #[test]
     fn thesis_test_follows_algorithm_4() {
-        let params = PlanParams { initial_temperature: 1.0, ..PlanParams::default() };
+        let params = PlanParams { initial_temperature: 1.0, min_temperature: 0.0, ..PlanParams::default() };
         let mut t = TransitionTest::new(&params, 100.0);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         assert!(!t.accept(0.0, 101.0, &mut rng), "above c_max");
@@ -151,6 +153,7 @@ mod tests {
         let params = PlanParams {
             transition: TransitionKind::Jaillet,
             initial_temperature: 1e-6,
+            min_temperature: 0.0,
             jaillet_max_fails: 2,
             ..PlanParams::default()
         };
