@@ -10,5 +10,7 @@ except PackageNotFoundError:  # running from a source tree that was never instal
     __version__ = "0+unknown"
 
 from .maps import Map, MapError, load_map
+from .planning import PlanResult, plan
 
-__all__ = ["DualcarryError", "InputError", "JobFailed", "Map", "MapError", "__version__", "load_map"]
+__all__ = ["DualcarryError", "InputError", "JobFailed", "Map", "MapError", "PlanResult", "__version__", "load_map",
+           "plan"]

@@ -40,3 +40,7 @@ def main() -> None:
 from .map_cmd import map_group  # noqa: E402
 
 main.add_command(map_group)
+from .plan_cmd import bench_command, plan_command  # noqa: E402
+
+main.add_command(plan_command)
+main.add_command(bench_command)

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::bindings::world::PyWorld;
+use crate::planning::guide::{self, GuideMethod};
 use crate::planning::{self, Algorithm, PlanOutcome, PlanParams, Problem, TransitionKind};
 
 fn rows_to_array<'py, const K: usize>(py: Python<'py>, rows: &[[f64; K]]) -> PyResult<Bound<'py, PyAny>> {
@@ -127,8 +128,31 @@ fn plan<'py>(
     outcome_dict(py, &out)
 }
 
+/// The guiding path for the object centre: `((K, 2) points, {length, min_clearance, prepare_time})`, or None
+/// when the grid search finds no way.
+#[pyfunction]
+fn guiding_path<'py>(
+    py: Python<'py>,
+    world: PyRef<'py, PyWorld>,
+    start: [f64; 2],
+    goal: [f64; 2],
+    method: &str,
+    resolution: f64,
+) -> PyResult<Option<(Bound<'py, PyAny>, Bound<'py, PyDict>)>> {
+    let method = GuideMethod::parse(method)?;
+    let world = world.inner.clone();
+    let found = py.detach(move || guide::guiding_path(&world, start, goal, method, resolution))?;
+    let Some(g) = found else { return Ok(None) };
+    let info = PyDict::new(py);
+    info.set_item("length", g.length)?;
+    info.set_item("min_clearance", g.min_clearance)?;
+    info.set_item("prepare_time", g.prepare_time)?;
+    Ok(Some((rows_to_array(py, &g.points)?, info)))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(guiding_path, m)?)?;
     m.add_function(wrap_pyfunction!(plan_defaults, m)?)?;
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! The planners are generic over [`ConfigSpace`] (the collision world implements it); the guiding path is an
 //! input (`&[[f64; 2]]`, object-centre points from start to goal) so that the grid layer stays a separate seam.
 
+pub mod guide;
 pub mod params;
 pub mod sampling;
 pub mod transition;

@@ -1,0 +1,100 @@
+"""`dualcarry plan` and `dualcarry bench`: the planners of thesis chapter 6 and their Table 6.1."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..errors import JobFailed
+from ..planning.core import ALGORITHMS, GUIDES
+
+_STAT_ORDER = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost", "iterations",
+               "rejected_samples", "seed")
+
+
+def _stats_lines(stats: dict) -> list[str]:
+    out = []
+    for k in _STAT_ORDER:
+        v = stats.get(k)
+        if isinstance(v, float):
+            v = f"{v * 1e3:.3f} ms" if k.endswith("_time") else f"{v:.4f}"
+        out.append(f"  {k.replace('_', ' ')}: {'-' if v is None else v}")
+    return out
+
+
+@click.command("plan")
+@click.argument("map_file", metavar="MAP", type=click.Path(path_type=Path))
+@click.option("-a", "--algorithm", type=click.Choice(ALGORITHMS), default="trrt-path", show_default=True)
+@click.option("--guide", type=click.Choice(GUIDES), default="dijkstra", show_default=True,
+              help="Grid search behind the guiding path of rrt-path and trrt-path.")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True)
+@click.option("--max-nodes", type=click.IntRange(min=2), default=10000, show_default=True)
+@click.option("-o", "--output", type=click.Path(path_type=Path), help="Plan JSON (default: MAP stem + .plan.json).")
+@click.option("--plot", "plot_file", type=click.Path(path_type=Path), help="Also draw the plan as a PNG.")
+@click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
+def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_nodes: int, output: Path | None,
+                 plot_file: Path | None, as_json: bool) -> None:
+    """Plan the pair's motion on MAP from its start to its goal and write the plan JSON.
+
+    No path within the limits: the statistics and the limit that stopped the search, exit status 1.
+
+    \b
+    Example:
+      dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
+    """
+    from .. import load_map, plan
+    from ..planfile import save_plan
+    from ..planning import to_document
+
+    m = load_map(map_file)
+    result = plan(m, algorithm=algorithm, guide=guide, seed=seed, max_nodes=max_nodes)
+    if plot_file is not None:
+        from ..planning.plot import plot_plan
+
+        plot_plan(result, plot_file)
+    if not result.success:
+        if as_json:
+            click.echo(json.dumps({"success": False, "reason": result.reason, **result.stats}))
+        else:
+            click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)), err=True)
+        raise JobFailed(f"no path found: stopped by the {result.reason}")
+    written = save_plan(to_document(result), output or Path(map_file.stem + ".plan.json"))
+    if as_json:
+        click.echo(json.dumps({"success": True, "reason": result.reason, "plan": str(written), **result.stats}))
+    else:
+        click.echo("\n".join([f"{m.name}: {algorithm}: path found"] + _stats_lines(result.stats)))
+        click.echo(f"wrote {written}" + (f" and {plot_file}" if plot_file else ""))
+
+
+@click.command("bench")
+@click.argument("maps", nargs=-1)
+@click.option("--algorithms", default=",".join(ALGORITHMS), show_default=True,
+              help="Comma-separated planners to run.")
+@click.option("--runs", type=click.IntRange(min=1), default=50, show_default=True, help="Seeds per map and planner.")
+@click.option("--guide", type=click.Choice(GUIDES), default="dijkstra", show_default=True)
+@click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: cores, max 2).")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def bench_command(maps: tuple[str, ...], algorithms: str, runs: int, guide: str, jobs: int | None,
+                  as_json: bool) -> None:
+    """Table 6.1 for MAPS (files or shipped map names; default: the four thesis benchmark maps): medians and
+    success rates over RUNS seeds, the thesis's figures beside ours, the speed-ups and their geometric mean.
+
+    \b
+    Example:
+      dualcarry bench --runs 20
+      dualcarry bench narrow-passage-2 --algorithms rrt-path,trrt-path --json
+    """
+    from ..errors import InputError
+    from ..planning.bench import THESIS_MAPS, format_table, run_bench
+
+    chosen = [a.strip() for a in algorithms.split(",") if a.strip()]
+    bad = [a for a in chosen if a not in ALGORITHMS]
+    if bad or not chosen:
+        raise InputError(f"unknown algorithm(s) {', '.join(bad) or '(none)'} (expected {', '.join(ALGORITHMS)})")
+    maps = maps or THESIS_MAPS
+    total = len(maps) * len(chosen) * runs
+    with click.progressbar(length=total, label="planning", file=click.get_text_stream("stderr")) as bar:
+        summary = run_bench(maps, chosen, runs=runs, guide=guide, jobs=jobs, progress=bar.update)
+    click.echo(json.dumps(summary, indent=1) if as_json else format_table(summary))

@@ -1,0 +1,187 @@
+"""Table 6.1 again: the four planners on the thesis's benchmark maps over many seeds, beside the thesis's own
+figures, with the speed-ups and the checks of issue #4."""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+from ..maps import load_map
+from .core import ALGORITHMS, plan
+
+MAPS_DIR = Path(__file__).resolve().parents[2] / "maps"
+THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two-corners")
+METRICS = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost")
+
+#: Table 6.1 of the thesis: {algorithm: {map: (prepare s, total s, tree nodes, path nodes, path cost)}};
+#: a map missing from an algorithm is a "-" there (the run did not end within 10 000 nodes).
+THESIS_TABLE: dict[str, dict[str, tuple[float, float, float, float, float]]] = {
+    "rrt": {
+        "without-obstacles": (0.03, 4.03, 141.00, 114.00, 440.02),
+        "narrow-passage-1": (0.08, 19.09, 166.50, 129.50, 552.80),
+        "narrow-passage-2": (0.06, 1365.28, 924.00, 283.50, 2015.89),
+        "two-corners": (0.00, 961.75, 2928.50, 241.00, 1421.44),
+    },
+    "rrt-path": {
+        "without-obstacles": (0.15, 1.18, 82.00, 73.00, 1360.24),
+        "narrow-passage-1": (0.08, 2.72, 125.00, 90.50, 1930.52),
+        "narrow-passage-2": (0.07, 17.78, 321.50, 217.50, 2242.99),
+        "two-corners": (0.02, 19.60, 226.00, 172.00, 2676.86),
+    },
+    "trrt": {
+        "without-obstacles": (0.00, 10.96, 489.50, 78.50, 0.05),
+        "narrow-passage-1": (0.00, 77.57, 595.00, 83.00, 0.17),
+    },
+    "trrt-path": {
+        "without-obstacles": (0.16, 4.69, 134.75, 113.00, 11.65),
+        "narrow-passage-1": (0.16, 44.86, 166.00, 125.50, 10.07),
+        "narrow-passage-2": (0.07, 481.90, 502.00, 285.00, 60.02),
+        "two-corners": (0.02, 216.31, 265.75, 233.25, 31.21),
+    },
+}
+
+
+def resolve_map(name_or_path: str) -> Path:
+    """A map file, or the name of a shipped map (``narrow-passage-1``)."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    return MAPS_DIR / f"{name_or_path}.yaml"
+
+
+_MAPS: dict[str, Any] = {}
+
+
+def _run(task: tuple[str, str, str, int, int]) -> tuple[tuple[str, str, int], dict[str, Any]]:
+    """One benchmark run (in a worker process: the planner itself is single-threaded)."""
+    path, algorithm, guide, seed, max_nodes = task
+    m = _MAPS.get(path)
+    if m is None:
+        m = _MAPS[path] = load_map(path)
+    r = plan(m, algorithm=algorithm, guide=guide, seed=seed, max_nodes=max_nodes)
+    stats = {k: r.stats[k] for k in METRICS}
+    stats["success"] = r.success
+    return (m.name, algorithm, seed), stats
+
+
+def _median(values: list[float]) -> float | None:
+    return float(np.median(values)) if values else None
+
+
+def run_bench(maps: Iterable[str], algorithms: Iterable[str] = ALGORITHMS, runs: int = 50, guide: str = "dijkstra",
+              max_nodes: int = 10000, jobs: int | None = None,
+              progress: Callable[[int], None] | None = None) -> dict[str, Any]:
+    """Run every (map, algorithm, seed 1..runs) and summarise it as Table 6.1 with the thesis beside it.
+
+    Runs are spread over ``jobs`` processes (default: the machine's cores, at most 2 here); each run's timing is
+    that of one single-threaded planner. ``progress(n)`` is called after every n finished runs.
+    """
+    paths = [str(resolve_map(m)) for m in maps]
+    for p in paths:  # bad files fail here, with their one-line error, before any worker starts
+        _MAPS[p] = load_map(p)
+    algorithms = list(algorithms)
+    tasks = [(p, a, guide, seed, max_nodes) for p in paths for a in algorithms for seed in range(1, runs + 1)]
+    jobs = jobs or min(2, os.cpu_count() or 1)
+    results: dict[tuple[str, str, int], dict[str, Any]] = {}
+    if jobs <= 1:
+        for t in tasks:
+            key, stats = _run(t)
+            results[key] = stats
+            if progress:
+                progress(1)
+    else:
+        ctx = multiprocessing.get_context("fork" if hasattr(os, "fork") else "spawn")
+        with ctx.Pool(jobs) as pool:
+            for key, stats in pool.imap_unordered(_run, tasks, chunksize=4):
+                results[key] = stats
+                if progress:
+                    progress(1)
+    names = [_MAPS[p].name for p in paths]
+    return summarise(results, names, algorithms, runs)
+
+
+def summarise(results: dict, names: list[str], algorithms: list[str], runs: int) -> dict[str, Any]:
+    cells = []
+    for name in names:
+        for a in algorithms:
+            rs = [results[(name, a, s)] for s in range(1, runs + 1)]
+            ok = [r for r in rs if r["success"]]
+            cell: dict[str, Any] = {"map": name, "algorithm": a, "runs": runs, "success_rate": len(ok) / runs}
+            # Times and tree sizes over every run (a failed run took its time too); path figures over successes.
+            for k in ("prepare_time", "total_time", "tree_nodes"):
+                cell[k] = _median([r[k] for r in rs])
+            for k in ("path_nodes", "path_cost"):
+                cell[k] = _median([r[k] for r in ok])
+            thesis = THESIS_TABLE.get(a, {}).get(name)
+            cell["thesis"] = dict(zip(METRICS, thesis)) if thesis else None
+            cell["speedup"] = thesis[1] / cell["total_time"] if thesis and cell["total_time"] else None
+            cells.append(cell)
+    speedups = [c["speedup"] for c in cells if c["speedup"]]
+    summary: dict[str, Any] = {
+        "runs": runs,
+        "cells": cells,
+        "geometric_mean_speedup": math.exp(sum(map(math.log, speedups)) / len(speedups)) if speedups else None,
+        "min_speedup": min(speedups) if speedups else None,
+        "checks": [],
+    }
+    by = {(c["map"], c["algorithm"]): c for c in cells}
+    for name in names:
+        rp, tp = by.get((name, "rrt-path")), by.get((name, "trrt-path"))
+        if rp and tp and rp["path_cost"] and tp["path_cost"] is not None:
+            summary["checks"].append({
+                "map": name,
+                "cost_ratio": rp["path_cost"] / max(tp["path_cost"], 1e-12),
+                "tree_ratio": tp["tree_nodes"] / rp["tree_nodes"],
+                "passed": rp["path_cost"] >= 10 * tp["path_cost"] and tp["tree_nodes"] <= 2 * rp["tree_nodes"],
+            })
+    return summary
+
+
+def _fmt(v: float | None, kind: str) -> str:
+    if v is None:
+        return "-"
+    if kind == "time":
+        return f"{v * 1e3:.3g} ms" if v < 1 else f"{v:.2f} s"
+    return f"{v:.4g}" if kind == "cost" else f"{v:.1f}"
+
+
+def format_table(summary: dict[str, Any]) -> str:
+    """Table 6.1 layout, ours beside the thesis's, then the speed-ups and the checks."""
+    lines = []
+    cells = summary["cells"]
+    kinds = {"prepare_time": "time", "total_time": "time", "tree_nodes": "n", "path_nodes": "n", "path_cost": "cost"}
+    labels = {"prepare_time": "Prepare time", "total_time": "Total time", "tree_nodes": "Tree nodes",
+              "path_nodes": "Path nodes", "path_cost": "Path cost"}
+    names = list(dict.fromkeys(c["map"] for c in cells))
+    algorithms = list(dict.fromkeys(c["algorithm"] for c in cells))
+    by = {(c["map"], c["algorithm"]): c for c in cells}
+    width = 26
+    head = f"{'':16s}" + "".join(f"{n[:width - 1]:>{width}s}" for n in names)
+    sub = f"{'':16s}" + "".join(f"{'ours | thesis':>{width}s}" for _ in names)
+    for a in algorithms:
+        lines += [f"{a} ({summary['runs']} seeds: medians)", head, sub]
+        for k in METRICS:
+            row = f"  {labels[k]:14s}"
+            for n in names:
+                c = by[(n, a)]
+                theirs = c["thesis"][k] if c["thesis"] else None
+                row += f"{_fmt(c[k], kinds[k]) + ' | ' + _fmt(theirs, kinds[k]):>{width}s}"
+            lines.append(row)
+        row = f"  {'Success':14s}" + "".join(f"{by[(n, a)]['success_rate'] * 100:>{width - 1}.0f}%" for n in names)
+        lines.append(row)
+        ups = [by[(n, a)]["speedup"] for n in names]
+        row = f"  {'Speed-up':14s}" + "".join(f"{(f'{u:,.0f}x' if u else '-'):>{width}s}" for u in ups)
+        lines += [row, ""]
+    if summary["geometric_mean_speedup"]:
+        lines.append(f"speed-up over the thesis's total times: geometric mean {summary['geometric_mean_speedup']:,.0f}x, "
+                     f"lowest cell {summary['min_speedup']:,.0f}x (goals: >= 10,000x and >= 1,000x)")
+    for chk in summary["checks"]:
+        lines.append(f"{chk['map']}: RRT-Path / T-RRT-Path median cost {chk['cost_ratio']:,.1f}x (goal >= 10x), "
+                     f"T-RRT-Path / RRT-Path median tree {chk['tree_ratio']:.2f} (goal <= 2): "
+                     + ("ok" if chk["passed"] else "NOT MET"))
+    return "\n".join(lines)

@@ -1,0 +1,50 @@
+"""The plan as a PNG in the manner of thesis figures 6.1/6.2: the search tree, the guiding path, both UAV
+paths and the carried object drawn at intervals along the path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.collections import LineCollection
+
+from ..maps.plot import GOAL_COLOR, START_COLOR, draw_pair, map_figure, save_figure
+from .core import PlanResult
+
+UAV1_COLOR = "tab:blue"
+UAV2_COLOR = "tab:orange"
+
+
+def _tree_segments(nodes: np.ndarray, parents: np.ndarray, k: int) -> np.ndarray:
+    child = np.flatnonzero(parents >= 0)
+    return np.stack([nodes[parents[child]][:, k:k + 2], nodes[child][:, k:k + 2]], axis=1)
+
+
+def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12) -> Path:
+    """Write the plot of ``result`` to ``output`` (PNG, atomically); ``pairs``: how many intermediate pair
+    drawings along the path."""
+    m = result.map
+    status = "" if result.success else f" (no path: {result.reason})"
+    cost = result.stats.get("path_cost")
+    title = (f"{m.name}: {result.algorithm}" + (f" ({result.guide} guide)" if result.guide else "")
+             + f", seed {result.seed}, {result.stats['tree_nodes']} tree nodes"
+             + (f", path {result.stats['path_nodes']} nodes, cost {cost:.2f}" if cost is not None else "") + status)
+    fig, ax = map_figure(m, title=title)
+    nodes, parents = result.tree_nodes, result.tree_parents
+    if len(nodes) > 1:
+        for k, color in ((0, UAV1_COLOR), (2, UAV2_COLOR)):
+            ax.add_collection(LineCollection(_tree_segments(nodes, parents, k), colors=color, linewidths=0.4,
+                                             alpha=0.35, zorder=1))
+    if result.guide_path is not None and len(result.guide_path):
+        g = result.guide_path
+        ax.plot(g[:, 0], g[:, 1], "--", color="tab:cyan", linewidth=1.2, label="guiding path", zorder=2)
+    path = result.path
+    if len(path):
+        ax.plot(path[:, 0], path[:, 1], "-", color=UAV1_COLOR, linewidth=1.8, label="UAV1 path", zorder=3)
+        ax.plot(path[:, 2], path[:, 3], "-", color=UAV2_COLOR, linewidth=1.8, label="UAV2 path", zorder=3)
+        for i in np.linspace(0, len(path) - 1, pairs + 2)[1:-1].round().astype(int):
+            draw_pair(ax, m, path[i], "tab:purple", alpha=0.5)
+    draw_pair(ax, m, m.start_config, START_COLOR)
+    draw_pair(ax, m, m.goal_config, GOAL_COLOR)
+    ax.legend(loc="upper right", fontsize=8)
+    return save_figure(fig, output)
