@@ -38,7 +38,8 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
                  plot_file: Path | None, as_json: bool) -> None:
     """Plan the pair's motion on MAP from its start to its goal and write the plan JSON.
 
-    No path within the limits: the statistics and the limit that stopped the search, exit status 1.
+    No path within the limits: the statistics (stdout) and the limit that stopped the search (stderr), exit
+    status 1; no plan file is written.
 
     \b
     Example:
@@ -58,7 +59,7 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
         if as_json:
             click.echo(json.dumps({"success": False, "reason": result.reason, **result.stats}))
         else:
-            click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)), err=True)
+            click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)))
         raise JobFailed(f"no path found: stopped by the {result.reason}")
     written = save_plan(to_document(result), output or Path(map_file.stem + ".plan.json"))
     if as_json:

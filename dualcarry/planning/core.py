@@ -16,9 +16,10 @@ from ..planfile import PlanDocument
 ALGORITHMS = ("rrt", "rrt-path", "trrt", "trrt-path")
 GUIDES = ("astar", "dijkstra")
 GUIDED = ("rrt-path", "trrt-path")
-#: Grid resolution of the guiding path (m): fine enough for the 2 m passages of the shipped maps, coarse
-#: enough that the distance transform and the search cost well under a millisecond (docs/planning.md).
-DEFAULT_GUIDE_RESOLUTION = 0.25
+#: Grid resolution of the guiding path (m): fine enough for the 1.8–2 m passages of the shipped maps (their
+#: centre cells stay free), coarse enough that the clearance grid and the search cost well under a millisecond
+#: (docs/planning.md).
+DEFAULT_GUIDE_RESOLUTION = 0.5
 #: The order `_core.plan` takes its parameters in.
 _PARAM_ORDER = ("algorithm", "transition", "seed", "max_nodes", "max_iterations", "step", "goal_tolerance",
                 "goal_bias", "sample_distance_spread", "guide_radius", "guide_tolerance", "guide_spacing",
@@ -26,9 +27,11 @@ _PARAM_ORDER = ("algorithm", "transition", "seed", "max_nodes", "max_iterations"
                 "c_max", "jaillet_k", "jaillet_max_fails")
 
 
-def default_parameters() -> dict[str, Any]:
-    """The planners' documented defaults (from the Rust core, the one place they are defined)."""
-    return dict(_core.plan_defaults())
+def default_parameters(algorithm: str = "trrt-path") -> dict[str, Any]:
+    """The documented defaults of ``algorithm`` (from the Rust core, the one place they are defined)."""
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"unknown algorithm {algorithm!r} (expected one of {', '.join(ALGORITHMS)})")
+    return dict(_core.plan_defaults(algorithm))
 
 
 @dataclass
@@ -86,7 +89,7 @@ def plan(m: Map, algorithm: str = "trrt-path", guide: str = "dijkstra", seed: in
         raise InputError(f"unknown algorithm {algorithm!r} (expected one of {', '.join(ALGORITHMS)})")
     if guide not in GUIDES:
         raise InputError(f"unknown guide {guide!r} (expected astar or dijkstra)")
-    params = default_parameters()
+    params = default_parameters(algorithm)
     unknown = sorted(set(parameters) - set(params))
     if unknown:
         raise InputError(f"unknown planner parameter(s): {', '.join(unknown)}")

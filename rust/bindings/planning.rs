@@ -58,10 +58,11 @@ fn outcome_dict<'py>(py: Python<'py>, out: &PlanOutcome) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-/// The documented default parameters (`c_max` None: the cost at the farther distance limit).
+/// The documented default parameters of `algorithm` (`c_max` None: `planning::default_c_max`).
 #[pyfunction]
-fn plan_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    params_dict(py, &PlanParams::default())
+#[pyo3(signature = (algorithm="trrt-path"))]
+fn plan_defaults<'py>(py: Python<'py>, algorithm: &str) -> PyResult<Bound<'py, PyDict>> {
+    params_dict(py, &PlanParams::for_algorithm(Algorithm::parse(algorithm)?))
 }
 
 /// One planning run on `world` from `start` to `goal` (both `(4,)`), following `guide` (`(K, 2)` object-centre

@@ -155,6 +155,13 @@ impl Default for PlanParams {
 }
 
 impl PlanParams {
+    /// The documented defaults for `algorithm`: the unguided planners (RRT, T-RRT) sample the goal more often
+    /// (0.2 instead of 0.05), as nothing else draws them toward it.
+    pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
+        let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
+        PlanParams { algorithm, goal_bias, ..PlanParams::default() }
+    }
+
     /// Reject parameters no run could work with, naming the parameter.
     pub fn validate(&self) -> Result<(), CoreError> {
         let positive = [

@@ -85,7 +85,7 @@ fn wall(gap: f64) -> (BoxSpace, Problem, Vec<[f64; 2]>) {
 }
 
 fn params(algorithm: Algorithm, seed: u64) -> PlanParams {
-    PlanParams { algorithm, seed, ..PlanParams::default() }
+    PlanParams { seed, ..PlanParams::for_algorithm(algorithm) }
 }
 
 /// The independent check: ends, node and edge feasibility, step lengths.
