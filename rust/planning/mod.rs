@@ -22,7 +22,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::CoreError;
 pub use params::{Algorithm, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
-use sampling::{guide_yaws, resample_guide, sample_pair, steer, Region, Sample};
+use sampling::{guide_yaws, resample_guide, sample_pair, steer, Orientation, Region, Sample};
 pub use transition::{config_cost, path_cost, uav_distance};
 use transition::TransitionTest;
 use tree::Tree;
@@ -219,18 +219,32 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             let sample = if rng.random::<f64>() < params.goal_bias {
                 Sample::Goal
             } else {
-                let (region, aligned) = if algorithm.guided() {
+                let aligned = rng.random::<f64>() < params.aligned_share;
+                let (region, orientation) = if algorithm.guided() {
                     let region = Region::Disc { center: guide[guide_index], radius: params.guide_radius };
-                    let aligned = (rng.random::<f64>() < params.aligned_share)
-                        .then(|| (yaws[guide_index], params.aligned_spread));
-                    (region, aligned)
+                    let orientation = if aligned {
+                        Orientation::Along { yaw: yaws[guide_index], spread: params.aligned_spread }
+                    } else {
+                        Orientation::Uniform
+                    };
+                    (region, orientation)
                 } else {
-                    (Region::Bounds(bounds), None)
+                    let orientation = if aligned {
+                        Orientation::TowardGoal {
+                            goal: centre(&problem.goal),
+                            goal_yaw,
+                            zone: l,
+                            spread: params.aligned_spread,
+                        }
+                    } else {
+                        Orientation::Uniform
+                    };
+                    (Region::Bounds(bounds), orientation)
                 };
                 let spread = params.sample_distance_spread;
                 let lo = l + (problem.min_distance - l) * spread;
                 let hi = l + (problem.max_distance - l) * spread;
-                sample_pair(&mut rng, region, lo, hi, aligned)
+                sample_pair(&mut rng, region, lo, hi, orientation)
             };
             let (near, target) = match sample {
                 Sample::Goal => (tree.nearest(&problem.goal).0, problem.goal),

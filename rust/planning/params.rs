@@ -103,10 +103,10 @@ pub struct PlanParams {
     pub guide_radius: f64,
     /// Guided planners: the guiding index advances when a new node's object centre comes this close (m).
     pub guide_tolerance: f64,
-    /// Guided planners: share of samples oriented along the guiding path (the goal's orientation near the goal)
-    /// rather than uniformly.
+    /// Share of samples oriented lengthwise along the way rather than uniformly: along the guiding path for the
+    /// guided planners, toward the goal for RRT and T-RRT; the goal's orientation near the goal.
     pub aligned_share: f64,
-    /// Guided planners: aligned samples deviate uniformly up to this much from the path's direction (rad).
+    /// Aligned samples deviate uniformly up to this much from their direction (rad).
     pub aligned_spread: f64,
     /// Guided planners: the guiding path is resampled at this arc-length spacing (m).
     pub guide_spacing: f64,
@@ -141,7 +141,7 @@ impl Default for PlanParams {
             guide_radius: 1.5,
             guide_tolerance: 1.0,
             guide_spacing: 0.75,
-            aligned_share: 0.5,
+            aligned_share: 0.8,
             aligned_spread: 0.26,
             transition: TransitionKind::Thesis,
             initial_temperature: 0.0625,

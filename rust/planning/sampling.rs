@@ -30,15 +30,25 @@ pub enum Sample {
     Unordered([Config; 2]),
 }
 
-/// Draw a pair sample in `region`. `aligned`: `(yaw, spread)` draws an ordered pair (UAV2 ahead along the yaw)
-/// with the orientation uniform within `yaw ± spread`; otherwise the orientation is uniform over [0, π) and
-/// the pair unordered.
+/// How a pair sample is oriented.
+#[derive(Debug, Clone, Copy)]
+pub enum Orientation {
+    /// Uniform over [0, π), the pair unordered.
+    Uniform,
+    /// Ordered (UAV2 ahead along the yaw), the yaw uniform within `yaw ± spread`.
+    Along { yaw: f64, spread: f64 },
+    /// Lengthwise toward the goal (unordered, within ± spread); within `zone` of the goal centre, ordered
+    /// like the goal.
+    TowardGoal { goal: [f64; 2], goal_yaw: f64, zone: f64, spread: f64 },
+}
+
+/// Draw a pair sample in `region` with the UAV distance uniform in [min_distance, max_distance].
 pub fn sample_pair(
     rng: &mut Pcg64Mcg,
     region: Region,
     min_distance: f64,
     max_distance: f64,
-    aligned: Option<(f64, f64)>,
+    orientation: Orientation,
 ) -> Sample {
     let center = match region {
         Region::Bounds([x0, y0, x1, y1]) => [x0 + (x1 - x0) * rng.random::<f64>(), y0 + (y1 - y0) * rng.random::<f64>()],
@@ -49,15 +59,24 @@ pub fn sample_pair(
             [center[0] + r * a.cos(), center[1] + r * a.sin()]
         }
     };
-    let yaw = match aligned {
-        None => PI * rng.random::<f64>(),
-        Some((yaw, spread)) => yaw + spread * (2.0 * rng.random::<f64>() - 1.0),
+    let jitter = 2.0 * rng.random::<f64>() - 1.0;
+    let (yaw, ordered) = match orientation {
+        Orientation::Uniform => (PI * rng.random::<f64>(), false),
+        Orientation::Along { yaw, spread } => (yaw + spread * jitter, true),
+        Orientation::TowardGoal { goal, goal_yaw, zone, spread } => {
+            let (dx, dy) = (goal[0] - center[0], goal[1] - center[1]);
+            if dx.hypot(dy) < zone {
+                (goal_yaw + spread * jitter, true)
+            } else {
+                (dy.atan2(dx) + spread * jitter, false)
+            }
+        }
     };
     let d = min_distance + (max_distance - min_distance) * rng.random::<f64>();
     let (s, c) = yaw.sin_cos();
     let (hx, hy) = (0.5 * d * c, 0.5 * d * s);
     let a = [center[0] - hx, center[1] - hy, center[0] + hx, center[1] + hy];
-    if aligned.is_some() {
+    if ordered {
         return Sample::Ordered(a);
     }
     let b = [a[2], a[3], a[0], a[1]];
@@ -180,7 +199,7 @@ mod tests {
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         for _ in 0..1000 {
             let Sample::Unordered([a, b]) =
-                sample_pair(&mut rng, Region::Disc { center: [5.0, 5.0], radius: 1.0 }, 2.0, 3.0, None)
+                sample_pair(&mut rng, Region::Disc { center: [5.0, 5.0], radius: 1.0 }, 2.0, 3.0, Orientation::Uniform)
             else {
                 panic!("pair expected")
             };

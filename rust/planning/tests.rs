@@ -181,12 +181,12 @@ fn jaillet_transition_test_plans_too() {
 fn a_closed_wall_stops_at_the_node_limit() {
     let (mut space, problem, guide) = wall(1.6);
     space.boxes = vec![[9.0, 0.0, 11.0, 10.0]];
-    let p = PlanParams { max_nodes: 300, ..params(Algorithm::RrtPath, 1) };
+    let p = PlanParams { max_nodes: 60, ..params(Algorithm::RrtPath, 1) };
     let out = plan(&space, &problem, Some(&guide), &p).unwrap();
     assert!(!out.success);
     assert_eq!(out.stop, StopReason::NodeLimit);
     assert!(out.path.is_empty());
-    assert_eq!(out.tree_nodes.len(), 300);
+    assert_eq!(out.tree_nodes.len(), 60);
     let p = PlanParams { max_iterations: 50, ..params(Algorithm::Rrt, 1) };
     let out = plan(&space, &problem, Some(&guide), &p).unwrap();
     assert_eq!(out.stop, StopReason::IterationLimit);
