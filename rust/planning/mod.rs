@@ -22,7 +22,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::CoreError;
 pub use params::{Algorithm, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
-use sampling::{guide_yaws, resample_guide, sample_pair, steer, Orientation, Region, Sample};
+use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer, Orientation, Region, Sample};
 pub use transition::{config_cost, path_cost, uav_distance};
 use transition::TransitionTest;
 use tree::Tree;
@@ -143,7 +143,7 @@ fn check_problem(problem: &Problem) -> Result<(), CoreError> {
 }
 
 fn within_tolerance(q: &Config, goal: &Config, tol: f64) -> bool {
-    (q[0] - goal[0]).hypot(q[1] - goal[1]) <= tol && (q[2] - goal[2]).hypot(q[3] - goal[3]) <= tol
+    norm(q[0] - goal[0], q[1] - goal[1]) <= tol && norm(q[2] - goal[2], q[3] - goal[3]) <= tol
 }
 
 #[inline]
@@ -281,7 +281,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             if algorithm.guided() {
                 let c = centre(&q_new);
                 let g = guide[guide_index];
-                if guide_index + 1 < guide.len() && (c[0] - g[0]).hypot(c[1] - g[1]) < params.guide_tolerance {
+                if guide_index + 1 < guide.len() && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance {
                     guide_index += 1;
                 }
             }

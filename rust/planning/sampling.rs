@@ -12,6 +12,13 @@ use rand_pcg::Pcg64Mcg;
 
 use super::Config;
 
+/// Length of (dx, dy). `f64::hypot` guards against overflow at a noticeable price in the hot loop; map
+/// coordinates are far from that range.
+#[inline]
+pub fn norm(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
+}
+
 /// Where the sample's object centre is drawn.
 #[derive(Debug, Clone, Copy)]
 pub enum Region {
@@ -65,7 +72,7 @@ pub fn sample_pair(
         Orientation::Along { yaw, spread } => (yaw + spread * jitter, true),
         Orientation::TowardGoal { goal, goal_yaw, zone, spread } => {
             let (dx, dy) = (goal[0] - center[0], goal[1] - center[1]);
-            if dx.hypot(dy) < zone {
+            if norm(dx, dy) < zone {
                 (goal_yaw + spread * jitter, true)
             } else {
                 (dy.atan2(dx) + spread * jitter, false)
@@ -89,8 +96,8 @@ pub fn sample_pair(
 /// shape changes smoothly from the node's toward the sample's.
 #[inline]
 pub fn steer(from: &Config, target: &Config, step: f64) -> Config {
-    let m1 = (target[0] - from[0]).hypot(target[1] - from[1]);
-    let m2 = (target[2] - from[2]).hypot(target[3] - from[3]);
+    let m1 = norm(target[0] - from[0], target[1] - from[1]);
+    let m2 = norm(target[2] - from[2], target[3] - from[3]);
     let longest = m1.max(m2);
     if longest <= step {
         return *target;

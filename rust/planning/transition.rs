@@ -13,7 +13,7 @@ pub const MIN_TEMPERATURE: f64 = 1e-12;
 /// Distance between the two UAV centres.
 #[inline]
 pub fn uav_distance(q: &Config) -> f64 {
-    (q[2] - q[0]).hypot(q[3] - q[1])
+    super::sampling::norm(q[2] - q[0], q[3] - q[1])
 }
 
 /// Equation 6.1: c(q) = ((d − l) · 10)^4, d the UAV distance, l the ideal distance.
