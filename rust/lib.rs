@@ -3,6 +3,8 @@
 
 pub mod error;
 pub mod planning;
+pub mod flightlog;
+pub mod grid;
 pub mod polygon;
 pub mod world;
 

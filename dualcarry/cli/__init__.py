@@ -44,3 +44,11 @@ from .plan_cmd import bench_command, plan_command  # noqa: E402
 
 main.add_command(plan_command)
 main.add_command(bench_command)
+
+from .gripper_cmd import gripper as _gripper  # noqa: E402
+
+main.add_command(_gripper)
+
+from .analyze_cmd import analyze_cmd  # noqa: E402
+
+main.add_command(analyze_cmd)

@@ -16,10 +16,10 @@ from ..planfile import PlanDocument
 ALGORITHMS = ("rrt", "rrt-path", "trrt", "trrt-path")
 GUIDES = ("astar", "dijkstra")
 GUIDED = ("rrt-path", "trrt-path")
-#: Grid resolution of the guiding path (m): fine enough for the 1.8–2 m passages of the shipped maps (their
-#: centre cells stay free), coarse enough that the clearance grid and the search cost well under a millisecond
-#: (docs/planning.md).
-DEFAULT_GUIDE_RESOLUTION = 0.5
+#: Grid resolution of the guiding path (m): at 0.5 m the grid's conservative rasterisation narrows the 1.8–2 m
+#: passages enough to cost T-RRT-Path successes; 0.25 m keeps them and costs 0.6–3 ms (distance map and
+#: search) on the shipped maps, against 3–16 ms at the grid layer's default 0.1 m (docs/planning.md).
+DEFAULT_GUIDE_RESOLUTION = 0.25
 #: The order `_core.plan` takes its parameters in.
 _PARAM_ORDER = ("algorithm", "transition", "seed", "max_nodes", "max_iterations", "step", "goal_tolerance",
                 "goal_bias", "sample_distance_spread", "guide_radius", "guide_tolerance", "guide_spacing",
@@ -60,13 +60,10 @@ class PlanResult:
 
 def _guiding_path(m: Map, method: str, resolution: float) -> tuple[np.ndarray, dict[str, float]]:
     """The grid layer's guiding path for the object centre, timed as Table 6.1's prepare time."""
-    finder = getattr(_core, "guiding_path", None)
-    if finder is None:
-        raise InputError("this build has no grid guiding path yet: pass guide_path=(K, 2) points to dualcarry.plan")
     start = (m.start.x, m.start.y)
     goal = (m.goal.x, m.goal.y)
     try:
-        found = finder(m.world, start, goal, method, resolution)
+        found = _core.plan_guide(m.world, start, goal, method, resolution)
     except _core.CoreInputError as err:
         raise InputError(str(err)) from None
     if found is None:

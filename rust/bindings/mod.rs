@@ -6,6 +6,8 @@ use pyo3::prelude::*;
 use crate::CoreError;
 
 mod planning;
+mod flightlog;
+mod grid;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
@@ -21,7 +23,9 @@ impl From<CoreError> for PyErr {
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    flightlog::register(m)?;
     world::register(m)?;
     planning::register(m)?;
+    grid::register(m)?;
     Ok(())
 }

@@ -5,7 +5,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::bindings::world::PyWorld;
-use crate::planning::guide::{self, GuideMethod};
+use std::time::Instant;
+
+use crate::grid::guide::{guiding_path, GuideMethod, GuideOptions};
 use crate::planning::{self, Algorithm, PlanOutcome, PlanParams, Problem, TransitionKind};
 
 fn rows_to_array<'py, const K: usize>(py: Python<'py>, rows: &[[f64; K]]) -> PyResult<Bound<'py, PyAny>> {
@@ -129,10 +131,10 @@ fn plan<'py>(
     outcome_dict(py, &out)
 }
 
-/// The guiding path for the object centre: `((K, 2) points, {length, min_clearance, prepare_time})`, or None
-/// when the grid search finds no way.
+/// The grid layer's guiding path for the object centre, timed as Table 6.1's prepare time (distance map and
+/// search): `((K, 2) points, {length, min_clearance, prepare_time})`, or None when the grid has no way.
 #[pyfunction]
-fn guiding_path<'py>(
+fn plan_guide<'py>(
     py: Python<'py>,
     world: PyRef<'py, PyWorld>,
     start: [f64; 2],
@@ -140,20 +142,24 @@ fn guiding_path<'py>(
     method: &str,
     resolution: f64,
 ) -> PyResult<Option<(Bound<'py, PyAny>, Bound<'py, PyDict>)>> {
-    let method = GuideMethod::parse(method)?;
+    let opts = GuideOptions { method: GuideMethod::from_name(method)?, resolution };
     let world = world.inner.clone();
-    let found = py.detach(move || guide::guiding_path(&world, start, goal, method, resolution))?;
-    let Some(g) = found else { return Ok(None) };
+    let (found, seconds) = py.detach(move || {
+        let clock = Instant::now();
+        let found = guiding_path(&world, start, goal, &opts);
+        (found, clock.elapsed().as_secs_f64())
+    });
+    let Some(g) = found? else { return Ok(None) };
     let info = PyDict::new(py);
     info.set_item("length", g.length)?;
     info.set_item("min_clearance", g.min_clearance)?;
-    info.set_item("prepare_time", g.prepare_time)?;
+    info.set_item("prepare_time", seconds)?;
     Ok(Some((rows_to_array(py, &g.points)?, info)))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
-    m.add_function(wrap_pyfunction!(guiding_path, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_guide, m)?)?;
     m.add_function(wrap_pyfunction!(plan_defaults, m)?)?;
     Ok(())
 }
