@@ -19,7 +19,7 @@ GUIDED = ("rrt-path", "trrt-path")
 #: Grid resolution of the guiding path (m): at 0.5 m the grid's conservative rasterisation narrows the 1.8–2 m
 #: passages enough to cost T-RRT-Path successes; 0.25 m keeps them and costs 0.6–3 ms (distance map and
 #: search) on the shipped maps, against 3–16 ms at the grid layer's default 0.1 m (docs/planning.md).
-DEFAULT_GUIDE_RESOLUTION = 0.25
+DEFAULT_GUIDE_RESOLUTION = 0.35
 #: The order `_core.plan` takes its parameters in.
 _PARAM_ORDER = ("algorithm", "transition", "seed", "max_nodes", "max_iterations", "step", "goal_tolerance",
                 "goal_bias", "sample_distance_spread", "guide_radius", "guide_tolerance", "guide_spacing",
