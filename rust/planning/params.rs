@@ -156,10 +156,13 @@ impl Default for PlanParams {
 
 impl PlanParams {
     /// The documented defaults for `algorithm`: the unguided planners (RRT, T-RRT) sample the goal more often
-    /// (0.2 instead of 0.05), as nothing else draws them toward it.
+    /// (0.2 instead of 0.05), as nothing else draws them toward it; T-RRT orients 95% of its samples toward the
+    /// goal instead of 80%, since its transition test makes every turn of the pair an uphill move that has to
+    /// wait for the temperature (68 against 99 ms median on narrow passage 1; RRT is slower at 95%).
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
-        PlanParams { algorithm, goal_bias, ..PlanParams::default() }
+        let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
+        PlanParams { algorithm, goal_bias, aligned_share, ..PlanParams::default() }
     }
 
     /// Reject parameters no run could work with, naming the parameter.
