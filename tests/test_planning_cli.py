@@ -56,6 +56,11 @@ def test_plan_bad_input_exits_2(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     r = run_cli("plan", MAPS / "forest.yaml", "--seed", "-1")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert_one_line_error(run_cli("plan", MAPS / "forest.yaml", "-o", tmp_path / "no" / "p.json"), 2,
+                          "cannot write the plan", "does not exist")
+    assert_one_line_error(run_cli("plan", MAPS / "forest.yaml", "-o", tmp_path / "p.json", "--plot",
+                                  tmp_path / "no" / "p.png"), 2, "cannot write the plot")
+    assert not (tmp_path / "p.json").exists()
 
 
 def test_bench_prints_table_6_1_with_the_thesis_beside():

@@ -14,6 +14,23 @@ _STAT_ORDER = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_c
                "rejected_samples", "seed")
 
 
+def _check_output(path: Path | None, what: str) -> None:
+    """Refuse, before any planning, an output whose directory does not exist (exit 2, one line)."""
+    from ..errors import InputError
+
+    if path is not None and not (path.parent if str(path.parent) else Path(".")).is_dir():
+        raise InputError(f"{path}: cannot write the {what}: directory {path.parent} does not exist")
+
+
+def _written(write, path: Path, what: str):
+    from ..errors import InputError
+
+    try:
+        return write()
+    except OSError as err:
+        raise InputError(f"{path}: cannot write the {what}: {err.strerror or err}") from None
+
+
 def _stats_lines(stats: dict) -> list[str]:
     out = []
     for k in _STAT_ORDER:
@@ -50,18 +67,21 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
     from ..planning import to_document
 
     m = load_map(map_file)
+    output = output or Path(map_file.stem + ".plan.json")
+    _check_output(output, "plan")
+    _check_output(plot_file, "plot")
     result = plan(m, algorithm=algorithm, guide=guide, seed=seed, max_nodes=max_nodes)
     if plot_file is not None:
         from ..planning.plot import plot_plan
 
-        plot_plan(result, plot_file)
+        _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
     if not result.success:
         if as_json:
             click.echo(json.dumps({"success": False, "reason": result.reason, **result.stats}))
         else:
             click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)))
         raise JobFailed(f"no path found: stopped by the {result.reason}")
-    written = save_plan(to_document(result), output or Path(map_file.stem + ".plan.json"))
+    written = _written(lambda: save_plan(to_document(result), output), output, "plan")
     if as_json:
         click.echo(json.dumps({"success": True, "reason": result.reason, "plan": str(written), **result.stats}))
     else:

@@ -33,8 +33,8 @@ def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12) -> Path:
     nodes, parents = result.tree_nodes, result.tree_parents
     if len(nodes) > 1:
         for k, color in ((0, UAV1_COLOR), (2, UAV2_COLOR)):
-            ax.add_collection(LineCollection(_tree_segments(nodes, parents, k), colors=color, linewidths=0.4,
-                                             alpha=0.35, zorder=1))
+            ax.add_collection(LineCollection(_tree_segments(nodes, parents, k), colors=color, linewidths=0.5,
+                                             alpha=0.55, zorder=1))
     if result.guide_path is not None and len(result.guide_path):
         g = result.guide_path
         ax.plot(g[:, 0], g[:, 1], "--", color="tab:cyan", linewidth=1.2, label="guiding path", zorder=2)
