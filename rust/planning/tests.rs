@@ -206,3 +206,39 @@ fn start_at_goal_and_bad_input() {
     let p = PlanParams { step: -1.0, ..params(Algorithm::Rrt, 1) };
     assert!(plan(&space, &problem, None, &p).is_err());
 }
+
+/// narrow-passage-1.yaml built by hand: a 40 × 20 m map, a 2 m thick wall at x = 19..21 with a 2 m gap.
+#[test]
+fn trrt_path_crosses_narrow_passage_1_on_the_collision_world() {
+    use crate::world::{Formation, Obstacle, World, WorldSpec};
+    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| Obstacle::Polygon(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+    let world = World::new(WorldSpec {
+        border: vec![[0.0, 0.0], [40.0, 0.0], [40.0, 20.0], [0.0, 20.0]],
+        obstacles: vec![rect(19.0, 0.0, 21.0, 9.0), rect(19.0, 11.0, 21.0, 20.0)],
+        formation: Formation {
+            ideal_distance: 3.0,
+            min_distance: 2.2,
+            max_distance: 3.4,
+            uav_radius: 0.5,
+            object_width: 0.4,
+        },
+    })
+    .unwrap();
+    let problem = Problem::on_world(&world, pair(6.0, 10.0, 90.0, 3.0), pair(34.0, 10.0, 90.0, 3.0));
+    let guide = [[6.0, 10.0], [15.0, 10.0], [25.0, 10.0], [34.0, 10.0]];
+    for seed in 0..5 {
+        let p = params(Algorithm::TrrtPath, seed);
+        let out = plan(&world, &problem, Some(&guide), &p).unwrap();
+        assert!(out.success, "seed {seed}: {:?}", out.stop);
+        assert_eq!(out.path[0], problem.start);
+        assert_eq!(*out.path.last().unwrap(), problem.goal);
+        for w in out.path.windows(2) {
+            assert!(world.motion_feasible(&w[0], &w[1]));
+        }
+        for (i, q) in out.tree_nodes.iter().enumerate().skip(1) {
+            assert!(world.motion_feasible(&out.tree_nodes[out.tree_parents[i] as usize], q));
+        }
+        // It went through the gap: some node has its object centre inside the wall's x range.
+        assert!(out.path.iter().any(|q| (19.0..=21.0).contains(&centre(q)[0])));
+    }
+}
