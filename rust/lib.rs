@@ -2,9 +2,9 @@
 //! knows PyO3; everything else returns `Result<_, CoreError>`.
 
 pub mod error;
-pub mod planning;
 pub mod flightlog;
 pub mod grid;
+pub mod planning;
 pub mod polygon;
 pub mod world;
 

@@ -5,9 +5,9 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
-mod planning;
 mod flightlog;
 mod grid;
+mod planning;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);

@@ -22,8 +22,8 @@ use rand_pcg::Pcg64Mcg;
 use crate::CoreError;
 pub use params::{Algorithm, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
 use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer, Orientation, Region, Sample};
-pub use transition::{config_cost, path_cost, uav_distance};
 use transition::TransitionTest;
+pub use transition::{config_cost, path_cost, uav_distance};
 use tree::Tree;
 
 pub use crate::world::Config;
@@ -163,9 +163,9 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     check_problem(problem)?;
     let algorithm = params.algorithm;
     let guide: Vec<[f64; 2]> = if algorithm.guided() {
-        let g = guide.filter(|g| !g.is_empty()).ok_or_else(|| {
-            CoreError::InvalidInput(format!("{} needs a guiding path", algorithm.name()))
-        })?;
+        let g = guide
+            .filter(|g| !g.is_empty())
+            .ok_or_else(|| CoreError::InvalidInput(format!("{} needs a guiding path", algorithm.name())))?;
         if !g.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
             return Err(CoreError::InvalidInput("guiding path must be finite".into()));
         }
@@ -251,7 +251,11 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 Sample::Unordered([a, b]) => {
                     let (ia, da) = tree.nearest(&a);
                     let (ib, db) = tree.nearest(&b);
-                    if db < da { (ib, b) } else { (ia, a) }
+                    if db < da {
+                        (ib, b)
+                    } else {
+                        (ia, a)
+                    }
                 }
             };
             let q_near = *tree.node(near);

@@ -71,9 +71,9 @@ impl TransitionKind {
         match name {
             "thesis" => Ok(TransitionKind::Thesis),
             "jaillet" => Ok(TransitionKind::Jaillet),
-            other => Err(CoreError::InvalidInput(format!(
-                "unknown transition test {other:?} (expected thesis or jaillet)"
-            ))),
+            other => {
+                Err(CoreError::InvalidInput(format!("unknown transition test {other:?} (expected thesis or jaillet)")))
+            }
         }
     }
 }
@@ -197,7 +197,10 @@ impl PlanParams {
             return Err(CoreError::InvalidInput(format!("goal_bias must lie in [0, 1), not {}", self.goal_bias)));
         }
         if !(0.0..=1.0).contains(&self.aligned_share) {
-            return Err(CoreError::InvalidInput(format!("aligned_share must lie in [0, 1], not {}", self.aligned_share)));
+            return Err(CoreError::InvalidInput(format!(
+                "aligned_share must lie in [0, 1], not {}",
+                self.aligned_share
+            )));
         }
         if !(self.aligned_spread.is_finite() && self.aligned_spread >= 0.0) {
             return Err(CoreError::InvalidInput(format!(

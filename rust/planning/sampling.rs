@@ -58,7 +58,9 @@ pub fn sample_pair(
     orientation: Orientation,
 ) -> Sample {
     let center = match region {
-        Region::Bounds([x0, y0, x1, y1]) => [x0 + (x1 - x0) * rng.random::<f64>(), y0 + (y1 - y0) * rng.random::<f64>()],
+        Region::Bounds([x0, y0, x1, y1]) => {
+            [x0 + (x1 - x0) * rng.random::<f64>(), y0 + (y1 - y0) * rng.random::<f64>()]
+        }
         Region::Disc { center, radius } => {
             // Uniform over the disc: radius ∝ sqrt(u).
             let r = radius * rng.random::<f64>().sqrt();
@@ -161,8 +163,8 @@ pub fn guide_yaws(guide: &[[f64; 2]], start_yaw: f64, goal_yaw: f64, goal_zone: 
     // cost[i][s]: least turning from the start to point i facing choice(i, s); from[i][s]: the best s at i − 1.
     let mut cost = vec![[0.0f64; 2]; n];
     let mut from = vec![[0usize; 2]; n];
-    for s in 0..2 {
-        cost[0][s] = turn(start_yaw, choice(0, s));
+    for (s, c) in cost[0].iter_mut().enumerate() {
+        *c = turn(start_yaw, choice(0, s));
     }
     for i in 1..n {
         for s in 0..2 {
@@ -173,11 +175,12 @@ pub fn guide_yaws(guide: &[[f64; 2]], start_yaw: f64, goal_yaw: f64, goal_zone: 
             from[i][s] = best;
         }
     }
-    let mut s = if cost[n - 1][0] + turn(choice(n - 1, 0), goal_yaw) <= cost[n - 1][1] + turn(choice(n - 1, 1), goal_yaw) {
-        0
-    } else {
-        1
-    };
+    let mut s =
+        if cost[n - 1][0] + turn(choice(n - 1, 0), goal_yaw) <= cost[n - 1][1] + turn(choice(n - 1, 1), goal_yaw) {
+            0
+        } else {
+            1
+        };
     let mut out = vec![0.0; n];
     for i in (0..n).rev() {
         out[i] = choice(i, s);

@@ -64,7 +64,14 @@ fn pair(cx: f64, cy: f64, yaw_deg: f64, d: f64) -> Config {
 }
 
 fn open_space() -> (BoxSpace, Problem) {
-    let space = BoxSpace { bounds: [0.0, 0.0, 20.0, 10.0], boxes: vec![], radius: 0.4, half_width: 0.2, min_d: 2.2, max_d: 3.4 };
+    let space = BoxSpace {
+        bounds: [0.0, 0.0, 20.0, 10.0],
+        boxes: vec![],
+        radius: 0.4,
+        half_width: 0.2,
+        min_d: 2.2,
+        max_d: 3.4,
+    };
     let problem = Problem {
         start: pair(3.0, 5.0, 0.0, 3.0),
         goal: pair(17.0, 5.0, 90.0, 3.0),
