@@ -99,6 +99,8 @@ fn grid_dijkstra<'py>(
     path_to_py(py, p)
 }
 
+type PyDistanceMap<'py> = (Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>, (f64, f64));
+
 /// The world's conservative occupancy grid and its distance map in metres at `resolution`:
 /// `(occupied (H, W) bool, distance (H, W) float, (x0, y0))`, `(x0, y0)` the lower-left corner of cell (0, 0).
 #[pyfunction]
@@ -106,7 +108,7 @@ fn grid_world_distance_map<'py>(
     py: Python<'py>,
     world: &Bound<'py, PyWorld>,
     resolution: f64,
-) -> PyResult<(Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>, (f64, f64))> {
+) -> PyResult<PyDistanceMap<'py>> {
     let w = world.get().inner.clone();
     let gg = py.detach(move || GuideGrid::new(&w, resolution))?;
     let (rows, cols) = (gg.grid.rows, gg.grid.cols);
@@ -135,7 +137,8 @@ fn grid_guiding_path<'py>(
         None => None,
         Some(p) => {
             let cells: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
-            let cells = Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
+            let cells =
+                Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
             let pts: Vec<f64> = p.points.iter().flatten().copied().collect();
             let pts = Array2::from_shape_vec((p.points.len(), 2), pts).map_err(|e| CoreError::Shape(e.to_string()))?;
             Some((cells.into_pyarray(py), pts.into_pyarray(py), p.length, p.min_clearance))
