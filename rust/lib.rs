@@ -4,6 +4,7 @@
 pub mod error;
 pub mod flightlog;
 pub mod grid;
+pub mod planning;
 pub mod polygon;
 pub mod world;
 

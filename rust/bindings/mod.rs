@@ -7,6 +7,7 @@ use crate::CoreError;
 
 mod flightlog;
 mod grid;
+mod planning;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
@@ -24,6 +25,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     flightlog::register(m)?;
     world::register(m)?;
+    planning::register(m)?;
     grid::register(m)?;
     Ok(())
 }
