@@ -8,13 +8,23 @@ import tempfile
 from pathlib import Path
 from typing import IO, Iterator
 
+from .errors import InputError
+
 
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]:
     """Open a temporary file next to ``path``; on success it replaces ``path``, on any exception
     (KeyboardInterrupt included) it is removed and ``path`` is left as it was."""
     target = Path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    folder = target.parent
+    if not folder.is_dir():
+        raise InputError(f"{target}: cannot write: folder {folder} does not exist")
+    if target.is_dir():
+        raise InputError(f"{target}: cannot write: it is a folder")
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    except OSError as err:
+        raise InputError(f"{target}: cannot write: {err.strerror or err}") from None
     try:
         with os.fdopen(fd, mode, **open_kwargs) as handle:
             yield handle

@@ -165,7 +165,7 @@ def test_random_and_mutated_documents_fail_cleanly(text):
         m = dc.maps.parse_map(text, source="fuzz.yaml")
     except dc.MapError as err:
         message = str(err)
-        assert message.startswith("fuzz.yaml") and "\n" not in message
+        assert message.startswith("fuzz.yaml") and len(message.splitlines()) == 1
     else:
         assert isinstance(m, dc.Map)
 

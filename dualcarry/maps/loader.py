@@ -23,6 +23,7 @@ class MapError(InputError):
 
 
 _SCALARS = SafeConstructor()
+_LINE_BREAKS = {ord(c): repr(c)[1:-1] for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"}
 _FLIGHT_DEFAULTS = Flight()
 
 
@@ -35,7 +36,9 @@ class _Reader:
     def fail(self, node: Node | None, path: str, message: str):
         line = f":{node.start_mark.line + 1}" if node is not None else ""
         where = f" {path}:" if path else ""
-        raise MapError(f"{self.source}{line}:{where} {message}")
+        text = f"{self.source}{line}:{where} {message}"
+        # One line, whatever the file holds: keys and values are echoed with their line breaks escaped.
+        raise MapError(text.translate(_LINE_BREAKS))
 
     def mapping(self, node: Node, path: str, required: set[str], optional: set[str]) -> dict[str, tuple[Node, Node]]:
         if not isinstance(node, MappingNode):

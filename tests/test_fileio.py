@@ -1,0 +1,34 @@
+import pytest
+
+from dualcarry.errors import InputError
+from dualcarry.fileio import atomic_write
+
+
+def test_success_replaces_the_target(tmp_path):
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    with atomic_write(target) as handle:
+        handle.write("new")
+    assert target.read_text() == "new"
+    assert list(tmp_path.iterdir()) == [target]
+
+
+@pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt])
+def test_failure_leaves_the_old_file_and_no_temporary(tmp_path, error):
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    with pytest.raises(error):
+        with atomic_write(target) as handle:
+            handle.write("half")
+            raise error()
+    assert target.read_text() == "old"
+    assert list(tmp_path.iterdir()) == [target]
+
+
+def test_missing_folder_and_folder_target_are_input_errors(tmp_path):
+    with pytest.raises(InputError, match="does not exist"):
+        with atomic_write(tmp_path / "no" / "out.txt"):
+            pass
+    with pytest.raises(InputError, match="is a folder"):
+        with atomic_write(tmp_path):
+            pass
