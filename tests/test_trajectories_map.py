@@ -6,7 +6,7 @@ import pytest
 import dualcarry as dc
 from dualcarry.errors import JobFailed
 from dualcarry.trajectories import configs, finish_plan, sample_path, smooth_path, summed_length
-from traj_helpers import MAPS, POSES, dense_cost, finite_differences, jittered_path, plan_doc
+from traj_helpers import MAPS, POSES, assert_flyable, dense_cost, jittered_path, plan_doc
 
 
 @pytest.fixture(scope="module", params=sorted(POSES))
@@ -42,15 +42,9 @@ def test_smoothing_is_deterministic_per_seed(case):
 
 def test_sampled_trajectory_is_feasible_and_within_limits(case):
     m, raw, result = case
-    fl = m.flight
     for path in (raw, result.path):
         traj = sample_path(m, path)
-        assert np.asarray(m.feasible(configs(traj))).all()
-        for uav in (traj.uav1, traj.uav2):
-            speed, accel = finite_differences(uav[:, :2], traj.dt)
-            assert speed.max() <= fl.max_speed * (1 + 1e-9)
-            assert accel.max() <= fl.max_acceleration * (1 + 1e-9)
-            assert np.all(uav[:, 2] == fl.altitude)
+        assert_flyable(m, traj)
         assert np.array_equal(configs(traj)[0], m.start_config)
         assert np.array_equal(configs(traj)[-1], m.goal_config)
 

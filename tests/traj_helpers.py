@@ -8,7 +8,7 @@ import dualcarry as dc
 from conftest import MAPS
 from dualcarry.planfile import PlanDocument
 
-__all__ = ["MAPS", "POSES", "dense_cost", "finite_differences", "jittered_path", "plan_doc"]
+__all__ = ["MAPS", "POSES", "assert_flyable", "dense_cost", "finite_differences", "jittered_path", "plan_doc"]
 
 # object-centre poses (x, y, yaw_deg) that lead from start to goal on every shipped map
 POSES = {
@@ -83,3 +83,16 @@ def finite_differences(p: np.ndarray, dt: float):
     rest = np.vstack([p[:1], p, p[-1:]])
     accel = np.hypot(*(rest[2:] - 2 * rest[1:-1] + rest[:-2]).T) / dt ** 2
     return speed, accel
+
+
+def assert_flyable(m, traj) -> None:
+    """Independent check of a sampled trajectory on map m: every sample feasible through ``m.feasible``, both
+    UAVs within the map's speed and acceleration limits by finite differences, at the map's altitude."""
+    q = np.column_stack([traj.uav1[:, :2], traj.uav2[:, :2]])
+    assert np.asarray(m.feasible(q)).all()
+    fl = m.flight
+    for uav in (traj.uav1, traj.uav2):
+        speed, accel = finite_differences(uav[:, :2], traj.dt)
+        assert speed.max(initial=0.0) <= fl.max_speed * (1 + 1e-9)
+        assert accel.max() <= fl.max_acceleration * (1 + 1e-9)
+        assert np.all(uav[:, 2] == fl.altitude)

@@ -51,21 +51,30 @@ def _stats_lines(stats: dict) -> list[str]:
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Plan JSON (default: MAP stem + .plan.json).")
 @click.option("--plot", "plot_file", type=click.Path(path_type=Path), help="Also draw the plan as a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
+@click.option("--no-smooth", is_flag=True, help="Keep the raw tree path: no shortcutting before sampling.")
+@click.option("--export", "export_formats", metavar="FORMATS", default=None,
+              help="Also export the trajectories beside the plan: comma list of mrs, csv, json, mcap.")
 def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_nodes: int, output: Path | None,
-                 plot_file: Path | None, as_json: bool) -> None:
+                 plot_file: Path | None, as_json: bool, no_smooth: bool, export_formats: str | None) -> None:
     """Plan the pair's motion on MAP from its start to its goal and write the plan JSON.
 
     No path within the limits: the statistics (stdout) and the limit that stopped the search (stderr), exit
     status 1; no plan file is written.
 
+    The path is smoothed by shortcutting (unless --no-smooth) and sampled every flight.dt into the plan's
+    trajectory; --export writes it as SPEC §3 files named after the plan (np1.plan.json -> np1.uav1.txt ...).
+
     \b
     Example:
       dualcarry plan maps/narrow-passage-1.yaml --plot plan.png
+      dualcarry plan maps/narrow-passage-1.yaml -o np1.plan.json --export mrs,csv
     """
     from .. import load_map, plan
     from ..planfile import save_plan
     from ..planning import to_document
+    from ..trajectories import export, finish_plan, parse_formats, plan_stem
 
+    formats = parse_formats(export_formats) if export_formats is not None else []
     m = load_map(map_file)
     output = output or Path(map_file.stem + ".plan.json")
     _check_output(output, "plan")
@@ -81,12 +90,22 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
         else:
             click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)))
         raise JobFailed(f"no path found: stopped by the {result.reason}")
-    written = _written(lambda: save_plan(to_document(result), output), output, "plan")
+    doc = finish_plan(m, to_document(result), smooth=not no_smooth)
+    written = _written(lambda: save_plan(doc, output), output, "plan")
+    exported = [str(p) for p in export(doc, formats, written.parent, plan_stem(written), m=m)] if formats else []
+    smoothing = doc.extra.get("smoothing")
     if as_json:
-        click.echo(json.dumps({"success": True, "reason": result.reason, "plan": str(written), **result.stats}))
+        click.echo(json.dumps({"success": True, "reason": result.reason, "plan": str(written), **result.stats,
+                               "smoothing": smoothing, "duration": float(doc.trajectory.t[-1]),
+                               "exported": exported}))
     else:
         click.echo("\n".join([f"{m.name}: {algorithm}: path found"] + _stats_lines(result.stats)))
-        click.echo(f"wrote {written}" + (f" and {plot_file}" if plot_file else ""))
+        if smoothing:
+            click.echo(f"  smoothed: {smoothing['nodes_before']} -> {smoothing['nodes_after']} nodes, summed UAV "
+                       f"length {smoothing['length_before']:.2f} -> {smoothing['length_after']:.2f} m")
+        click.echo(f"  trajectory: {len(doc.trajectory.t)} samples every {doc.trajectory.dt:g} s, "
+                   f"{doc.trajectory.t[-1]:.1f} s")
+        click.echo(f"wrote {written}" + "".join(f", {p}" for p in exported) + (f" and {plot_file}" if plot_file else ""))
 
 
 @click.command("bench")
