@@ -3,27 +3,25 @@
 
     python3 benches/trajectories_bench.py [--repeat 3] [MAP ...]
 
-The input is the tests' wobbly feasible path on each map (like a raw tree path). Prints the median time of
-`smooth_path` (motion checks batched, one call per round), of the same smoothing with the motion checks made
-one candidate at a time (the baseline, measured in the same run), and of `sample_path` on the smoothed path.
+The input is the T-RRT-Path plan (seed 1) of each map. Prints the median time of `smooth_path` (motion checks
+batched, one call per round), of the same smoothing with the motion checks made one candidate at a time (the
+baseline, measured in the same run), of `sample_path` on the smoothed path, and the flight duration of the
+raw and the smoothed path.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+import dualcarry as dc
+from dualcarry.trajectories import sample_path, smooth_path
 
-import dualcarry as dc  # noqa: E402
-from dualcarry.trajectories import sample_path, smooth_path  # noqa: E402
-from traj_helpers import MAPS, POSES, jittered_path  # noqa: E402
+MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 
 class OneAtATime:
@@ -48,14 +46,18 @@ def _median(fn, repeat):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("maps", nargs="*", default=sorted(POSES))
+    parser.add_argument("maps", nargs="*", default=sorted(p.stem for p in MAPS.glob("*.yaml")))
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     print(f"{'map':22} {'nodes':>9} {'length m':>15} {'smooth ms':>9} {'1-by-1 ms':>9} {'ratio':>6} "
-          f"{'sample ms':>9} {'samples':>7} {'duration s':>10}")
+          f"{'sample ms':>9} {'samples':>7} {'flight s raw->smooth':>20}")
     for name in args.maps:
         m = dc.load_map(MAPS / f"{name}.yaml")
-        raw = jittered_path(m, POSES[name], seed=3)
+        plan = dc.plan(m, algorithm="trrt-path", seed=1)
+        if not plan.success:
+            print(f"{name:22} no plan: {plan.reason}")
+            continue
+        raw = plan.path
         t_batch, res = _median(lambda: smooth_path(m, raw, seed=1), args.repeat)
         t_single, res1 = _median(lambda: smooth_path(OneAtATime(m), raw, seed=1), args.repeat)
         assert np.array_equal(res.path, res1.path)
@@ -63,7 +65,7 @@ def main() -> None:
         s = res.stats
         print(f"{name:22} {s['nodes_before']:>4}->{s['nodes_after']:<4} {s['length_before']:>7.1f}->"
               f"{s['length_after']:<6.1f} {t_batch * 1e3:>9.1f} {t_single * 1e3:>9.1f} {t_single / t_batch:>6.2f} "
-              f"{t_sample * 1e3:>9.2f} {len(traj.t):>7} {traj.t[-1]:>10.1f}")
+              f"{t_sample * 1e3:>9.2f} {len(traj.t):>7} {sample_path(m, raw).t[-1]:>11.1f}->{traj.t[-1]:<8.1f}")
 
 
 if __name__ == "__main__":
