@@ -52,3 +52,7 @@ main.add_command(_gripper)
 from .analyze_cmd import analyze_cmd  # noqa: E402
 
 main.add_command(analyze_cmd)
+
+from .export_cmd import export_cmd  # noqa: E402
+
+main.add_command(export_cmd)
