@@ -25,6 +25,11 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", **open_kwargs) -> Ite
         fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     except OSError as err:
         raise InputError(f"{target}: cannot write: {err.strerror or err}") from None
+    # mkstemp makes the file private (0600); an output file gets the mode any new file would (0666 & ~umask),
+    # so that, say, an MRS system running as another user can read its trajectories.
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)
     try:
         with os.fdopen(fd, mode, **open_kwargs) as handle:
             yield handle

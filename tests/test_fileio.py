@@ -32,3 +32,15 @@ def test_missing_folder_and_folder_target_are_input_errors(tmp_path):
     with pytest.raises(InputError, match="is a folder"):
         with atomic_write(tmp_path):
             pass
+
+
+def test_output_files_get_the_usual_mode(tmp_path):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        with atomic_write(tmp_path / "out.txt") as handle:
+            handle.write("x")
+    finally:
+        os.umask(umask)
+    assert (tmp_path / "out.txt").stat().st_mode & 0o777 == 0o644
