@@ -12,57 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import rosmsgs
 from ..fileio import atomic_write
 
-SEP = "=" * 80 + "\n"
-
-_ROS2_DEPS = {
-    "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
-    "builtin_interfaces/Time": "int32 sec\nuint32 nanosec\n",
-    "geometry_msgs/PoseWithCovariance": "geometry_msgs/Pose pose\nfloat64[36] covariance\n",
-    "geometry_msgs/TwistWithCovariance": "geometry_msgs/Twist twist\nfloat64[36] covariance\n",
-    "geometry_msgs/Pose": "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n",
-    "geometry_msgs/Twist": "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n",
-    "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z\n",
-    "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
-    "geometry_msgs/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
-}
-
-
-def _msgdef(top: str, deps: list[str], table: dict[str, str]) -> str:
-    return top + "".join(SEP + f"MSG: {d}\n" + table[d] for d in deps)
-
-
-ROS2_ODOMETRY = _msgdef(
-    "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
-    "geometry_msgs/TwistWithCovariance twist\n",
-    ["std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
-     "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
-     "geometry_msgs/Vector3"], _ROS2_DEPS)
-ROS2_POSE_STAMPED = _msgdef(
-    "std_msgs/Header header\ngeometry_msgs/Pose pose\n",
-    ["std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose", "geometry_msgs/Point",
-     "geometry_msgs/Quaternion"], _ROS2_DEPS)
-ROS2_GRIPPER = _msgdef(
-    "std_msgs/Header header\nbool gripper_on\nbool gripping_object\nint32 hall1_debug\nint32 hall2_debug\n",
-    ["std_msgs/Header", "builtin_interfaces/Time"], _ROS2_DEPS)
-
-_ROS1_DEPS = {
-    "std_msgs/Header": "uint32 seq\ntime stamp\nstring frame_id\n",
-    **{k: v for k, v in _ROS2_DEPS.items() if k.startswith("geometry_msgs/")},
-    "geometry_msgs/Quaternion": "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
-}
-ROS1_ODOMETRY = _msgdef(
-    "Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
-    "geometry_msgs/TwistWithCovariance twist\n",
-    ["std_msgs/Header", "geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose", "geometry_msgs/Point",
-     "geometry_msgs/Quaternion", "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
-     "geometry_msgs/Vector3"], _ROS1_DEPS)
-ROS1_POSE_STAMPED = _msgdef(
-    "Header header\ngeometry_msgs/Pose pose\n",
-    ["std_msgs/Header", "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion"], _ROS1_DEPS)
-ROS1_GRIPPER = _msgdef("Header header\nbool gripper_on\nbool gripping_object\nint32 hall1_debug\nint32 hall2_debug\n",
-                       ["std_msgs/Header"], _ROS1_DEPS)
+ROS2_ODOMETRY = rosmsgs.definition("nav_msgs/Odometry")
+ROS2_POSE_STAMPED = rosmsgs.definition("geometry_msgs/PoseStamped")
+ROS2_GRIPPER = rosmsgs.definition("mrs_modules_msgs/GripperDiagnostics")
+ROS1_ODOMETRY = rosmsgs.definition("nav_msgs/Odometry", rosmsgs.ROS1)
+ROS1_POSE_STAMPED = rosmsgs.definition("geometry_msgs/PoseStamped", rosmsgs.ROS1)
+ROS1_GRIPPER = rosmsgs.definition("mrs_modules_msgs/GripperDiagnostics", rosmsgs.ROS1)
 
 EPOCH_NS = 1_700_000_000 * 1_000_000_000
 

@@ -13,6 +13,7 @@ from typing import Iterable
 
 import numpy as np
 
+from .. import rosmsgs
 from ..errors import InputError
 from ..fileio import atomic_write
 from ..planfile import PlanDocument, Trajectory, save_plan
@@ -85,42 +86,10 @@ def read_mrs(path: str | Path) -> np.ndarray:
     return np.asarray(rows, dtype=np.float64).reshape(-1, 4)
 
 
-# ROS 2 message definitions (ros2msg, dependencies appended the way rosbag2 stores them)
-_SEP = "=" * 80 + "\n"
-_DEFS = {
-    "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
-    "builtin_interfaces/Time": "int32 sec\nuint32 nanosec\n",
-    "geometry_msgs/PoseStamped": "std_msgs/Header header\nPose pose\n",
-    "geometry_msgs/Pose": "Point position\nQuaternion orientation\n",
-    "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z\n",
-    "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
-    "geometry_msgs/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
-    "std_msgs/ColorRGBA": "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n",
-    "builtin_interfaces/Duration": "int32 sec\nuint32 nanosec\n",
-    "visualization_msgs/Marker": (
-        "int32 LINE_STRIP=4\nint32 CYLINDER=3\nint32 ADD=0\n"
-        "std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\n"
-        "geometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\n"
-        "bool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\n"
-        "string mesh_resource\nbool mesh_use_embedded_materials\n"),
-}
-
-
-def _msgdef(main: str, deps: list[str]) -> str:
-    return main + "".join(f"{_SEP}MSG: {dep}\n{_DEFS[dep]}" for dep in deps)
-
-
-POSE_STAMPED_DEF = _msgdef(_DEFS["geometry_msgs/PoseStamped"], [
-    "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose", "geometry_msgs/Point",
-    "geometry_msgs/Quaternion"])
-PATH_DEF = _msgdef("std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n", [
-    "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/PoseStamped", "geometry_msgs/Pose",
-    "geometry_msgs/Point", "geometry_msgs/Quaternion"])
-FLOAT64_DEF = "float64 data\n"
-MARKER_ARRAY_DEF = _msgdef("visualization_msgs/Marker[] markers\n", [
-    "visualization_msgs/Marker", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose",
-    "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/Vector3", "std_msgs/ColorRGBA",
-    "builtin_interfaces/Duration"])
+POSE_STAMPED_DEF = rosmsgs.definition("geometry_msgs/PoseStamped")
+PATH_DEF = rosmsgs.definition("nav_msgs/Path")
+FLOAT64_DEF = rosmsgs.definition("std_msgs/Float64")
+MARKER_ARRAY_DEF = rosmsgs.definition("visualization_msgs/MarkerArray")
 
 
 def _stamp(t: float) -> dict:
