@@ -80,17 +80,19 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
     _check_output(output, "plan")
     _check_output(plot_file, "plot")
     result = plan(m, algorithm=algorithm, guide=guide, seed=seed, max_nodes=max_nodes)
-    if plot_file is not None:
-        from ..planning.plot import plot_plan
+    from ..planning.plot import plot_plan
 
-        _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
     if not result.success:
+        if plot_file is not None:  # the tree shows where the search got stuck
+            _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
         if as_json:
             click.echo(json.dumps({"success": False, "reason": result.reason, **result.stats}))
         else:
             click.echo("\n".join([f"{m.name}: {algorithm}: no path"] + _stats_lines(result.stats)))
         raise JobFailed(f"no path found: stopped by the {result.reason}")
     doc = finish_plan(m, to_document(result), smooth=not no_smooth)
+    if plot_file is not None:
+        _written(lambda: plot_plan(result, plot_file, smoothed=doc.smoothed_path), plot_file, "plot")
     written = _written(lambda: save_plan(doc, output), output, "plan")
     exported = [str(p) for p in export(doc, formats, written.parent, plan_stem(written), m=m)] if formats else []
     smoothing = doc.extra.get("smoothing")

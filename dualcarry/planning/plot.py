@@ -20,9 +20,19 @@ def _tree_segments(nodes: np.ndarray, parents: np.ndarray, k: int) -> np.ndarray
     return np.stack([nodes[parents[child]][:, k:k + 2], nodes[child][:, k:k + 2]], axis=1)
 
 
-def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12) -> Path:
+def _along(path: np.ndarray, fraction: float) -> np.ndarray:
+    """The configuration a `fraction` of the way along `path`, by the summed length both UAVs travel."""
+    steps = np.hypot(*np.diff(path[:, :2], axis=0).T) + np.hypot(*np.diff(path[:, 2:], axis=0).T)
+    travelled = np.concatenate([[0.0], np.cumsum(steps)])
+    if travelled[-1] == 0.0:
+        return path[0]
+    return np.array([np.interp(fraction * travelled[-1], travelled, path[:, k]) for k in range(4)])
+
+
+def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12, smoothed: np.ndarray | None = None) -> Path:
     """Write the plot of ``result`` to ``output`` (PNG, atomically); ``pairs``: how many intermediate pair
-    drawings along the path."""
+    drawings along the flown path. With ``smoothed`` (the path after shortcutting) the tree path is drawn thin
+    and the smoothed one, which the UAVs fly, bold."""
     m = result.map
     status = "" if result.success else f" (no path: {result.reason})"
     cost = result.stats.get("path_cost")
@@ -39,11 +49,16 @@ def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12) -> Path:
         g = result.guide_path
         ax.plot(g[:, 0], g[:, 1], "--", color="tab:cyan", linewidth=1.2, label="guiding path", zorder=2)
     path = result.path
+    if smoothed is not None and len(path):
+        ax.plot(path[:, 0], path[:, 1], "-", color=UAV1_COLOR, linewidth=0.8, alpha=0.6, zorder=3)
+        ax.plot(path[:, 2], path[:, 3], "-", color=UAV2_COLOR, linewidth=0.8, alpha=0.6, zorder=3)
+        path = smoothed
     if len(path):
-        ax.plot(path[:, 0], path[:, 1], "-", color=UAV1_COLOR, linewidth=1.8, label="UAV1 path", zorder=3)
-        ax.plot(path[:, 2], path[:, 3], "-", color=UAV2_COLOR, linewidth=1.8, label="UAV2 path", zorder=3)
-        for i in np.linspace(0, len(path) - 1, pairs + 2)[1:-1].round().astype(int):
-            draw_pair(ax, m, path[i], "tab:purple", alpha=0.5)
+        which = "smoothed path" if smoothed is not None else "path"
+        ax.plot(path[:, 0], path[:, 1], "-", color=UAV1_COLOR, linewidth=1.8, label=f"UAV1 {which}", zorder=3)
+        ax.plot(path[:, 2], path[:, 3], "-", color=UAV2_COLOR, linewidth=1.8, label=f"UAV2 {which}", zorder=3)
+        for s in np.linspace(0.0, 1.0, pairs + 2)[1:-1]:
+            draw_pair(ax, m, _along(path, s), "tab:purple", alpha=0.5)
     draw_pair(ax, m, m.start_config, START_COLOR)
     draw_pair(ax, m, m.goal_config, GOAL_COLOR)
     ax.legend(loc="upper right", fontsize=8)
