@@ -188,6 +188,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     let bounds = space.bounds();
     let capacity = params.max_nodes.min(1 << 16);
     let mut tree = Tree::new(problem.start, config_cost(&problem.start, l), capacity);
+    tree.track_target(problem.goal);
 
     let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
     let start_yaw = (problem.start[3] - problem.start[1]).atan2(problem.start[2] - problem.start[0]);
@@ -246,17 +247,13 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 sample_pair(&mut rng, region, lo, hi, orientation)
             };
             let (near, target) = match sample {
-                Sample::Goal => (tree.nearest(&problem.goal).0, problem.goal),
+                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal),
                 Sample::Ordered(a) => (tree.nearest(&a).0, a),
-                Sample::Unordered([a, b]) => {
-                    let (ia, da) = tree.nearest(&a);
-                    let (ib, db) = tree.nearest(&b);
-                    if db < da {
-                        (ib, b)
-                    } else {
-                        (ia, a)
-                    }
-                }
+                // The nearer of the two assignments, in one query of the mirrored index.
+                Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
+                    (i, false, _) => (i, a),
+                    (i, true, _) => (i, b),
+                },
             };
             let q_near = *tree.node(near);
             let q_new = steer(&q_near, &target, params.step);
