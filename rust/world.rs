@@ -133,7 +133,7 @@ impl ClearanceGrid {
         }
         let (i, j) = (fx as usize, fy as usize);
         let node = [self.origin[0] + i as f64 * self.spacing, self.origin[1] + j as f64 * self.spacing];
-        Some((self.values[j * self.cols + i], (p[0] - node[0]).hypot(p[1] - node[1])))
+        Some((self.values[j * self.cols + i], length(p[0] - node[0], p[1] - node[1])))
     }
 
     /// A lower bound on the clearance at `p` (0 when nothing is known).
@@ -152,7 +152,15 @@ const BOUND_MARGIN: f64 = 1e-7;
 
 /// The distance between the two UAV centres.
 pub fn uav_distance(q: &Config) -> f64 {
-    (q[2] - q[0]).hypot(q[3] - q[1])
+    length(q[2] - q[0], q[3] - q[1])
+}
+
+/// Length of (dx, dy). `f64::hypot` guards against overflow and underflow at a price that shows in the
+/// planners' loop (libm's hypot was 6% of RRT's time); map coordinates are far from both ranges, and the
+/// plain formula is within an ulp of it.
+#[inline]
+fn length(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
 }
 
 fn check_point(p: [f64; 2], what: &str) -> Result<Point2<f64>, CoreError> {
@@ -388,7 +396,7 @@ impl World {
     /// How far the pair at UAV distance `d` reaches from the object's centre.
     fn reach(&self, d: f64) -> f64 {
         let f = &self.formation;
-        (d / 2.0 + f.uav_radius).max((d / 2.0).hypot(f.object_width / 2.0))
+        (d / 2.0 + f.uav_radius).max(length(d / 2.0, f.object_width / 2.0))
     }
 
     /// A lower bound on the distance from any part of the pair at `q` to any obstacle or border edge: the
@@ -410,7 +418,13 @@ impl World {
     /// Whether every configuration on the straight segment `a -> b` is feasible, checked continuously
     /// (conservative advancement, see the module documentation).
     pub fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
-        if !(self.config_feasible(a) && self.config_feasible(b)) {
+        self.config_feasible(a) && self.motion_feasible_from_feasible(a, b)
+    }
+
+    /// `motion_feasible` for a start `a` already known to be feasible (a planner's tree node): the same
+    /// answer without checking `a` again. Given an infeasible `a` the answer may be wrong.
+    pub fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
+        if !self.config_feasible(b) {
             return false;
         }
         let Some(speed) = self.motion_speed_bound(a, b) else {
@@ -441,13 +455,13 @@ impl World {
     /// |s| <= w/2, moving at most `max(|Δp1|, |Δp2|) + (w/2)·|Δv| / d_min`; the discs move with their
     /// centres.
     fn motion_speed_bound(&self, a: &Config, b: &Config) -> Option<f64> {
-        let dp1 = (b[0] - a[0]).hypot(b[1] - a[1]);
-        let dp2 = (b[2] - a[2]).hypot(b[3] - a[3]);
+        let dp1 = length(b[0] - a[0], b[1] - a[1]);
+        let dp2 = length(b[2] - a[2], b[3] - a[3]);
         let v0 = [a[2] - a[0], a[3] - a[1]];
         let dv = [(b[2] - b[0]) - v0[0], (b[3] - b[1]) - v0[1]];
         let dv2 = dv[0] * dv[0] + dv[1] * dv[1];
         let t_min = if dv2 > 0.0 { (-(v0[0] * dv[0] + v0[1] * dv[1]) / dv2).clamp(0.0, 1.0) } else { 0.0 };
-        let d_min = (v0[0] + t_min * dv[0]).hypot(v0[1] + t_min * dv[1]);
+        let d_min = length(v0[0] + t_min * dv[0], v0[1] + t_min * dv[1]);
         if d_min < self.formation.min_distance {
             return None;
         }

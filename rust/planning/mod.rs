@@ -35,6 +35,10 @@ pub trait ConfigSpace {
     fn config_feasible(&self, q: &Config) -> bool;
     /// The straight motion a → b, checked continuously, both end configurations included.
     fn motion_feasible(&self, a: &Config, b: &Config) -> bool;
+    /// `motion_feasible` for an `a` known to be feasible (a tree node); a world may skip checking `a` again.
+    fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
+        self.motion_feasible(a, b)
+    }
     /// xmin, ymin, xmax, ymax of the map.
     fn bounds(&self) -> [f64; 4];
 }
@@ -45,6 +49,9 @@ impl ConfigSpace for World {
     }
     fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
         World::motion_feasible(self, a, b)
+    }
+    fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
+        World::motion_feasible_from_feasible(self, a, b)
     }
     fn bounds(&self) -> [f64; 4] {
         World::bounds(self)
@@ -268,7 +275,8 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 rej_transition += 1;
                 continue;
             }
-            if !space.motion_feasible(&q_near, &q_new) {
+            // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
+            if !space.motion_feasible_from_feasible(&q_near, &q_new) {
                 rej_infeasible += 1;
                 continue;
             }
@@ -329,7 +337,7 @@ fn connect_goal<S: ConfigSpace + ?Sized>(space: &S, tree: &mut Tree, from: usize
     if q == problem.goal {
         return Some(from);
     }
-    if space.motion_feasible(&q, &problem.goal) {
+    if space.motion_feasible_from_feasible(&q, &problem.goal) {
         Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance), from))
     } else {
         None

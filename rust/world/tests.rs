@@ -191,7 +191,11 @@ fn no_motion_called_feasible_passes_an_infeasible_configuration() {
         for i in 0..4 {
             b[i] = a[i] + (b[i] - a[i]) * 0.3;
         }
-        if w.motion_feasible(&a, &b) {
+        let verdict = w.motion_feasible(&a, &b);
+        if w.config_feasible(&a) {
+            assert_eq!(w.motion_feasible_from_feasible(&a, &b), verdict, "{a:?} -> {b:?} from a feasible start");
+        }
+        if verdict {
             feasible_motions += 1;
             for k in 0..=400 {
                 assert!(w.config_feasible(&lerp(&a, &b, k as f64 / 400.0)), "{a:?} -> {b:?} at {k}");
