@@ -35,6 +35,10 @@ pub trait ConfigSpace {
     fn config_feasible(&self, q: &Config) -> bool;
     /// The straight motion a → b, checked continuously, both end configurations included.
     fn motion_feasible(&self, a: &Config, b: &Config) -> bool;
+    /// `motion_feasible` for an `a` known to be feasible (a tree node); a world may skip checking `a` again.
+    fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
+        self.motion_feasible(a, b)
+    }
     /// xmin, ymin, xmax, ymax of the map.
     fn bounds(&self) -> [f64; 4];
 }
@@ -45,6 +49,9 @@ impl ConfigSpace for World {
     }
     fn motion_feasible(&self, a: &Config, b: &Config) -> bool {
         World::motion_feasible(self, a, b)
+    }
+    fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
+        World::motion_feasible_from_feasible(self, a, b)
     }
     fn bounds(&self) -> [f64; 4] {
         World::bounds(self)
@@ -188,6 +195,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     let bounds = space.bounds();
     let capacity = params.max_nodes.min(1 << 16);
     let mut tree = Tree::new(problem.start, config_cost(&problem.start, l), capacity);
+    tree.track_target(problem.goal);
 
     let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
     let start_yaw = (problem.start[3] - problem.start[1]).atan2(problem.start[2] - problem.start[0]);
@@ -246,17 +254,13 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 sample_pair(&mut rng, region, lo, hi, orientation)
             };
             let (near, target) = match sample {
-                Sample::Goal => (tree.nearest(&problem.goal).0, problem.goal),
+                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal),
                 Sample::Ordered(a) => (tree.nearest(&a).0, a),
-                Sample::Unordered([a, b]) => {
-                    let (ia, da) = tree.nearest(&a);
-                    let (ib, db) = tree.nearest(&b);
-                    if db < da {
-                        (ib, b)
-                    } else {
-                        (ia, a)
-                    }
-                }
+                // The nearer of the two assignments, in one query of the mirrored index.
+                Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
+                    (i, false, _) => (i, a),
+                    (i, true, _) => (i, b),
+                },
             };
             let q_near = *tree.node(near);
             let q_new = steer(&q_near, &target, params.step);
@@ -271,7 +275,8 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 rej_transition += 1;
                 continue;
             }
-            if !space.motion_feasible(&q_near, &q_new) {
+            // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
+            if !space.motion_feasible_from_feasible(&q_near, &q_new) {
                 rej_infeasible += 1;
                 continue;
             }
@@ -332,7 +337,7 @@ fn connect_goal<S: ConfigSpace + ?Sized>(space: &S, tree: &mut Tree, from: usize
     if q == problem.goal {
         return Some(from);
     }
-    if space.motion_feasible(&q, &problem.goal) {
+    if space.motion_feasible_from_feasible(&q, &problem.goal) {
         Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance), from))
     } else {
         None
