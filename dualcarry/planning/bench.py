@@ -57,6 +57,12 @@ def resolve_map(name_or_path: str) -> Path:
 _MAPS: dict[str, Any] = {}
 
 
+def _single_threaded() -> None:
+    """Keep a worker's whole run on one thread: the guiding path's distance transform would otherwise spread
+    over rayon's pool (the variable is read when the pool starts, at the worker's first transform)."""
+    os.environ["RAYON_NUM_THREADS"] = "1"
+
+
 def _run(task: tuple[str, str, str, int, int]) -> tuple[tuple[str, str, int], dict[str, Any]]:
     """One benchmark run (in a worker process: the planner itself is single-threaded)."""
     path, algorithm, guide, seed, max_nodes = task
@@ -89,6 +95,7 @@ def run_bench(maps: Iterable[str], algorithms: Iterable[str] = ALGORITHMS, runs:
     jobs = jobs or min(2, os.cpu_count() or 1)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
     if jobs <= 1:
+        _single_threaded()
         for t in tasks:
             key, stats = _run(t)
             results[key] = stats
@@ -96,7 +103,7 @@ def run_bench(maps: Iterable[str], algorithms: Iterable[str] = ALGORITHMS, runs:
                 progress(1)
     else:
         ctx = multiprocessing.get_context("fork" if hasattr(os, "fork") else "spawn")
-        with ctx.Pool(jobs) as pool:
+        with ctx.Pool(jobs, initializer=_single_threaded) as pool:
             for key, stats in pool.imap_unordered(_run, tasks, chunksize=4):
                 results[key] = stats
                 if progress:
