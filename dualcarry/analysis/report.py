@@ -41,7 +41,7 @@ def summary(a: Analysis) -> str:
                      f"max {_f(c['max'], ' m')}, within limits {within}")
     if "tracking" in r:
         t = r["tracking"]
-        lines.append(f"plan      starts at t = {r['plan']['offset']:.2f} s ({r['plan']['offset_source']})")
+        lines.append(f"plan      starts at t = {round(r['plan']['offset'], 2) + 0.0:.2f} s ({r['plan']['offset_source']})")
         lines.append(f"tracking  uav1 rms {_f(t['uav1']['rms'], ' m')} max {_f(t['uav1']['max'], ' m')}; "
                      f"uav2 rms {_f(t['uav2']['rms'], ' m')} max {_f(t['uav2']['max'], ' m')}")
         s = r["sync_lag"]
