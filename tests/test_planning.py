@@ -124,11 +124,27 @@ def test_limits_stop_a_run_and_say_which(maps):
     assert r.stats["iterations"] == 30
 
 
+def test_trrt_path_turns_the_pair_before_a_one_metre_gap():
+    """benches/peer/gap-1m-turn.yaml: the pair starts and ends across a 1 m gap it can only pass in line.
+    The guiding index waits until the pair is turned along the guide (guide_yaw_tolerance); without that it ran
+    into the gap while the tree was still crosswise and T-RRT-Path solved 16 of 50 seeds."""
+    m = dc.load_map(MAPS.parent / "benches" / "peer" / "gap-1m-turn.yaml")
+    results = [dc.plan(m, algorithm="trrt-path", guide="dijkstra", seed=s) for s in range(1, 31)]
+    ok = [r for r in results if r.success]
+    for r in ok:
+        check_path(m, r)
+    assert len(ok) >= 29, {r.reason for r in results if not r.success}
+    unguarded = [dc.plan(m, algorithm="trrt-path", seed=s, guide_yaw_tolerance=float("inf")).success
+                 for s in range(1, 11)]
+    assert sum(unguarded) <= 6, "the map no longer exercises the crosswise pair"
+
+
 @pytest.mark.parametrize("kwargs, fragment", [
     ({"algorithm": "prm"}, "unknown algorithm"),
     ({"guide": "bfs"}, "unknown guide"),
     ({"step": -1.0}, "step must be a positive number"),
     ({"goal_bias": 1.5}, "goal_bias"),
+    ({"guide_yaw_tolerance": float("nan")}, "guide_yaw_tolerance"),
     ({"transition": "metropolis"}, "unknown transition test"),
     ({"colour": "red"}, "unknown planner parameter(s): colour"),
     ({"seed": -3}, "seed"),

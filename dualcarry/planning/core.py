@@ -22,7 +22,8 @@ GUIDED = ("rrt-path", "trrt-path")
 DEFAULT_GUIDE_RESOLUTION = 0.35
 #: The order `_core.plan` takes its parameters in.
 _PARAM_ORDER = ("algorithm", "transition", "seed", "max_nodes", "max_iterations", "step", "goal_tolerance",
-                "goal_bias", "sample_distance_spread", "guide_radius", "guide_tolerance", "guide_spacing",
+                "goal_bias", "sample_distance_spread", "guide_radius", "guide_tolerance",
+                "guide_yaw_tolerance", "guide_spacing",
                 "aligned_share", "aligned_spread", "initial_temperature", "min_temperature", "temperature_ratio",
                 "c_max", "jaillet_k", "jaillet_max_fails")
 

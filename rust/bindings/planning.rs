@@ -27,6 +27,7 @@ fn params_dict<'py>(py: Python<'py>, p: &PlanParams) -> PyResult<Bound<'py, PyDi
     d.set_item("sample_distance_spread", p.sample_distance_spread)?;
     d.set_item("guide_radius", p.guide_radius)?;
     d.set_item("guide_tolerance", p.guide_tolerance)?;
+    d.set_item("guide_yaw_tolerance", p.guide_yaw_tolerance)?;
     d.set_item("guide_spacing", p.guide_spacing)?;
     d.set_item("aligned_share", p.aligned_share)?;
     d.set_item("aligned_spread", p.aligned_spread)?;
@@ -71,7 +72,7 @@ fn plan_defaults<'py>(py: Python<'py>, algorithm: &str) -> PyResult<Bound<'py, P
 /// points, required by the guided planners). Returns a dict of numpy arrays and statistics.
 #[pyfunction]
 #[pyo3(signature = (world, start, goal, guide, algorithm, transition, seed, max_nodes, max_iterations, step,
-    goal_tolerance, goal_bias, sample_distance_spread, guide_radius, guide_tolerance, guide_spacing, aligned_share, aligned_spread, initial_temperature,
+    goal_tolerance, goal_bias, sample_distance_spread, guide_radius, guide_tolerance, guide_yaw_tolerance, guide_spacing, aligned_share, aligned_spread, initial_temperature,
     min_temperature, temperature_ratio, c_max, jaillet_k, jaillet_max_fails))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
@@ -91,6 +92,7 @@ fn plan<'py>(
     sample_distance_spread: f64,
     guide_radius: f64,
     guide_tolerance: f64,
+    guide_yaw_tolerance: f64,
     guide_spacing: f64,
     aligned_share: f64,
     aligned_spread: f64,
@@ -113,6 +115,7 @@ fn plan<'py>(
         sample_distance_spread,
         guide_radius,
         guide_tolerance,
+        guide_yaw_tolerance,
         guide_spacing,
         aligned_share,
         aligned_spread,

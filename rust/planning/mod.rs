@@ -152,6 +152,13 @@ fn within_tolerance(q: &Config, goal: &Config, tol: f64) -> bool {
     norm(q[0] - goal[0], q[1] - goal[1]) <= tol && norm(q[2] - goal[2], q[3] - goal[3]) <= tol
 }
 
+/// The angle between the pair's yaw (UAV 1 toward UAV 2) and `yaw`, in [0, π].
+#[inline]
+fn yaw_gap(q: &Config, yaw: f64) -> f64 {
+    let d = ((q[3] - q[1]).atan2(q[2] - q[0]) - yaw).rem_euclid(2.0 * std::f64::consts::PI);
+    d.min(2.0 * std::f64::consts::PI - d)
+}
+
 #[inline]
 fn centre(q: &Config) -> [f64; 2] {
     [0.5 * (q[0] + q[2]), 0.5 * (q[1] + q[3])]
@@ -289,7 +296,10 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             if algorithm.guided() {
                 let c = centre(&q_new);
                 let g = guide[guide_index];
-                if guide_index + 1 < guide.len() && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance {
+                if guide_index + 1 < guide.len()
+                    && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance
+                    && yaw_gap(&q_new, yaws[guide_index]) <= params.guide_yaw_tolerance
+                {
                     guide_index += 1;
                 }
             }

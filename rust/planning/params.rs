@@ -103,6 +103,8 @@ pub struct PlanParams {
     pub guide_radius: f64,
     /// Guided planners: the guiding index advances when a new node's object centre comes this close (m).
     pub guide_tolerance: f64,
+    /// Guided planners: ... and when its yaw (UAV 1 toward UAV 2) is within this of the guiding point's (rad).
+    pub guide_yaw_tolerance: f64,
     /// Share of samples oriented lengthwise along the way rather than uniformly: along the guiding path for the
     /// guided planners, toward the goal for RRT and T-RRT; the goal's orientation near the goal.
     pub aligned_share: f64,
@@ -140,6 +142,7 @@ impl Default for PlanParams {
             sample_distance_spread: 1.0,
             guide_radius: 1.5,
             guide_tolerance: 1.0,
+            guide_yaw_tolerance: 0.5,
             guide_spacing: 0.75,
             aligned_share: 0.8,
             aligned_spread: 0.26,
@@ -200,6 +203,12 @@ impl PlanParams {
             return Err(CoreError::InvalidInput(format!(
                 "aligned_share must lie in [0, 1], not {}",
                 self.aligned_share
+            )));
+        }
+        if !(self.guide_yaw_tolerance >= 0.0) {
+            return Err(CoreError::InvalidInput(format!(
+                "guide_yaw_tolerance must be a non-negative number, not {}",
+                self.guide_yaw_tolerance
             )));
         }
         if !(self.aligned_spread.is_finite() && self.aligned_spread >= 0.0) {

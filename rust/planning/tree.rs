@@ -59,38 +59,53 @@ impl Index {
         if self.absorbed == nodes.len() {
             return;
         }
-        if nodes.len() - self.frozen >= MIN_RECENT.max(self.frozen / RECENT_SHARE) {
-            let built = if self.mirrored {
-                let both: Vec<Config> = nodes.iter().flat_map(|q| [*q, swapped(q)]).collect();
-                ImmutableKdTree::<f64, 4>::new_from_slice(&both)
-            } else {
-                ImmutableKdTree::<f64, 4>::new_from_slice(nodes)
-            };
-            self.balanced = Some(built.expect("finite points build a k-d tree"));
-            self.frozen = nodes.len();
-            self.recent = None;
-        } else {
-            for (i, q) in nodes.iter().enumerate().skip(self.absorbed) {
-                if self.mirrored {
-                    self.add_recent(q, 2 * i as u32);
-                    self.add_recent(&swapped(q), 2 * i as u32 + 1);
-                } else {
-                    self.add_recent(q, i as u32);
-                }
-            }
+        if nodes.len() - self.frozen >= MIN_RECENT.max(self.frozen / RECENT_SHARE) || !self.add_all_recent(nodes) {
+            self.rebuild(nodes);
         }
         self.absorbed = nodes.len();
     }
 
-    fn add_recent(&mut self, q: &Config, item: u32) {
+    /// Fold every node into the balanced tree (kiddo's immutable layout accepts any finite points).
+    fn rebuild(&mut self, nodes: &[Config]) {
+        let built = if self.mirrored {
+            let both: Vec<Config> = nodes.iter().flat_map(|q| [*q, swapped(q)]).collect();
+            ImmutableKdTree::<f64, 4>::new_from_slice(&both)
+        } else {
+            ImmutableKdTree::<f64, 4>::new_from_slice(nodes)
+        };
+        self.balanced = Some(built.expect("finite points build a k-d tree"));
+        self.frozen = nodes.len();
+        self.recent = None;
+    }
+
+    /// Add `nodes[self.absorbed..]` to the mutable part. False when kiddo's mutable tree refuses a point: its
+    /// buckets have a hard size (32) and split on one coordinate chosen by depth, so more than 32 nodes
+    /// sharing that coordinate exactly (a pair moving straight along an axis toward the goal sample) cannot be
+    /// split; the caller then rebuilds the balanced tree instead.
+    fn add_all_recent(&mut self, nodes: &[Config]) -> bool {
+        for (i, q) in nodes.iter().enumerate().skip(self.absorbed) {
+            let ok = if self.mirrored {
+                self.add_recent(q, 2 * i as u32) && self.add_recent(&swapped(q), 2 * i as u32 + 1)
+            } else {
+                self.add_recent(q, i as u32)
+            };
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn add_recent(&mut self, q: &Config, item: u32) -> bool {
         match &mut self.recent {
-            Some(recent) => recent.add(q, item).expect("k-d tree insertion of a finite point"),
+            Some(recent) => recent.add(q, item).is_ok(),
             None => {
                 // new_from_slice numbers its items from 0: swap that item for the wanted one.
                 let mut fresh = MutableKdTree::<f64, 4>::new_from_slice(&[*q]).expect("a finite point");
                 fresh.remove(q, 0);
-                fresh.add(q, item).expect("k-d tree insertion of a finite point");
+                let ok = fresh.add(q, item).is_ok();
                 self.recent = Some(fresh);
+                ok
             }
         }
     }
@@ -260,5 +275,22 @@ mod tests {
         let path = tree.path_to(1500);
         assert_eq!(path[0], [0.0; 4]);
         assert_eq!(*path.last().unwrap(), *tree.node(1500));
+    }
+
+    #[test]
+    fn nodes_sharing_coordinates_do_not_break_the_index() {
+        // A pair flying straight along an axis: every node has the same y1, x2 and y2, which kiddo's mutable
+        // tree cannot split into buckets of 32; the index must fall back to rebuilding, not panic.
+        let mut tree = Tree::new([0.0, 5.0, 2.6, 5.0], 0.0, 16);
+        for i in 1..400 {
+            let x = 0.01 * i as f64;
+            tree.add([x, 5.0, 2.6, 5.0], 0.0, i - 1);
+            let q = [0.5 + 0.007 * i as f64, 5.1, 2.5, 4.9];
+            let (j, d2) = tree.nearest(&q);
+            assert_eq!(d2, scan(&tree, &q));
+            assert_eq!(squared_distance(tree.node(j), &q), d2);
+            let (_, _, e2) = tree.nearest_either(&q);
+            assert_eq!(e2, scan(&tree, &q).min(scan(&tree, &swapped(&q))));
+        }
     }
 }
