@@ -126,12 +126,13 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost of a deviation of three quarters of the smaller distance margin
-/// (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that is 0.3 m, cost 81. Nodes dearer
-/// than that are refused outright, whatever the temperature.
+/// The default c_max: the cost of a deviation of half the smaller distance margin (min(l − min, max − l)); for
+/// the shipped formation (3.0 m in 2.2–3.4 m) that is 0.2 m, cost 16. Nodes dearer than that are refused
+/// outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
+/// at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13× dearer than OMPL's.)
 pub fn default_c_max(problem: &Problem) -> f64 {
     let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
-    (0.75 * margin * 10.0).powi(4)
+    (0.5 * margin * 10.0).powi(4)
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {

@@ -120,7 +120,7 @@ pub struct PlanParams {
     pub min_temperature: f64,
     /// Temperature change ratio (thesis: 2^0.8).
     pub temperature_ratio: f64,
-    /// Nodes dearer than this are refused by the transition test; None: `default_c_max` (a 0.3 m deviation for
+    /// Nodes dearer than this are refused by the transition test; None: `default_c_max` (a 0.2 m deviation for
     /// the shipped formation).
     pub c_max: Option<f64>,
     /// Jaillet test: cost normalisation K.
