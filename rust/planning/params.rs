@@ -205,7 +205,7 @@ impl PlanParams {
                 self.aligned_share
             )));
         }
-        if !(self.guide_yaw_tolerance >= 0.0) {
+        if self.guide_yaw_tolerance.is_nan() || self.guide_yaw_tolerance < 0.0 {
             return Err(CoreError::InvalidInput(format!(
                 "guide_yaw_tolerance must be a non-negative number, not {}",
                 self.guide_yaw_tolerance
