@@ -126,12 +126,13 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost of a deviation of three quarters of the smaller distance margin
-/// (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that is 0.3 m, cost 81. Nodes dearer
-/// than that are refused outright, whatever the temperature.
+/// The default c_max: the cost of a deviation of half the smaller distance margin (min(l − min, max − l)); for
+/// the shipped formation (3.0 m in 2.2–3.4 m) that is 0.2 m, cost 16. Nodes dearer than that are refused
+/// outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
+/// at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13× dearer than OMPL's.)
 pub fn default_c_max(problem: &Problem) -> f64 {
     let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
-    (0.75 * margin * 10.0).powi(4)
+    (0.5 * margin * 10.0).powi(4)
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {
@@ -150,6 +151,13 @@ fn check_problem(problem: &Problem) -> Result<(), CoreError> {
 
 fn within_tolerance(q: &Config, goal: &Config, tol: f64) -> bool {
     norm(q[0] - goal[0], q[1] - goal[1]) <= tol && norm(q[2] - goal[2], q[3] - goal[3]) <= tol
+}
+
+/// The angle between the pair's yaw (UAV 1 toward UAV 2) and `yaw`, in [0, π].
+#[inline]
+fn yaw_gap(q: &Config, yaw: f64) -> f64 {
+    let d = ((q[3] - q[1]).atan2(q[2] - q[0]) - yaw).rem_euclid(2.0 * std::f64::consts::PI);
+    d.min(2.0 * std::f64::consts::PI - d)
 }
 
 #[inline]
@@ -289,7 +297,10 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             if algorithm.guided() {
                 let c = centre(&q_new);
                 let g = guide[guide_index];
-                if guide_index + 1 < guide.len() && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance {
+                if guide_index + 1 < guide.len()
+                    && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance
+                    && yaw_gap(&q_new, yaws[guide_index]) <= params.guide_yaw_tolerance
+                {
                     guide_index += 1;
                 }
             }
