@@ -34,3 +34,24 @@ def test_usage_errors_exit_2():
 def test_version():
     result = run_cli("--version")
     assert result.returncode == 0 and "dualcarry, version" in result.stdout
+
+
+def test_a_core_panic_is_one_line_and_exit_1():
+    from click.testing import CliRunner
+
+    from dualcarry.cli import DualcarryGroup
+
+    PanicException = type("PanicException", (BaseException,), {})  # the name pyo3 gives a Rust panic
+
+    @click.group(cls=DualcarryGroup)
+    def group():
+        pass
+
+    @group.command()
+    def boom():
+        raise PanicException("index out of bounds\nnote: run with RUST_BACKTRACE=1")
+
+    result = CliRunner().invoke(group, ["boom"])
+    assert result.exit_code == 1
+    assert result.output.strip().splitlines() == [
+        "Error: internal error in the Rust core: index out of bounds note: run with RUST_BACKTRACE=1"]

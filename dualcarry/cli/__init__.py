@@ -23,6 +23,14 @@ class DualcarryGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
             sys.exit(130)
+        except BaseException as err:
+            # A Rust panic reaches Python as pyo3's PanicException (a BaseException); it is a bug in the core,
+            # but the user still gets one line and exit 1, not a traceback.
+            if type(err).__name__ != "PanicException":
+                raise
+            exc = click.ClickException(f"internal error in the Rust core: {' '.join(str(err).split())}")
+            exc.exit_code = 1
+            raise exc from None
 
 
 @click.group(cls=DualcarryGroup, context_settings={"help_option_names": ["-h", "--help"]})
