@@ -97,6 +97,25 @@ pub struct World {
     coarse: ClearanceGrid,
 }
 
+/// The carrying pair's shapes at one configuration.
+struct PairShapes {
+    uav: Ball,
+    uav1: Isometry<f64>,
+    uav2: Isometry<f64>,
+    object: Cuboid,
+    object_at: Isometry<f64>,
+}
+
+impl PairShapes {
+    fn parts(&self) -> [(Part, &Isometry<f64>, &dyn Shape); 3] {
+        [
+            (Part::Uav1, &self.uav1, &self.uav),
+            (Part::Uav2, &self.uav2, &self.uav),
+            (Part::Object, &self.object_at, &self.object),
+        ]
+    }
+}
+
 /// Exact clearances sampled on a coarse lattice. The clearance is 1-Lipschitz, so the value at the node
 /// nearest to `p` bounds the clearance at `p` from both sides; the bounds settle most queries far from
 /// obstacles (accept) or deep inside them (reject) without touching the BVH.
@@ -317,19 +336,20 @@ impl World {
         !point_in_poly2d(&c, &self.border)
     }
 
-    fn parts(&self, q: &Config) -> [(Part, Isometry<f64>, Box<dyn Shape>); 3] {
+    /// The pair's three shapes placed at `q` (UAV discs and the object rectangle), without allocating:
+    /// every check, hot or not, goes through this one description.
+    fn pair_shapes(&self, q: &Config) -> PairShapes {
         let d = uav_distance(q);
-        let angle = (q[3] - q[1]).atan2(q[2] - q[0]);
-        let mid = Vector2::new((q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0);
-        [
-            (Part::Uav1, Isometry::translation(q[0], q[1]), Box::new(self.uav)),
-            (Part::Uav2, Isometry::translation(q[2], q[3]), Box::new(self.uav)),
-            (
-                Part::Object,
-                Isometry::new(mid, angle),
-                Box::new(Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0))),
+        PairShapes {
+            uav: self.uav,
+            uav1: Isometry::translation(q[0], q[1]),
+            uav2: Isometry::translation(q[2], q[3]),
+            object: Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0)),
+            object_at: Isometry::new(
+                Vector2::new((q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0),
+                (q[3] - q[1]).atan2(q[2] - q[0]),
             ),
-        ]
+        }
     }
 
     fn touches_scene(&self, iso: &Isometry<f64>, shape: &dyn Shape) -> bool {
@@ -359,12 +379,7 @@ impl World {
         if self.coarse.lower_bound(centre) > self.reach(d) + BOUND_MARGIN {
             return true;
         }
-        let mid = Vector2::new(centre[0], centre[1]);
-        let rect = Cuboid::new(Vector2::new(d / 2.0, self.formation.object_width / 2.0));
-        let rect_iso = Isometry::new(mid, (q[3] - q[1]).atan2(q[2] - q[0]));
-        !(self.touches_scene(&Isometry::translation(q[0], q[1]), &self.uav)
-            || self.touches_scene(&Isometry::translation(q[2], q[3]), &self.uav)
-            || self.touches_scene(&rect_iso, &rect))
+        !self.pair_shapes(q).parts().iter().any(|(_, iso, shape)| self.touches_scene(iso, *shape))
     }
 
     /// The first reason `q` is infeasible, naming the part and the obstacle; `None` when it is feasible.
@@ -376,13 +391,13 @@ impl World {
         if !(d <= self.formation.max_distance) {
             return Some(Infeasibility::TooFar { distance: d });
         }
-        let parts = self.parts(q);
-        for (part, iso, shape) in &parts {
+        let shapes = self.pair_shapes(q);
+        for (part, iso, shape) in shapes.parts() {
             for (k, (piso, pshape)) in self.scene.shapes().iter().enumerate() {
-                if query::intersection_test(iso, shape.as_ref(), piso, pshape.as_ref()).unwrap_or(true) {
+                if query::intersection_test(iso, shape, piso, pshape.as_ref()).unwrap_or(true) {
                     return Some(match self.owners[k] {
-                        PieceOwner::Obstacle(obstacle) => Infeasibility::Collision { part: *part, obstacle },
-                        PieceOwner::Border => Infeasibility::OutsideBorder { part: *part },
+                        PieceOwner::Obstacle(obstacle) => Infeasibility::Collision { part, obstacle },
+                        PieceOwner::Border => Infeasibility::OutsideBorder { part },
                     });
                 }
             }
@@ -407,11 +422,10 @@ impl World {
         if coarse > 0.5 * self.coarse.spacing {
             return coarse;
         }
-        self.parts(q)
+        self.pair_shapes(q)
+            .parts()
             .iter()
-            .map(|(_, iso, shape)| {
-                query::distance(iso, shape.as_ref(), &Isometry::identity(), &self.scene).unwrap_or(0.0)
-            })
+            .map(|(_, iso, shape)| query::distance(iso, *shape, &Isometry::identity(), &self.scene).unwrap_or(0.0))
             .fold(f64::INFINITY, f64::min)
     }
 
