@@ -36,22 +36,6 @@ def movingai_dir() -> Path:
     sys.exit("no shared/movingai folder found; set DUALCARRY_MOVINGAI")
 
 
-def load_map(path: Path) -> np.ndarray:
-    lines = path.read_text().splitlines()
-    k = lines.index("map")
-    rows = [ln for ln in lines[k + 1 :] if ln]
-    return np.array([[ch in ".GS" for ch in row] for row in rows], dtype=bool)
-
-
-def load_scen(path: Path):
-    out = []
-    for ln in path.read_text().splitlines()[1:]:
-        f = ln.split()
-        if len(f) == 9:
-            out.append(((int(f[5]), int(f[4])), (int(f[7]), int(f[6])), float(f[8])))
-    return out
-
-
 def median_time(fn, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -101,8 +85,7 @@ def bench_astar(maps, queries: int, repeat: int) -> None:
     print(f"A* on Moving AI maps (queries: every {'' if queries <= 0 else f'of up to {queries} evenly spread '}"
           f"scenario, median of {repeat} runs of the whole set):")
     for name in maps:
-        free = load_map(base / f"{name}.map")
-        scen = load_scen(base / f"{name}.map.scen")
+        free, scen = grid.read_movingai(base / f"{name}.map")
         if queries > 0 and len(scen) > queries:
             idx = np.linspace(0, len(scen) - 1, queries).round().astype(int)
             scen = [scen[i] for i in idx]

@@ -94,6 +94,23 @@ def dijkstra(free, start, goal, weights=None) -> Optional[Tuple[np.ndarray, floa
     return _call(_core.grid_dijkstra, f, s, g, w)
 
 
+def read_movingai(map_file, scen_file=None):
+    """A Moving AI benchmark map (``.map``) and its scenarios (``.scen``, default: the map's name + ``.scen``),
+    read by the core's parser: ``(free (H, W) bool, [((start row, col), (goal row, col), optimal), ...])``.
+    ``.``, ``G`` and ``S`` are passable; a stored optimal length of 0 marks an unreachable query."""
+    from pathlib import Path
+
+    map_file = Path(map_file)
+    scen_file = Path(scen_file) if scen_file is not None else map_file.with_name(map_file.name + ".scen")
+    try:
+        map_text, scen_text = map_file.read_text(), scen_file.read_text()
+    except OSError as err:
+        raise InputError(f"{err.filename}: cannot read: {err.strerror or err}") from None
+    free, table = _call(_core.grid_read_movingai, map_text, scen_text)
+    scenarios = [((int(r[0]), int(r[1])), (int(r[2]), int(r[3])), float(r[4])) for r in table]
+    return free, scenarios
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Map-based layer: the conservative occupancy grid of a `dualcarry.maps.Map`, its distance map, and the
 # guiding path of the object's centre (docs/grid.md says exactly which cells and which costs).

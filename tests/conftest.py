@@ -1,3 +1,4 @@
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -6,7 +7,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = ROOT / "maps"
-SHARED = ROOT.parent / "shared"
+# CI lays shared/ beside the checkout; a checkout elsewhere (a worktree) names it with DUALCARRY_SHARED.
+SHARED = Path(os.environ.get("DUALCARRY_SHARED") or ROOT.parent / "shared")
 
 
 def run_cli(*args, input=None, timeout=120):

@@ -8,11 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import assert_one_line_error, run_cli
+from conftest import SHARED, assert_one_line_error, run_cli
 from dualcarry.analysis import analyze, read_log, scan_log, synth
 from dualcarry.errors import InputError, JobFailed
 
-SHARED = Path(os.environ.get("DUALCARRY_SHARED") or Path(__file__).resolve().parents[1].parent / "shared")
 
 
 def _reference(path):

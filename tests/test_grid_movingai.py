@@ -1,35 +1,15 @@
 """A* through the Python API on the Moving AI benchmark maps, against their stored optimal lengths."""
 
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import SHARED
 from dualcarry import grid
 
 
-def movingai_dir() -> Path:
-    env = os.environ.get("DUALCARRY_MOVINGAI")
-    if env:
-        return Path(env)
-    for anc in Path(__file__).resolve().parents:
-        cand = anc / "shared" / "movingai"
-        if cand.is_dir():
-            return cand
-    raise RuntimeError("no shared/movingai folder above the checkout; set DUALCARRY_MOVINGAI")
-
-
 def load(name):
-    base = movingai_dir()
-    lines = (base / f"{name}.map").read_text().splitlines()
-    rows = [ln for ln in lines[lines.index("map") + 1:] if ln]
-    free = np.array([[ch in ".GS" for ch in row] for row in rows], dtype=bool)
-    scen = []
-    for ln in (base / f"{name}.map.scen").read_text().splitlines()[1:]:
-        f = ln.split()
-        scen.append(((int(f[5]), int(f[4])), (int(f[7]), int(f[6])), float(f[8])))
-    return free, scen
+    return grid.read_movingai(SHARED / "movingai" / f"{name}.map")
 
 
 # Every scenario of the small maps; every 25th of the maze (the Rust suite runs all 8000 of them).
@@ -54,3 +34,14 @@ def test_dijkstra_agrees_with_astar_on_arena():
     free, scen = load("arena")
     for s, g, opt in scen[::8]:
         assert grid.dijkstra(free, s, g)[1] == pytest.approx(grid.astar(free, s, g)[1], abs=1e-9)
+
+
+def test_read_movingai_reports_missing_and_broken_files(tmp_path):
+    from dualcarry.errors import InputError
+
+    with pytest.raises(InputError, match="cannot read"):
+        grid.read_movingai(tmp_path / "none.map")
+    (tmp_path / "bad.map").write_text("type octile\nheight 2\nwidth 3\nmap\n...\n..\n")
+    (tmp_path / "bad.map.scen").write_text("version 1\n")
+    with pytest.raises(InputError, match="line 6"):
+        grid.read_movingai(tmp_path / "bad.map")

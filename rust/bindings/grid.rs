@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 
 use super::world::PyWorld;
 use crate::grid::guide::{self, GuideGrid, GuideMethod};
-use crate::grid::{edt, search};
+use crate::grid::{edt, movingai, search};
 use crate::CoreError;
 
 /// Copies a 2-D numpy array into an owned row-major Vec (fast when it is C-contiguous).
@@ -146,7 +146,28 @@ fn grid_guiding_path<'py>(
     })
 }
 
+/// The Moving AI benchmark files, parsed by the core's own reader: `(free (H, W) bool, scenarios (N, 5)
+/// float of start row, start col, goal row, goal col, optimal length)`.
+#[pyfunction]
+fn grid_read_movingai<'py>(
+    py: Python<'py>,
+    map_text: &str,
+    scen_text: &str,
+) -> PyResult<(Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>>)> {
+    let grid = movingai::parse_map(map_text)?;
+    let scenarios = movingai::parse_scen(scen_text)?;
+    let free =
+        Array2::from_shape_vec((grid.height, grid.width), grid.free).map_err(|e| CoreError::Shape(e.to_string()))?;
+    let flat: Vec<f64> = scenarios
+        .iter()
+        .flat_map(|s| [s.start[0] as f64, s.start[1] as f64, s.goal[0] as f64, s.goal[1] as f64, s.optimal])
+        .collect();
+    let table = Array2::from_shape_vec((scenarios.len(), 5), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
+    Ok((free.into_pyarray(py), table.into_pyarray(py)))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(grid_read_movingai, m)?)?;
     m.add_function(wrap_pyfunction!(grid_world_distance_map, m)?)?;
     m.add_function(wrap_pyfunction!(grid_guiding_path, m)?)?;
     m.add_function(wrap_pyfunction!(grid_distance_transform, m)?)?;
