@@ -44,3 +44,14 @@ def test_output_files_get_the_usual_mode(tmp_path):
     finally:
         os.umask(umask)
     assert (tmp_path / "out.txt").stat().st_mode & 0o777 == 0o644
+
+
+def test_commands_refuse_a_missing_output_folder_before_any_work(tmp_path):
+    from conftest import MAPS, assert_one_line_error, run_cli
+
+    missing = tmp_path / "no" / "x"
+    assert_one_line_error(run_cli("plan", MAPS / "forest.yaml", "-o", missing), 2, "cannot write the plan",
+                          "does not exist")
+    # The gripper checks the dump file before it looks for a port at all.
+    assert_one_line_error(run_cli("gripper", "dump", missing, "--port", tmp_path / "no-port"), 2,
+                          "cannot write the file", "does not exist")

@@ -11,7 +11,7 @@ import sys
 import click
 
 from ..errors import InputError, JobFailed
-from ..fileio import atomic_write
+from ..fileio import atomic_write, check_output
 from ..gripper import device as dev
 from ..gripper import flashing, hostconfig, image as img, ports as portmod, record, tune as tunemod
 from ..gripper.emulator import KEYS_HELP, Emulator, run_interactive
@@ -23,16 +23,6 @@ def _int(text: str, what: str) -> int:
         return int(text, 0)
     except ValueError:
         raise InputError(f"{what}: not a number: {text!r} (decimal, or hex like 0x10)") from None
-
-
-def _output_path(path: str) -> str:
-    """Refuse an output file whose folder does not exist before any work is done (exit 2)."""
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise InputError(f"{path}: folder {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise InputError(f"{path}: folder {parent} is not writable")
-    return path
 
 
 def _open(connect) -> dev.Gripper:
@@ -301,7 +291,7 @@ def dump_cmd(connect, as_json: bool, file: str) -> None:
     Example:
       dualcarry gripper dump eeprom.bin --port /dev/ttyUSB0
     """
-    _output_path(file)
+    check_output(file)
     gripper = _open(connect)
     cb, finish = _progress("dump", not as_json)
     try:
@@ -359,7 +349,7 @@ def monitor_cmd(connect, as_json: bool, record_path: str | None, duration: float
       dualcarry gripper monitor --record hall.mcap --port /dev/ttyUSB0
     """
     if record_path is not None:
-        _output_path(record_path)
+        check_output(record_path)
     gripper = _open(connect)
 
     def show(sample: dev.Sample) -> None:
@@ -431,7 +421,7 @@ def emulate_cmd(dialect: str, eeprom_path: str | None, faults: float, seed: int,
       dualcarry gripper emulate --eeprom gripper.eeprom --faults 0.01
     """
     if eeprom_path:
-        _output_path(eeprom_path)
+        check_output(eeprom_path)
     emu = Emulator(dialect, eeprom_path=eeprom_path, faults=faults, seed=seed, link=link)
     emu.start()
     try:

@@ -8,18 +8,11 @@ from pathlib import Path
 import click
 
 from ..errors import JobFailed
+from ..fileio import check_output
 from ..planning.core import ALGORITHMS, GUIDES
 
 _STAT_ORDER = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost", "iterations",
                "rejected_samples", "seed")
-
-
-def _check_output(path: Path | None, what: str) -> None:
-    """Refuse, before any planning, an output whose directory does not exist (exit 2, one line)."""
-    from ..errors import InputError
-
-    if path is not None and not (path.parent if str(path.parent) else Path(".")).is_dir():
-        raise InputError(f"{path}: cannot write the {what}: directory {path.parent} does not exist")
 
 
 def _written(write, path: Path, what: str):
@@ -77,8 +70,9 @@ def plan_command(map_file: Path, algorithm: str, guide: str, seed: int, max_node
     formats = parse_formats(export_formats) if export_formats is not None else []
     m = load_map(map_file)
     output = output or Path(map_file.stem + ".plan.json")
-    _check_output(output, "plan")
-    _check_output(plot_file, "plot")
+    check_output(output, "plan")
+    if plot_file is not None:
+        check_output(plot_file, "plot")
     result = plan(m, algorithm=algorithm, guide=guide, seed=seed, max_nodes=max_nodes)
     from ..planning.plot import plot_plan
 
