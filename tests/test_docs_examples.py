@@ -13,8 +13,10 @@ from conftest import ROOT
 
 import dualcarry as dc
 
-#: Lines of the README's shell blocks that a test cannot run: the install itself and CI.
-NOT_RUN = ("python3 -m pip install .", "scripts/test")
+#: Lines of the README's shell blocks that a test cannot run: the CI.
+NOT_RUN = ("scripts/test",)
+#: The quick start installs and runs the main job in one line; the test runs the part after the install.
+INSTALL_AND = "python3 -m pip install . && "
 
 
 def blocks(path: Path, language: str) -> list[str]:
@@ -23,8 +25,10 @@ def blocks(path: Path, language: str) -> list[str]:
 
 def test_readme_shell_examples_run_in_an_empty_folder(tmp_path):
     lines = [line for block in blocks(ROOT / "README.md", "sh") for line in block.splitlines() if line.strip()]
+    assert lines[0].startswith(INSTALL_AND), "the first command installs and runs the main job"
+    lines[0] = lines[0].removeprefix(INSTALL_AND)
     skipped = [line for line in lines if line.strip() in NOT_RUN]
-    assert sorted(skipped) == sorted(NOT_RUN)  # nothing else is left out
+    assert sorted(skipped) == ["scripts/test"]  # nothing else is left out
     script = "set -euo pipefail\n" + "\n".join(line for line in lines if line.strip() not in NOT_RUN) + "\n"
     assert "dualcarry map list" in script and "dualcarry plan narrow-passage-1" in script
     assert "dualcarry bench --runs 2" in script

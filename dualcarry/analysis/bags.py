@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..logtopics import GRIPPER_STATUS_TYPES
 from .reading import (
-    GRIPPER_TYPES,
     IGNORE,
     POSE_TYPES,
     RAW,
@@ -138,7 +138,7 @@ class _BagPass(_Pass):
         kind = IGNORE
         if (encoding, type_name) in POSE_TYPES:
             kind, info.role = POSE_TYPES[(encoding, type_name)], "pose"
-        elif type_name in GRIPPER_TYPES and encoding in ("cdr", "ros1"):
+        elif type_name in GRIPPER_STATUS_TYPES and encoding in ("cdr", "ros1"):
             kind, info.role = RAW, "gripper"
         schema_id = 0
         if msgdef is not None:

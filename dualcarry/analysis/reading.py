@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, JobFailed
+from ..logtopics import GRIPPER_STATUS_TYPES, POSE_TOPIC_RULES, gripper_topic_rank
 
 if TYPE_CHECKING:
     from mcap.records import Channel, Chunk, Schema
@@ -46,22 +47,9 @@ POSE_TYPES = {
     ("ros1", "nav_msgs/Odometry"): ROS1_ODOM,
     ("ros1", "geometry_msgs/PoseStamped"): ROS1_POSE,
 }
-GRIPPER_TYPES = {
-    "mrs_msgs/GripperDiagnostics",
-    "mrs_msgs/msg/GripperDiagnostics",
-    "mrs_modules_msgs/msg/GripperDiagnostics",
-    "mrs_modules_msgs/GripperDiagnostics",
-}
 # std_msgs/String carrying the JSON forms (what `dualcarry ros gripper` publishes: no gripper message package
 # exists as a ROS 2 wheel): read as JSON channels once the CDR string is unwrapped.
 STRING_TYPES = {"std_msgs/msg/String", "std_msgs/String"}
-# SPEC §5 topic names, in order of preference. `N` is the UAV number.
-POSE_NAME_RULES = (
-    r"/uav(\d+)/odometry",
-    r"/uav(\d+)/estimation_manager/odom_main",
-    r"/uav(\d+)/odometry/odom_main",
-)
-GRIPPER_NAME_RULES = (r"/uav(\d+)/gripper/status", r"/uav(\d+)/mrs_gripper/gripper_diagnostics", r"/gripper/status")
 
 # Logs at least this large report their reading progress (the CLI shows a bar when stderr is a terminal).
 PROGRESS_STEP = 4 * 2**20
@@ -296,7 +284,7 @@ class _Pass:
         if (enc, type_name) in POSE_TYPES:
             kind = POSE_TYPES[(enc, type_name)]
             info.role = "pose"
-        elif type_name in GRIPPER_TYPES and enc in ("cdr", "ros1"):
+        elif type_name in GRIPPER_STATUS_TYPES and enc in ("cdr", "ros1"):
             kind = RAW
             info.role = "gripper"
         elif enc == "json" or (enc == "cdr" and type_name in STRING_TYPES):
@@ -791,7 +779,7 @@ def select_poses(
             f"(Odometry, PoseStamped or JSON x/y/z); it has: {_topic_list(scan)}"
         )
     pair: tuple[Any, Any] | None = None
-    for rule in POSE_NAME_RULES:
+    for rule in POSE_TOPIC_RULES:
         matched: dict[int, PoseTrack] = {}
         for t in candidates:
             m = re.fullmatch(rule, t.topic)
@@ -846,13 +834,7 @@ def select_grippers(scan: LogScan, topics: list[str] | tuple[str, ...] | None = 
     if topics:
         return [_by_topic(scan, t, "gripper") for t in topics]
 
-    def rank(track: GripperTrack) -> tuple[int, str]:
-        for i, rule in enumerate(GRIPPER_NAME_RULES):
-            if re.fullmatch(rule, track.topic):
-                return (i, track.topic)
-        return (len(GRIPPER_NAME_RULES), track.topic)
-
-    return sorted(scan.grippers.values(), key=rank)
+    return sorted(scan.grippers.values(), key=lambda track: (gripper_topic_rank(track.topic), track.topic))
 
 
 def read_log(

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import struct
 import time
 import warnings as _warnings
@@ -16,20 +15,9 @@ from typing import Any
 
 from ..errors import InputError, JobFailed
 from ..fileio import atomic_write
+from ..logtopics import GRIPPER_STATUS_TOPIC, GRIPPER_STATUS_TYPES, describe_gripper_topics, is_gripper_topic
 from ..signals import SignalGuard
 
-TOPIC = "/gripper/status"
-TOPIC_PATTERNS = [
-    re.compile(r"^/uav\d+/gripper/status$"),
-    re.compile(r"^/uav\d+/mrs_gripper/gripper_diagnostics$"),
-    re.compile(r"^/gripper/status$"),
-]
-DIAGNOSTICS_TYPES = (
-    "mrs_msgs/GripperDiagnostics",
-    "mrs_msgs/msg/GripperDiagnostics",
-    "mrs_modules_msgs/msg/GripperDiagnostics",
-    "mrs_modules_msgs/GripperDiagnostics",
-)
 SCHEMA = {
     "title": "dualcarry gripper status",
     "type": "object",
@@ -50,7 +38,7 @@ class StatusRecorder:
         self._writer = writer
         self._guard = guard
         schema = writer.register_schema("dualcarry/GripperStatus", "jsonschema", json.dumps(SCHEMA).encode())
-        self._channel = writer.register_channel(TOPIC, "json", schema)
+        self._channel = writer.register_channel(GRIPPER_STATUS_TOPIC, "json", schema)
         self.count = 0
         self.failed = False  # a write to the file failed: what is in it cannot be trusted
 
@@ -156,7 +144,7 @@ def read_status(path: str | os.PathLike[str], warnings: list[str] | None = None)
         skipped: dict[str, tuple[int, str]] = {}  # topic -> (messages skipped, the first reason)
         try:
             for schema, channel, message in NonSeekingReader(fh).iter_messages(log_time_order=False):
-                if not any(pt.match(channel.topic) for pt in TOPIC_PATTERNS):
+                if not is_gripper_topic(channel.topic):
                     continue
                 try:
                     rec = _decode(schema, channel, message, cdr_decoders)
@@ -176,10 +164,7 @@ def read_status(path: str | os.PathLike[str], warnings: list[str] | None = None)
         else:
             _warnings.warn(note, stacklevel=2)
     if not out:
-        raise JobFailed(
-            f"{path}: no gripper status messages (looked for {TOPIC}, /uavN/gripper/status and "
-            f"/uavN/mrs_gripper/gripper_diagnostics)"
-        )
+        raise JobFailed(f"{path}: no gripper status messages (looked for {describe_gripper_topics()})")
     out.sort(key=lambda r: r.t)
     return out
 
@@ -192,7 +177,7 @@ def _decode(
     if channel.message_encoding == "json":
         obj = json.loads(message.data)
         return bool(obj["gripper_on"]), bool(obj["gripping_object"]), int(obj["hall1"]), int(obj["hall2"])
-    if channel.message_encoding == "cdr" and schema is not None and schema.name in DIAGNOSTICS_TYPES:
+    if channel.message_encoding == "cdr" and schema is not None and schema.name in GRIPPER_STATUS_TYPES:
         from mcap_ros2.decoder import DecoderFactory
 
         dec = cdr_decoders.get(schema.id)

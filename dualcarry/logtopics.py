@@ -1,0 +1,44 @@
+"""SPEC §5's flight-log names, defined once: the topics UAV poses and gripper states are found on, and the
+message types a gripper status comes as. The flight-log reader (analysis) and the gripper's own status logs
+(`monitor --record`, `tune`) both follow them."""
+
+from __future__ import annotations
+
+import re
+
+# Topic rules in order of preference; `(\d+)` is the UAV number.
+POSE_TOPIC_RULES = (
+    r"/uav(\d+)/odometry",
+    r"/uav(\d+)/estimation_manager/odom_main",
+    r"/uav(\d+)/odometry/odom_main",
+)
+GRIPPER_TOPIC_RULES = (r"/uav(\d+)/gripper/status", r"/uav(\d+)/mrs_gripper/gripper_diagnostics", r"/gripper/status")
+# Where a lone gripper (no UAV number) publishes its SPEC §5 JSON status.
+GRIPPER_STATUS_TOPIC = "/gripper/status"
+# The MRS UAV system's gripper status message (mrs_msgs in ROS 1, mrs_modules_msgs in ROS 2), as schema names.
+GRIPPER_STATUS_TYPES = frozenset(
+    {
+        "mrs_msgs/GripperDiagnostics",
+        "mrs_msgs/msg/GripperDiagnostics",
+        "mrs_modules_msgs/msg/GripperDiagnostics",
+        "mrs_modules_msgs/GripperDiagnostics",
+    }
+)
+
+
+def is_gripper_topic(topic: str) -> bool:
+    """Is `topic` one of SPEC §5's gripper status topics?"""
+    return gripper_topic_rank(topic) < len(GRIPPER_TOPIC_RULES)
+
+
+def gripper_topic_rank(topic: str) -> int:
+    """The index of the first gripper topic rule `topic` matches (len(GRIPPER_TOPIC_RULES) when none does)."""
+    for i, rule in enumerate(GRIPPER_TOPIC_RULES):
+        if re.fullmatch(rule, topic):
+            return i
+    return len(GRIPPER_TOPIC_RULES)
+
+
+def describe_gripper_topics() -> str:
+    """The gripper topic rules for a message: `/uavN/gripper/status, ...`."""
+    return ", ".join(rule.replace(r"(\d+)", "N") for rule in GRIPPER_TOPIC_RULES)
