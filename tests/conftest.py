@@ -47,3 +47,11 @@ def ros_graph():
 
     with open_graph() as graph:
         yield graph
+
+
+def pytest_collection_modifyitems(items):
+    """Under pytest-xdist (`scripts/test` runs `-n auto --dist loadgroup`), the tests that time a real ROS 2 graph
+    run one after another on one worker, so they never compete with each other for the cores."""
+    for item in items:
+        if item.path.name.startswith("test_ros_"):
+            item.add_marker(pytest.mark.xdist_group("ros"))

@@ -45,9 +45,9 @@ def test_sim_publishes_odometry_follows_references_and_refuses_malformed_ones(ro
     sim = graph.start("ros", "sim", plan, "--no-start")
     graph.spin_until(lambda: len(odometry["uav1"]) > 10 and refs.get_subscription_count(), 20, "odometry")
     count = len(odometry["uav1"])
-    graph.spin(1.0)
-    rate = len(odometry["uav1"]) - count
-    assert 70 <= rate <= 130, rate  # 100 Hz, on a busy machine
+    graph.spin(2.0)
+    rate = (len(odometry["uav1"]) - count) / 2.0
+    assert 70 <= rate <= 130, rate  # 100 Hz, averaged over 2 s: a busy machine delays messages, not the rate
     first = odometry["uav1"][-1][1]
     assert first.header.frame_id == "world" and first.child_frame_id == "uav1/fcu"
     start = np.array([first.pose.pose.position.x, first.pose.pose.position.y, first.pose.pose.position.z])

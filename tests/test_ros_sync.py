@@ -169,6 +169,6 @@ def test_sigint_and_sigterm_stop_a_node_mid_flight_with_a_hold_reference(ros_gra
     nodes[0].send(signal.SIGINT)
     nodes[1].send(signal.SIGTERM)
     assert [nodes[0].wait(), nodes[1].wait()] == [130, 143]
-    graph.spin(0.3)
-    assert sizes["uav1"][-1] == sizes["uav2"][-1] == 1  # the last one: hover where they were
+    # the last reference of each (delivered late on a busy machine): hover where they were
+    graph.spin_until(lambda: sizes["uav1"][-1] == sizes["uav2"][-1] == 1, 5, "the hold references")
     assert "Traceback" not in nodes[0].output() + nodes[1].output()

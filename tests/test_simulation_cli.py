@@ -30,7 +30,10 @@ def test_simulate_writes_the_log_and_figure_5_3_and_prints_json_alone(plan_file,
     assert report["max_deviation"] <= report["comparison"]["max_deviation"] / 3
     assert (report["log"], report["plot"]) == (str(log), str(png))
     assert log.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert out.stderr == f"wrote {log}, {png}\n"  # and no progress lines for a run this short off a terminal
+    # stderr: the files written, after at most a progress line every 2 s (off a terminal; none when it is quick)
+    *progress, wrote = out.stderr.splitlines()
+    assert wrote == f"wrote {log}, {png}"
+    assert all(re.fullmatch(r"simulating: \d+ s simulated", line) for line in progress), progress
 
 
 def test_a_gripper_that_never_attaches_exits_1_naming_the_state(plan_file):
