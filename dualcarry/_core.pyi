@@ -217,6 +217,7 @@ class World:
         blocked: NDArray[np.bool_],
         resolution: float,
         origin: tuple[float, float, float],
+        *,
         polygons: list[tuple[int, list[list[float]]]],
         circles: list[tuple[int, tuple[float, float], float]],
         formation: tuple[float, float, float, float, float],

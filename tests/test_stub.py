@@ -70,3 +70,29 @@ def test_import_dualcarry_loads_no_matplotlib():
 
 def test_the_package_is_typed():
     assert (ROOT / "dualcarry" / "py.typed").exists()
+
+
+#: The most positional arguments a call into the core may take; anything longer travels as one object or by name.
+MAX_POSITIONAL = 5
+
+
+def test_no_call_into_the_core_takes_more_than_a_handful_of_positional_arguments():
+    tree = ast.parse(STUB.read_text(encoding="utf-8"))
+    too_long = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef):
+            positional = [a.arg for a in node.args.posonlyargs + node.args.args if a.arg not in ("self", "cls")]
+            if len(positional) > MAX_POSITIONAL:
+                too_long.append(f"{node.name}({', '.join(positional)})")
+    assert not too_long, too_long
+    # and the stub matches the compiled signatures where Python can see them: a keyword-only parameter refuses
+    # a positional value
+    import numpy as np
+
+    blocked = np.zeros((2, 2), dtype=bool)
+    try:
+        _core.World.from_grid(blocked, 1.0, (0.0, 0.0, 0.0), [], [], (2.0, 1.5, 2.5, 0.3, 0.2))
+    except TypeError:
+        pass
+    else:
+        raise AssertionError("World.from_grid took its polygons, circles and formation by position")

@@ -110,9 +110,9 @@ class Map:
                 np.ascontiguousarray(occupancy.blocked),
                 occupancy.resolution,
                 occupancy.origin,
-                polygons,
-                circles,
-                values,
+                polygons=polygons,
+                circles=circles,
+                formation=values,
             )
 
     @property

@@ -95,10 +95,11 @@ impl PyWorld {
         Ok(PyWorld { inner: Arc::new(world) })
     }
 
-    /// `World.from_grid(blocked, resolution, origin, polygons, circles, formation)`: the world of an occupancy
+    /// `World.from_grid(blocked, resolution, origin, *, polygons, circles, formation)`: the world of an occupancy
     /// grid. `blocked` (H, W) bool, row 0 at the bottom (nav_msgs order), True = the pair may not touch the cell;
     /// `origin` `(x, y, yaw)` of cell (0, 0)'s lower-left corner; the other arguments as for `World(...)`.
     #[staticmethod]
+    #[pyo3(signature = (blocked, resolution, origin, *, polygons, circles, formation))]
     fn from_grid(
         py: Python<'_>,
         blocked: PyReadonlyArray2<'_, bool>,
