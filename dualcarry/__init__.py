@@ -35,13 +35,14 @@ except ImportError as _err:
 
 # The version is Cargo.toml's, the one place it is written: the compiled core carries it, and pyproject.toml
 # takes it from there (`dynamic = ["version"]`), so the wheel's metadata says the same.
-from ._core import Algorithm, GuideMethod, PlanParams, TransitionKind, __version__  # noqa: E402
+from ._core import Algorithm, CostKind, GuideMethod, PlanParams, TransitionKind, __version__  # noqa: E402
 from .maps import Map, MapError, load_map  # noqa: E402
 from .planning import PlanResult, plan  # noqa: E402
 from .simulation import simulate  # noqa: E402
 
 __all__ = [
     "Algorithm",
+    "CostKind",
     "DualcarryError",
     "GuideMethod",
     "InputError",

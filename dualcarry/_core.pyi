@@ -60,6 +60,7 @@ class TransitionKind(_Choice):
 class CostKind(_Choice):
     # BEGIN GENERATED CostKind (scripts/update_stub.py)
     THESIS: ClassVar[CostKind]
+    ASYMMETRIC: ClassVar[CostKind]
     # END GENERATED CostKind
     def __init__(self, value: CostKind | str) -> None: ...
     @classmethod
@@ -92,6 +93,7 @@ class _PlanParamsFields(TypedDict, total=False):
     c_max: float | None
     jaillet_k: float
     jaillet_max_fails: int
+    cost: CostKind | str
     # END GENERATED fields
 
 class PlanParams:
@@ -187,6 +189,11 @@ class PlanParams:
     @property
     def jaillet_max_fails(self) -> int:
         """Jaillet test: refusals in a row before the temperature rises. Default 10, allowed [0, 4294967295]."""
+    @property
+    def cost(self) -> CostKind:
+        """The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
+        asymmetric: closing in 16× cheaper than stretching, thesis §6.3). Default 'thesis', allowed thesis,
+        asymmetric."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...
@@ -250,6 +257,12 @@ def polygon_self_intersection(points: list[list[float]]) -> tuple[int, int] | No
 
 def distance_cost(
     d: NDArray[np.float64], ideal_distance: float, kind: CostKind | str | None = None
+) -> NDArray[np.float64]: ...
+def path_statistics(
+    path: NDArray[np.float64], ideal_distance: float, kind: CostKind | str | None = None
+) -> dict[str, float]: ...
+def segment_integrated_costs(
+    a: NDArray[np.float64], b: NDArray[np.float64], ideal_distance: float, kind: CostKind | str | None = None
 ) -> NDArray[np.float64]: ...
 def segment_distance_range(
     a: NDArray[np.float64], b: NDArray[np.float64]

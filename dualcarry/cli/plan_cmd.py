@@ -9,7 +9,7 @@ from typing import Any
 import click
 
 from ..errors import JobFailed
-from ..planning.core import ALGORITHMS, GUIDES
+from ..planning.core import ALGORITHMS, COSTS, GUIDES
 from ..trajectories.exports import FORMATS
 from .options import (
     MAP,
@@ -30,9 +30,22 @@ _STAT_ORDER = (
     "tree_nodes",
     "path_nodes",
     "path_cost",
+    "max_deviation",
+    "mean_deviation",
+    "cost_per_metre",
     "iterations",
     "rejected_samples",
     "seed",
+)
+
+
+#: ``--cost`` on plan and bench: the `PlanParams.cost` field, applied after --params and --param.
+_cost_option = click.option(
+    "--cost",
+    type=choice(COSTS),
+    default=None,
+    help="Configuration cost: thesis (eq. 6.1) or asymmetric (closing in 16x cheaper than stretching)  "
+    "[default: thesis].",
 )
 
 
@@ -50,8 +63,9 @@ def _stats_lines(stats: dict[str, Any]) -> list[str]:
     for k in _STAT_ORDER:
         v = stats.get(k)
         if isinstance(v, float):
-            v = f"{v * 1e3:.3f} ms" if k.endswith("_time") else f"{v:.4f}"
-        out.append(f"  {k.replace('_', ' ')}: {'-' if v is None else v}")
+            v = f"{v * 1e3:.3f} ms" if k.endswith("_time") else f"{v:.4f}" + (" m" if k.endswith("_deviation") else "")
+        label = "max |d - l|" if k == "max_deviation" else "mean |d - l|" if k == "mean_deviation" else k
+        out.append(f"  {label.replace('_', ' ')}: {'-' if v is None else v}")
     return out
 
 
@@ -72,6 +86,7 @@ def _list_params(ctx: click.Context, _param: click.Parameter, value: bool) -> No
 )
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the run  [default: 1].")
 @click.option("--max-nodes", type=click.IntRange(min=2), default=None, help="Tree size limit  [default: 10000].")
+@_cost_option
 @param_options
 @click.option(
     "--list-params",
@@ -98,6 +113,7 @@ def plan_command(
     guide: str | None,
     seed: int | None,
     max_nodes: int | None,
+    cost: str | None,
     param_words: tuple[str, ...],
     params_file: Path | None,
     output: Path | None,
@@ -117,20 +133,21 @@ def plan_command(
     way is narrowest, exit status 1; no plan file is written (the --plot shows the tree where it got stuck).
 
     Planner parameters: the algorithm's documented defaults, then --params FILE, then each --param NAME=VALUE,
-    then --guide, --seed and --max-nodes; --list-params lists them (docs/planning.md).
+    then --guide, --seed, --max-nodes and --cost; --list-params lists them (docs/planning.md).
 
     \b
     Example:
       dualcarry plan narrow-passage-1 --plot plan.png
       dualcarry plan my-hall.yaml -o runs/hall.plan.json --export mrs,csv
       dualcarry plan forest -a rrt-path --param step=0.2 --param guide_resolution=0.25
+      dualcarry plan two-corners --cost asymmetric --json
     """
     from .. import load_map, plan
     from ..planfile import save_plan
     from ..trajectories import export, parse_formats, plan_stem
 
     formats = parse_formats(export_formats) if export_formats else []
-    params = build_params(algorithm, param_words, params_file, guide=guide, seed=seed, max_nodes=max_nodes)
+    params = build_params(algorithm, param_words, params_file, guide=guide, seed=seed, max_nodes=max_nodes, cost=cost)
     algorithm = params.algorithm.value
     m = load_map(map_file)
     output = check_file(output or Path(Path(map_file).stem + ".plan.json"), "plan")
@@ -208,6 +225,7 @@ def plan_command(
 @click.option("--seed", "first_seed", type=click.IntRange(min=0), default=1, show_default=True, help="The first seed.")
 @click.option("--max-nodes", type=click.IntRange(min=2), default=None, help="Tree size limit  [default: 10000].")
 @click.option("--guide", type=choice(GUIDES), default=None, help="Guiding path search  [default: dijkstra].")
+@_cost_option
 @param_options
 @click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: cores, max 2).")
 @json_option("Print the summary as JSON on stdout.")
@@ -218,16 +236,20 @@ def bench_command(
     first_seed: int,
     max_nodes: int | None,
     guide: str | None,
+    cost: str | None,
     param_words: tuple[str, ...],
     params_file: Path | None,
     jobs: int | None,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
-    success rates over RUNS seeds, the thesis's figures beside ours, the speed-ups and their geometric mean.
+    success rates over RUNS seeds, the thesis's figures beside ours, the speed-ups and their geometric mean;
+    then the quality table: our median path cost against the thesis's with the ratio, median max and mean
+    |d - l|, the cost per metre and the success rate.
 
     Seeds --seed .. --seed + RUNS - 1; each planner with its documented defaults changed by --params, --param,
-    --guide and --max-nodes (which cannot set the algorithm or the seed).
+    --guide, --max-nodes and --cost (which cannot set the algorithm or the seed). With --cost asymmetric the
+    costs are not the thesis's eq. 6.1 and no ratio against Table 6.1 is given.
 
     \b
     Example:
@@ -238,11 +260,13 @@ def bench_command(
     import sys
 
     from ..errors import InputError
-    from ..planning.bench import THESIS_MAPS, format_table, run_bench
+    from ..planning.bench import THESIS_MAPS, format_quality_table, format_table, run_bench
 
     if any(word.partition("=")[0].strip() in ("algorithm", "seed") for word in param_words):
         raise InputError("bench sets the algorithm and the seed itself: use -a/--algorithm and --seed")
-    params = [build_params(a, param_words, params_file, guide=guide, max_nodes=max_nodes) for a in algorithms]
+    params = [
+        build_params(a, param_words, params_file, guide=guide, max_nodes=max_nodes, cost=cost) for a in algorithms
+    ]
     chosen = maps or THESIS_MAPS
     total = len(chosen) * len(params) * runs
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
@@ -253,4 +277,4 @@ def bench_command(
     if as_json:
         emit_json(summary, indent=1)
     else:
-        say(format_table(summary))
+        say(format_table(summary) + "\n\n" + format_quality_table(summary))

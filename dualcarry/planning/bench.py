@@ -1,5 +1,6 @@
 """Table 6.1 again: the four planners on the thesis's benchmark maps over many seeds, beside the thesis's own
-figures, with the speed-ups and the checks of issue #4."""
+figures, with the speed-ups and the checks of issue #4, and the quality table of issue #10 (our path cost
+against the thesis's, the pair's deviation from the ideal distance, the cost per metre)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,10 @@ from .core import ALGORITHMS, make_params, plan
 
 THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two-corners")
 METRICS = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost")
+#: The path's formation figures each run reports (`PlanResult.stats`), medians over the successful runs.
+QUALITY = ("max_deviation", "mean_deviation", "cost_per_metre")
+#: The cost kind of Table 6.1's path costs (eq. 6.1); a run with another cost gets no ratio against them.
+THESIS_COST = "thesis"
 
 #: Table 6.1 of the thesis: {algorithm: {map: (prepare s, total s, tree nodes, path nodes, path cost)}};
 #: a map missing from an algorithm is a "-" there (the run did not end within 10 000 nodes).
@@ -70,7 +75,7 @@ def _run(task: tuple[str, PlanParams]) -> tuple[tuple[str, str, int], dict[str, 
     if m is None:
         m = _MAPS[path] = load_map(path)
     r = plan(m, params)
-    stats = {k: r.stats[k] for k in METRICS}
+    stats = {k: r.stats[k] for k in (*METRICS, *QUALITY)}
     stats["success"] = r.success
     return (m.name, params.algorithm.value, params.seed), stats
 
@@ -128,14 +133,25 @@ def run_bench(
                 if progress:
                     progress(1)
     names = [_MAPS[p].name for p in paths]
-    summary = summarise(results, names, algorithms, seeds)
+    summary = summarise(results, names, algorithms, seeds, costs={p.algorithm.value: p.cost.value for p in base})
     summary["parameters"] = {p.algorithm.value: p.to_dict() for p in base}
     return summary
 
 
+def thesis_cost(algorithm: str, map_name: str) -> float | None:
+    """Table 6.1's path cost of ``algorithm`` on ``map_name`` (None: "-" there, or not a thesis cell)."""
+    row = THESIS_TABLE.get(algorithm, {}).get(map_name)
+    return row[METRICS.index("path_cost")] if row else None
+
+
 def summarise(
-    results: dict[tuple[str, str, int], dict[str, Any]], names: list[str], algorithms: list[str], seeds: list[int]
+    results: dict[tuple[str, str, int], dict[str, Any]],
+    names: list[str],
+    algorithms: list[str],
+    seeds: list[int],
+    costs: dict[str, str] | None = None,
 ) -> dict[str, Any]:
+    """The summary of `run_bench`; ``costs`` the cost kind of each algorithm's runs (default thesis)."""
     runs = len(seeds)
     cells = []
     for name in names:
@@ -146,11 +162,16 @@ def summarise(
             # Times and tree sizes over every run (a failed run took its time too); path figures over successes.
             for k in ("prepare_time", "total_time", "tree_nodes"):
                 cell[k] = _median([r[k] for r in rs])
-            for k in ("path_nodes", "path_cost"):
+            for k in ("path_nodes", "path_cost", *QUALITY):
                 cell[k] = _median([r[k] for r in ok])
             thesis = THESIS_TABLE.get(a, {}).get(name)
             cell["thesis"] = dict(zip(METRICS, thesis)) if thesis else None
             cell["speedup"] = thesis[1] / cell["total_time"] if thesis and cell["total_time"] else None
+            # Our median path cost over the thesis's (below 1: cheaper), for eq. 6.1 costs only.
+            cell["cost"] = (costs or {}).get(a, THESIS_COST)
+            reference = thesis_cost(a, name)
+            comparable = cell["cost"] == THESIS_COST and reference is not None and cell["path_cost"] is not None
+            cell["cost_ratio"] = cell["path_cost"] / reference if comparable else None
             cells.append(cell)
     speedups = [c["speedup"] for c in cells if c["speedup"]]
     summary: dict[str, Any] = {
@@ -247,3 +268,53 @@ def format_table(summary: dict[str, Any]) -> str:
             f"its median tree {chk['tree_ratio']:.2f}x RRT-Path's"
         )
     return "\n".join(lines).rstrip()
+
+
+def format_quality_table(summary: dict[str, Any]) -> str:
+    """One row per (planner, map): our median path cost, Table 6.1's, their ratio (ours / thesis), the medians
+    of max |d − l|, mean |d − l| and the cost per metre over the successful runs, the success rate."""
+    header = (
+        "planner",
+        "map",
+        "cost",
+        "path cost",
+        "thesis",
+        "ours/thesis",
+        "max |d-l|",
+        "mean |d-l|",
+        "cost/m",
+        "success",
+    )
+    rows = []
+    for c in summary["cells"]:
+        reference = thesis_cost(c["algorithm"], c["map"])
+        if reference is not None:  # with another cost kind ours is not comparable: say what the thesis's is
+            thesis = _fmt(reference, "cost") + ("" if c["cost"] == THESIS_COST else " (eq. 6.1)")
+        elif c["map"] in THESIS_MAPS and c["algorithm"] in THESIS_TABLE:
+            thesis = "failed"  # Table 6.1's "-": the thesis's run did not end within 10 000 nodes
+        else:
+            thesis = "-"
+        rows.append(
+            (
+                c["algorithm"],
+                c["map"],
+                c["cost"],
+                _fmt(c["path_cost"], "cost"),
+                thesis,
+                "-" if c["cost_ratio"] is None else f"{c['cost_ratio']:.3g}",
+                "-" if c["max_deviation"] is None else f"{c['max_deviation']:.3f} m",
+                "-" if c["mean_deviation"] is None else f"{c['mean_deviation']:.3f} m",
+                _fmt(c["cost_per_metre"], "cost"),
+                f"{c['success_rate'] * 100:.0f}%",
+            )
+        )
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    left = 3  # planner, map and cost kind left-aligned; numbers right-aligned
+
+    def line(cells: tuple[str, ...]) -> str:
+        parts = [f"{v:<{w}}" if i < left else f"{v:>{w}}" for i, (v, w) in enumerate(zip(cells, widths))]
+        return "  ".join(parts).rstrip()
+
+    lines = [f"path quality: medians over the successful runs of {summary['runs']} seeds (thesis: Table 6.1)"]
+    lines += [line(header)] + [line(r) for r in rows]
+    return "\n".join(lines)

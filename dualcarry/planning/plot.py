@@ -44,8 +44,8 @@ def _title(result: PlanResult, flown: np.ndarray, smoothed: bool, duration: floa
     which = "smoothed path (flown)" if smoothed else "path (flown, not smoothed)"
     figures = (
         f"{which}: {len(flown)} nodes, summed UAV length {summed_length(flown):.1f} m, "
-        f"integrated cost {integrated_cost(flown, ideal):.1f}, max |d - l| {max_deviation(flown, ideal):.2f} m"
-        + (f", {duration:.1f} s" if duration is not None else "")
+        f"integrated cost {integrated_cost(flown, ideal, result.parameters.cost):.1f}, "
+        f"max |d - l| {max_deviation(flown, ideal):.2f} m" + (f", {duration:.1f} s" if duration is not None else "")
     )
     return f"{head}\n{figures}"
 

@@ -80,7 +80,7 @@ def finish_plan(
         return doc
     doc.smoothed_path = None
     if smooth:
-        result = smooth_path(m, doc.path, seed=doc.seed if seed is None else seed)
+        result = smooth_path(m, doc.path, seed=doc.seed if seed is None else seed, cost=doc.parameters.cost)
         doc.smoothed_path = result.path
         doc.extra["smoothing"] = result.stats
     flight = m.flight if dt is None else replace(m.flight, dt=dt)

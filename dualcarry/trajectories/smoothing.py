@@ -11,11 +11,11 @@ nodes) by the straight 4-D segment between them. It is kept only when
   deviation from the ideal distance above the planner's path's (see `max_deviation`).
 
 Cost of a path whose node count changes: the sum of node costs (the planner's ``path_cost``, Table 6.1) is not
-comparable between paths with different node counts, so the path's cost here is the thesis's configuration
-cost c(q) = ((d − l)·10)⁴ (eq. 6.1) integrated along the path, ``∫ c(q(σ)) dσ``, with σ the mean of the two
-UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). Each segment is integrated
-by Gauss–Legendre quadrature on pieces no longer than 0.5 m of change of the UAV-to-UAV vector. The largest
-deviation ``max |d − l|`` along a segment is exact: d is the norm of an affine function of the segment
+comparable between paths with different node counts, so the path's cost here is the plan's configuration cost
+(``PlanParams.cost``: eq. 6.1 by default) integrated along the path, ``∫ c(q(σ)) dσ``, with σ the mean of the two
+UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D), computed by the core
+(`planning::quality::segment_integrated_cost`, the integral of the plan's ``cost_per_metre`` statistic too). The
+largest deviation ``max |d − l|`` along a segment is exact: d is the norm of an affine function of the segment
 parameter, convex, so its maximum sits at an end and its minimum has a closed form.
 """
 
@@ -33,16 +33,14 @@ from .paths import as_path, drop_repeats
 if TYPE_CHECKING:
     from ..maps import Map
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
-_GL_X = (_GL_X + 1) / 2
-_GL_W = _GL_W / 2
-_PIECE = 0.5  # metres of change of the UAV1->UAV2 vector per quadrature piece
-_MAX_PIECES = 256
+#: A configuration cost kind: a `CostKind`, its name, or None for eq. 6.1.
+CostLike = _core.CostKind | str | None
 
 
-def config_cost(d: np.ndarray, ideal: float) -> np.ndarray:
-    """Thesis eq. 6.1 for UAV distances ``d`` (any shape), computed by the core (`planning::distance_cost`)."""
-    return np.asarray(_core.distance_cost(np.asarray(d, dtype=np.float64), float(ideal)))
+def config_cost(d: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
+    """The configuration cost ``cost`` (default eq. 6.1) of UAV distances ``d`` (any shape), by the core
+    (`planning::distance_cost`)."""
+    return np.asarray(_core.distance_cost(np.asarray(d, dtype=np.float64), float(ideal), cost))
 
 
 def uav_lengths(path: ArrayLike) -> tuple[float, float]:
@@ -57,22 +55,11 @@ def summed_length(path: ArrayLike) -> float:
     return sum(uav_lengths(path))
 
 
-def segment_costs(a: np.ndarray, b: np.ndarray, ideal: float) -> np.ndarray:
+def segment_costs(a: np.ndarray, b: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
     """Integrated cost of each straight 4-D segment a[i] -> b[i] (see module docstring)."""
-    a, b = np.atleast_2d(a), np.atleast_2d(b)
-    r0 = a[:, 2:4] - a[:, 0:2]
-    dr = (b[:, 2:4] - b[:, 0:2]) - r0
-    weight = (np.hypot(*(b[:, 0:2] - a[:, 0:2]).T) + np.hypot(*(b[:, 2:4] - a[:, 2:4]).T)) / 2
-    pieces = np.clip(np.ceil(np.hypot(*dr.T) / _PIECE), 1, _MAX_PIECES).astype(np.int64)
-    seg = np.repeat(np.arange(len(a)), pieces)
-    first = np.repeat(np.cumsum(pieces) - pieces, pieces)
-    piece = np.arange(len(seg)) - first
-    n = pieces[seg].astype(np.float64)
-    lam = (piece[:, None] + _GL_X[None, :]) / n[:, None]  # (P, 8)
-    r = r0[seg][:, None, :] + lam[:, :, None] * dr[seg][:, None, :]
-    c = config_cost(np.hypot(r[..., 0], r[..., 1]), ideal)
-    per_piece = (c * _GL_W[None, :]).sum(axis=1) / n
-    return np.asarray(np.bincount(seg, weights=per_piece, minlength=len(a)) * weight)
+    a = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
+    b = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
+    return np.asarray(_core.segment_integrated_costs(a, b, float(ideal), cost))
 
 
 def segment_max_deviation(a: np.ndarray, b: np.ndarray, ideal: float) -> np.ndarray:
@@ -83,12 +70,13 @@ def segment_max_deviation(a: np.ndarray, b: np.ndarray, ideal: float) -> np.ndar
     return np.maximum(dmax - ideal, ideal - dmin)
 
 
-def integrated_cost(path: ArrayLike, ideal: float) -> float:
-    """Eq. 6.1 integrated along the path (see module docstring); not Table 6.1's ``path_cost``, the node sum."""
+def integrated_cost(path: ArrayLike, ideal: float, cost: CostLike = None) -> float:
+    """The configuration cost ``cost`` (default eq. 6.1) integrated along the path (see module docstring); not
+    Table 6.1's ``path_cost``, the node sum."""
     path = as_path(path)
     if len(path) < 2:
         return 0.0
-    return float(segment_costs(path[:-1], path[1:], ideal).sum())
+    return float(segment_costs(path[:-1], path[1:], ideal, cost).sum())
 
 
 def max_deviation(path: ArrayLike, ideal: float) -> float:
@@ -108,17 +96,25 @@ class SmoothResult:
 
 
 def smooth_path(
-    m: Map, path: ArrayLike, *, seed: int = 0, rounds: int = 200, batch: int = 48, patience: int = 25
+    m: Map,
+    path: ArrayLike,
+    *,
+    seed: int = 0,
+    rounds: int = 200,
+    batch: int = 48,
+    patience: int = 25,
+    cost: CostLike = None,
 ) -> SmoothResult:
     """Shortcut ``path`` on map ``m`` (anything with ``feasible``, ``motion_feasible`` and
-    ``formation.ideal_distance``). Deterministic for a given ``seed``; start and goal are kept exactly.
+    ``formation.ideal_distance``) without raising its integrated ``cost`` (the plan's `CostKind`; default
+    eq. 6.1). Deterministic for a given ``seed``; start and goal are kept exactly.
     Stops after ``rounds`` rounds of ``batch`` candidates, or ``patience`` rounds in a row without a gain."""
     path = drop_repeats(as_path(path).copy())
     nodes0 = len(path)
     ideal = float(m.formation.ideal_distance)
     rng = np.random.default_rng(seed)
-    cost0, dev0, len0 = integrated_cost(path, ideal), max_deviation(path, ideal), summed_length(path)
-    cost, accepted, idle, done = cost0, 0, 0, 0
+    cost0, dev0, len0 = integrated_cost(path, ideal, cost), max_deviation(path, ideal), summed_length(path)
+    best, accepted, idle, done = cost0, 0, 0, 0
     for done in range(1, rounds + 1):
         if len(path) < 3 or idle >= patience:
             done -= 1
@@ -157,9 +153,9 @@ def smooth_path(
             mid = [q[i, 0]] if lam[i, 0] > 0.0 else []
             mid += [q[i, 1]] if lam_b[i] < 1.0 else []
             trial = drop_repeats(np.vstack([head] + [np.atleast_2d(x) for x in mid] + [tail]))
-            trial_cost = integrated_cost(trial, ideal)
-            if trial_cost <= cost and summed_length(trial) < summed_length(path):
-                path, cost, gained = trial, trial_cost, True
+            trial_cost = integrated_cost(trial, ideal, cost)
+            if trial_cost <= best and summed_length(trial) < summed_length(path):
+                path, best, gained = trial, trial_cost, True
                 accepted += 1
         idle = 0 if gained else idle + 1
     len1 = summed_length(path)
@@ -173,7 +169,7 @@ def smooth_path(
         "length_after": len1,
         "length_reduction": len0 - len1,
         "integrated_cost_before": cost0,
-        "integrated_cost_after": cost,
+        "integrated_cost_after": best,
         "max_deviation_before": dev0,
         "max_deviation_after": max_deviation(path, ideal),
     }

@@ -7,6 +7,7 @@
 //! input (`&[[f64; 2]]`, object-centre points from start to goal) so that the grid layer stays a separate seam.
 
 pub mod params;
+pub mod quality;
 pub mod sampling;
 pub mod transition;
 pub mod tree;
@@ -21,6 +22,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::CoreError;
 pub use params::{Algorithm, CostKind, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
+pub use quality::{path_statistics, segment_integrated_cost, PathStatistics};
 use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer, Orientation, Region, Sample};
 use transition::TransitionTest;
 pub use transition::{config_cost, deviation_cost, distance_cost, path_cost, uav_distance};
@@ -126,13 +128,14 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost of a deviation of half the smaller distance margin (min(l − min, max − l)); for
-/// the shipped formation (3.0 m in 2.2–3.4 m) that is 0.2 m, cost 16. Nodes dearer than that are refused
-/// outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
+/// The default c_max: the cost under `kind` of a stretch (d > l, the dearer direction of an asymmetric cost) by
+/// half the smaller distance margin (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that
+/// is 0.2 m, cost 16 under both kinds (the asymmetric cost then lets the pair close in by up to 0.4 m). Nodes
+/// dearer than that are refused outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
 /// at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13× dearer than OMPL's.)
-pub fn default_c_max(problem: &Problem) -> f64 {
+pub fn default_c_max(problem: &Problem, kind: CostKind) -> f64 {
     let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
-    deviation_cost(0.5 * margin, CostKind::Thesis)
+    deviation_cost(0.5 * margin, kind)
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {
@@ -197,12 +200,13 @@ pub fn plan<S: ConfigSpace + ?Sized>(
 
     let clock = Instant::now();
     let l = problem.ideal_distance;
-    let c_max = params.c_max.unwrap_or_else(|| default_c_max(problem));
+    let cost = params.cost;
+    let c_max = params.c_max.unwrap_or_else(|| default_c_max(problem, cost));
     let mut rng = Pcg64Mcg::seed_from_u64(params.seed);
     let mut transition = TransitionTest::new(params, c_max);
     let bounds = space.bounds();
     let capacity = params.max_nodes.min(1 << 16);
-    let mut tree = Tree::new(problem.start, config_cost(&problem.start, l), capacity);
+    let mut tree = Tree::new(problem.start, config_cost(&problem.start, l, cost), capacity);
     tree.track_target(problem.goal);
 
     let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
@@ -216,7 +220,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
 
     // A start already within tolerance of the goal connects directly.
     if within_tolerance(&problem.start, &problem.goal, params.goal_tolerance) {
-        goal_node = connect_goal(space, &mut tree, 0, problem);
+        goal_node = connect_goal(space, &mut tree, 0, problem, cost);
     }
 
     if goal_node.is_none() {
@@ -276,7 +280,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 rej_still += 1;
                 continue;
             }
-            let c_new = config_cost(&q_new, l);
+            let c_new = config_cost(&q_new, l, cost);
             // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
             // check changes no outcome, only the work.
             if algorithm.uses_transition_test() && c_new > c_max {
@@ -305,7 +309,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 }
             }
             if within_tolerance(&q_new, &problem.goal, params.goal_tolerance) {
-                goal_node = connect_goal(space, &mut tree, new, problem);
+                goal_node = connect_goal(space, &mut tree, new, problem, cost);
                 if goal_node.is_some() {
                     break;
                 }
@@ -321,7 +325,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
         }
         None => (false, Vec::new()),
     };
-    let path_cost = path_cost(&path, l);
+    let path_cost = path_cost(&path, l, cost);
     let tree_parents = tree.parents().to_vec();
     Ok(PlanOutcome {
         success,
@@ -343,13 +347,19 @@ pub fn plan<S: ConfigSpace + ?Sized>(
 }
 
 /// Node `from` is within tolerance: end the path on the exact goal if that last motion is feasible.
-fn connect_goal<S: ConfigSpace + ?Sized>(space: &S, tree: &mut Tree, from: usize, problem: &Problem) -> Option<usize> {
+fn connect_goal<S: ConfigSpace + ?Sized>(
+    space: &S,
+    tree: &mut Tree,
+    from: usize,
+    problem: &Problem,
+    kind: CostKind,
+) -> Option<usize> {
     let q = *tree.node(from);
     if q == problem.goal {
         return Some(from);
     }
     if space.motion_feasible_from_feasible(&q, &problem.goal) {
-        Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance), from))
+        Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance, kind), from))
     } else {
         None
     }

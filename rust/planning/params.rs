@@ -50,6 +50,9 @@ choice_enum! {
     pub enum CostKind("cost") {
         /// Equation 6.1: c = ((d − l)·10)⁴, symmetric about the ideal distance l.
         Thesis = "thesis",
+        /// Thesis §6.3's "deviation in the direction of another UAV penalized less": eq. 6.1 for d ≥ l,
+        /// ((d − l)·5)⁴ (16× less) for d < l.
+        Asymmetric = "asymmetric",
     }
 }
 
@@ -111,6 +114,9 @@ typed_params! {
         jaillet_k: f64 = 1.0, Range::above(0.0);
         /// Jaillet test: refusals in a row before the temperature rises.
         jaillet_max_fails: u32 = 10, Range::ANY;
+        /// The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
+        /// asymmetric: closing in 16× cheaper than stretching, thesis §6.3).
+        cost: CostKind = CostKind::Thesis, Range::ANY;
     }
 }
 

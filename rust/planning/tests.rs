@@ -113,7 +113,7 @@ fn check_path(space: &BoxSpace, problem: &Problem, out: &PlanOutcome, params: &P
             assert!(m <= params.step.max(params.goal_tolerance) + 1e-9, "UAV moved {m}");
         }
     }
-    assert!((out.path_cost - path_cost(&out.path, problem.ideal_distance)).abs() < 1e-9);
+    assert!((out.path_cost - path_cost(&out.path, problem.ideal_distance, params.cost)).abs() < 1e-9);
 }
 
 #[test]
@@ -174,6 +174,27 @@ fn guided_planners_pass_the_gap_and_trrt_path_is_cheaper() {
     rrt_path.sort_by(f64::total_cmp);
     trrt_path.sort_by(f64::total_cmp);
     assert!(trrt_path[5] * 10.0 < rrt_path[5], "T-RRT-Path {trrt_path:?} vs RRT-Path {rrt_path:?}");
+}
+
+#[test]
+fn the_asymmetric_cost_steers_the_search_and_prices_the_path() {
+    let (space, problem, guide) = wall(1.6);
+    let l = problem.ideal_distance;
+    for algorithm in [Algorithm::Trrt, Algorithm::TrrtPath] {
+        let thesis = params(algorithm, 5);
+        let asymmetric = PlanParams { cost: CostKind::Asymmetric, ..thesis.clone() };
+        let (a, b) = (
+            plan(&space, &problem, Some(&guide), &thesis).unwrap(),
+            plan(&space, &problem, Some(&guide), &asymmetric).unwrap(),
+        );
+        check_path(&space, &problem, &a, &thesis);
+        check_path(&space, &problem, &b, &asymmetric);
+        assert_ne!(a.path, b.path, "{algorithm:?}: the transition test saw the same costs");
+        // Every reported cost is the plan's own kind, and the statistics agree with the planner's node sum.
+        let s = path_statistics(&b.path, l, CostKind::Asymmetric).unwrap();
+        assert!((s.path_cost - b.path_cost).abs() <= 1e-9 * (1.0 + b.path_cost));
+        assert_eq!(a.c_max, b.c_max, "c_max is a stretch's cost, the same under both kinds");
+    }
 }
 
 #[test]

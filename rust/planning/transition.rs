@@ -16,35 +16,43 @@ pub fn uav_distance(q: &Config) -> f64 {
     super::sampling::norm(q[2] - q[0], q[3] - q[1])
 }
 
-/// The configuration cost of UAV distance `d` under `kind`; `CostKind::Thesis` is equation 6.1,
-/// c = ((d − l) · 10)^4 with l the ideal distance. The one definition: the planners (through [`config_cost`]) and
-/// Python (`dualcarry._core.distance_cost`, for the smoothing's integrated cost) call it.
+/// The configuration cost of UAV distance `d` under `kind` with `ideal_distance` l: `deviation_cost(d − l, kind)`.
+/// The planners (through [`config_cost`]) and Python (`dualcarry._core.distance_cost`) call it.
 #[inline]
 pub fn distance_cost(d: f64, ideal_distance: f64, kind: CostKind) -> f64 {
     deviation_cost(d - ideal_distance, kind)
 }
 
-/// The cost of a UAV distance `deviation` metres from the ideal (signed: positive is farther) under `kind`.
+/// The cost of a UAV distance `deviation` metres from the ideal (signed: positive is farther apart) under `kind`:
+/// the one definition of every configuration cost (docs/planning.md, "Cost").
+///
+/// - `Thesis`: equation 6.1, c = ((d − l)·10)⁴, the same either way.
+/// - `Asymmetric`: thesis §6.3's second requirement, "deviation in the direction of another UAV should be
+///   penalized less than in the opposite direction": farther apart (d ≥ l) costs eq. 6.1, closer (d < l) costs
+///   ((d − l)·5)⁴, 16× less, so closing in by 2e costs what stretching by e does. Stretching past l pulls the
+///   object taut against the UAVs' thrust (and past the object's length it cannot be done at all); closing in
+///   only slackens it. Both branches and their first three derivatives meet at d = l.
 #[inline]
 pub fn deviation_cost(deviation: f64, kind: CostKind) -> f64 {
-    match kind {
-        CostKind::Thesis => {
-            let e = deviation * 10.0;
-            let e2 = e * e;
-            e2 * e2
-        }
-    }
+    let scale = match kind {
+        CostKind::Thesis => 10.0,
+        CostKind::Asymmetric if deviation >= 0.0 => 10.0,
+        CostKind::Asymmetric => 5.0,
+    };
+    let e = deviation * scale;
+    let e2 = e * e;
+    e2 * e2
 }
 
-/// Equation 6.1 for configuration `q`.
+/// The configuration cost of `q` under `kind`.
 #[inline]
-pub fn config_cost(q: &Config, ideal_distance: f64) -> f64 {
-    distance_cost(uav_distance(q), ideal_distance, CostKind::Thesis)
+pub fn config_cost(q: &Config, ideal_distance: f64, kind: CostKind) -> f64 {
+    distance_cost(uav_distance(q), ideal_distance, kind)
 }
 
 /// Path cost as in Table 6.1: the sum of the node costs.
-pub fn path_cost(path: &[Config], ideal_distance: f64) -> f64 {
-    path.iter().map(|q| config_cost(q, ideal_distance)).sum()
+pub fn path_cost(path: &[Config], ideal_distance: f64, kind: CostKind) -> f64 {
+    path.iter().map(|q| config_cost(q, ideal_distance, kind)).sum()
 }
 
 /// The transition test with its state (the temperature and, for Jaillet's test, the refusal count).
@@ -136,12 +144,35 @@ mod tests {
 
     #[test]
     fn cost_is_equation_6_1() {
+        let t = CostKind::Thesis;
         let q = [0.0, 0.0, 3.1, 0.0];
-        assert!((config_cost(&q, 3.0) - 1.0).abs() < 1e-9);
+        assert!((config_cost(&q, 3.0, t) - 1.0).abs() < 1e-9);
         let q = [0.0, 0.0, 0.0, 2.8];
-        assert!((config_cost(&q, 3.0) - 16.0).abs() < 1e-9);
-        assert_eq!(config_cost(&[0.0, 0.0, 3.0, 0.0], 3.0), 0.0);
-        assert!((path_cost(&[[0.0, 0.0, 3.1, 0.0], [0.0, 0.0, 2.8, 0.0]], 3.0) - 17.0).abs() < 1e-9);
+        assert!((config_cost(&q, 3.0, t) - 16.0).abs() < 1e-9);
+        assert_eq!(config_cost(&[0.0, 0.0, 3.0, 0.0], 3.0, t), 0.0);
+        assert!((path_cost(&[[0.0, 0.0, 3.1, 0.0], [0.0, 0.0, 2.8, 0.0]], 3.0, t) - 17.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn asymmetric_cost_is_cheaper_closer() {
+        let a = CostKind::Asymmetric;
+        // Farther apart: equation 6.1 unchanged.
+        assert!((config_cost(&[0.0, 0.0, 3.1, 0.0], 3.0, a) - 1.0).abs() < 1e-9);
+        assert!((deviation_cost(0.2, a) - 16.0).abs() < 1e-9);
+        // Closer: ((d − l)·5)⁴, 16× cheaper; a 0.2 m closing costs what a 0.1 m stretch does.
+        assert!((config_cost(&[0.0, 0.0, 0.0, 2.8], 3.0, a) - 1.0).abs() < 1e-9);
+        assert!((deviation_cost(-0.1, a) - 0.0625).abs() < 1e-12);
+        assert!((deviation_cost(-0.1, CostKind::Thesis) / deviation_cost(-0.1, a) - 16.0).abs() < 1e-9);
+        assert_eq!(deviation_cost(0.0, a), 0.0);
+        assert!((path_cost(&[[0.0, 0.0, 3.1, 0.0], [0.0, 0.0, 2.8, 0.0]], 3.0, a) - 2.0).abs() < 1e-9);
+        // Monotone away from l on both sides.
+        let mut last = 0.0;
+        for i in 1..100 {
+            let e = i as f64 * 0.01;
+            let (far, near) = (deviation_cost(e, a), deviation_cost(-e, a));
+            assert!(far > near && near > last);
+            last = near;
+        }
     }
 
     #[test]
