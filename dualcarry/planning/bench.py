@@ -270,6 +270,12 @@ def format_table(summary: dict[str, Any]) -> str:
     return "\n".join(lines).rstrip()
 
 
+def _ratio(v: float | None) -> str:
+    if v is None:
+        return "-"
+    return f"{v:,.0f}x" if v >= 100 else f"{v:.3g}x"
+
+
 def format_quality_table(summary: dict[str, Any]) -> str:
     """One row per (planner, map): our median path cost, Table 6.1's, their ratio (ours / thesis), the medians
     of max |d − l|, mean |d − l| and the cost per metre over the successful runs, the success rate."""
@@ -301,7 +307,7 @@ def format_quality_table(summary: dict[str, Any]) -> str:
                 c["cost"],
                 _fmt(c["path_cost"], "cost"),
                 thesis,
-                "-" if c["cost_ratio"] is None else f"{c['cost_ratio']:.3g}",
+                _ratio(c["cost_ratio"]),
                 "-" if c["max_deviation"] is None else f"{c['max_deviation']:.3f} m",
                 "-" if c["mean_deviation"] is None else f"{c['mean_deviation']:.3f} m",
                 _fmt(c["cost_per_metre"], "cost"),

@@ -131,8 +131,9 @@ pub struct PlanOutcome {
 /// The default c_max: the cost under `kind` of a stretch (d > l, the dearer direction of an asymmetric cost) by
 /// half the smaller distance margin (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that
 /// is 0.2 m, cost 16 under both kinds (the asymmetric cost then lets the pair close in by up to 0.4 m). Nodes
-/// dearer than that are refused outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
-/// at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13× dearer than OMPL's.)
+/// dearer than that are refused outright, whatever the temperature. (Three quarters of the margin, cost 81 there,
+/// gave paths 5–7× dearer at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13×
+/// dearer than OMPL's.)
 pub fn default_c_max(problem: &Problem, kind: CostKind) -> f64 {
     let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
     deviation_cost(0.5 * margin, kind)
