@@ -19,7 +19,8 @@ nodes and costs (over the successful runs), the success rate, and OMPL/dualcarry
 c(q) = ((d − l)·10)^4, summed two ways: over the path's own nodes (Table 6.1's definition, which depends on
 each planner's step), and over the path resampled at dualcarry's step, the same function for both: each edge
 cut into ceil(max(|Δp1|, |Δp2|) / 0.25 m) equal pieces, every resulting state counted once, start and goal
-included. The second is the comparable one.
+included. The second is comparable; so is the third, the mean of eq. 6.1 over the path interpolated every 2 cm
+(per run; the table gives its mean over the successful runs, the issue #10 figure, and its median).
 """
 
 from __future__ import annotations
@@ -60,6 +61,18 @@ def resampled_cost(path: np.ndarray, ideal: float, step: float = STEP) -> float:
         t = (np.arange(1, n + 1) / n)[:, None]
         states.append(a + t * (b - a))
     return float(cost(np.vstack(states), ideal).sum())
+
+
+def interpolated_mean_cost(path: np.ndarray, ideal: float, spacing: float = 0.02) -> float:
+    """Eq. 6.1 averaged over the path interpolated every `spacing` metres (no UAV moves more than that between
+    two states): the cost per state of the motion itself, independent of how many nodes a planner returns."""
+    states = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        w = max(math.hypot(b[0] - a[0], b[1] - a[1]), math.hypot(b[2] - a[2], b[3] - a[3]))
+        n = max(1, math.ceil(w / spacing - 1e-9))
+        t = (np.arange(1, n + 1) / n)[:, None]
+        states.append(a + t * (b - a))
+    return float(cost(np.vstack(states), ideal).mean())
 
 
 def agreement(exe: Path, m, n: int = 20000, seed: int = 7) -> tuple[int, int]:
@@ -123,6 +136,8 @@ def summary(name, runs):
         "path_nodes": median([r["path_nodes"] for r in ok]),
         "cost_nodes": median([r["path_cost_nodes"] for r in ok]),
         "cost_resampled": median([r["path_cost_resampled"] for r in ok]),
+        "mean_cost_2cm": statistics.fmean([r["mean_cost_2cm"] for r in ok]) if ok else float("nan"),
+        "median_mean_cost_2cm": median([r["mean_cost_2cm"] for r in ok]),
     }
 
 
@@ -172,6 +187,7 @@ def main() -> None:
             q = np.array(r["path"])
             assert all(m.feasible(q))  # the peer's checker agrees with dualcarry's world
             r["edges_ok"] = bool(all(m.motion_feasible(q[:-1], q[1:])))
+            r["mean_cost_2cm"] = interpolated_mean_cost(q, ideal)
 
     dc_runs = []
     for s in range(1, a.runs + 1):
@@ -182,6 +198,7 @@ def main() -> None:
                 "path_nodes": len(res.path),
                 "path_cost_nodes": float(res.stats["path_cost"]),
                 "path_cost_resampled": resampled_cost(np.asarray(res.path), ideal),
+                "mean_cost_2cm": interpolated_mean_cost(np.asarray(res.path), ideal),
             }
         dc_runs.append(row)
 
@@ -212,16 +229,21 @@ def main() -> None:
         f"edge passes dualcarry's continuous motion check: {sum(r.get('edges_ok', False) for r in ompl_runs)}"
         f" of {sum(r['success'] for r in ompl_runs)}"
     )
-    print(f"{'planner':<22}{'success':>9}{'time ms':>10}{'nodes':>8}{'cost (nodes)':>14}{'cost (0.25 m)':>15}")
+    print(
+        f"{'planner':<22}{'success':>9}{'time ms':>10}{'nodes':>8}{'cost (nodes)':>14}{'cost (0.25 m)':>15}"
+        f"{'mean c 2cm':>12}{'(median)':>10}"
+    )
     for s in (o, d):
         print(
             f"{s['planner']:<22}{s['success']:>9.0%}{s['time_ms']:>10.2f}{s['path_nodes']:>8.0f}"
-            f"{s['cost_nodes']:>14.1f}{s['cost_resampled']:>15.1f}"
+            f"{s['cost_nodes']:>14.1f}{s['cost_resampled']:>15.1f}{s['mean_cost_2cm']:>12.3f}"
+            f"{s['median_mean_cost_2cm']:>10.3f}"
         )
-    ratio = {k: (o[k] / d[k] if d[k] > 0 else float("nan")) for k in ("time_ms", "cost_resampled", "cost_nodes")}
+    keys = ("time_ms", "cost_resampled", "cost_nodes", "mean_cost_2cm")
+    ratio = {k: (o[k] / d[k] if d[k] > 0 else float("inf")) for k in keys}
     print(
         f"ratio OMPL / dualcarry: time {ratio['time_ms']:.1f}x, cost (0.25 m) {ratio['cost_resampled']:.2f}x, "
-        f"cost (nodes) {ratio['cost_nodes']:.2f}x"
+        f"cost (nodes) {ratio['cost_nodes']:.2f}x, mean cost at 2 cm {ratio['mean_cost_2cm']:.2f}x"
     )
 
 

@@ -1,10 +1,22 @@
-"""Seeded random maps for tuning and benchmarks: a 40 × 20 m room, the shipped formation, start and goal at its
-two ends, and between them poles, boxes and (often) a wall with one gap. Same seed, same map."""
+"""Seeded maps for tuning and benchmarks. Same seed (and kind), same map; start and goal always feasible.
+
+- `random_map(seed)`: a 40 × 20 m room, the shipped formation, start and goal at its two ends, and between them
+  poles, boxes and (often) a wall with one gap;
+- `generated_map(kind, seed)`, `KINDS` (issue #10: the planners are tuned on these, never on the shipped maps
+  alone): corridors with bends, narrow passages, walls with gaps, forests, rooms with doors, a door the pair must
+  turn for, a slalom, a star-shaped room and clutter, each with the shipped formation or the OMPL peer's. Every
+  kind is built so that the pair can pass (its passages are wider than the pair turned in line, with room to
+  spare), though a seed may still make a way too tight to turn in.
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
+
 import numpy as np
 
+from ..errors import InputError
 from .loader import parse_map
 from .model import Map
 
@@ -47,3 +59,268 @@ def random_map(seed: int) -> Map:
         ]
     )
     return parse_map(text, source=f"generated-{seed}")
+
+
+#: The shipped maps' formation (Table 6.1) and the OMPL peer's; each map draws one of them.
+FORMATIONS = (
+    "{ideal_distance: 3, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4}",
+    "{ideal_distance: 2.6, min_distance: 2.0, max_distance: 3.2, uav_radius: 0.3, object_width: 0.2}",
+)
+
+Rect = tuple[float, float, float, float]  # x0, y0, x1, y1
+
+
+def _rect(r: Rect) -> str:
+    x0, y0, x1, y1 = r
+    return f"  - polygon: [[{x0:.3f}, {y0:.3f}], [{x1:.3f}, {y0:.3f}], [{x1:.3f}, {y1:.3f}], [{x0:.3f}, {y1:.3f}]]"
+
+
+def _circle(x: float, y: float, r: float) -> str:
+    return f"  - circle: {{center: [{x:.3f}, {y:.3f}], radius: {r:.3f}}}"
+
+
+def _complement(width: float, height: float, free: list[Rect]) -> list[Rect]:
+    """The rectangles that fill [0, width] × [0, height] outside the union of the ``free`` rectangles (one per
+    run of uncovered cells in each column strip of the free rectangles' edges)."""
+    xs = sorted({0.0, width, *(min(max(v, 0.0), width) for r in free for v in (r[0], r[2]))})
+    ys = sorted({0.0, height, *(min(max(v, 0.0), height) for r in free for v in (r[1], r[3]))})
+    out: list[Rect] = []
+    for xa, xb in zip(xs[:-1], xs[1:]):
+        if xb - xa < 1e-9:
+            continue
+        run: float | None = None
+        for ya, yb in zip(ys[:-1], ys[1:]):
+            cx, cy = 0.5 * (xa + xb), 0.5 * (ya + yb)
+            covered = any(r[0] <= cx <= r[2] and r[1] <= cy <= r[3] for r in free)
+            if not covered and run is None:
+                run = ya
+            if covered and run is not None:
+                out.append((xa, run, xb, ya))
+                run = None
+        if run is not None:
+            out.append((xa, run, xb, height))
+    return out
+
+
+class _Spec:
+    """What a kind's builder fills in."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.formation = FORMATIONS[int(rng.integers(len(FORMATIONS)))]
+        peer = self.formation is FORMATIONS[1]
+        self.ideal = 2.6 if peer else 3.0
+        self.radius = 0.3 if peer else 0.5
+        self.border: list[tuple[float, float]] = [(0, 0), (40, 0), (40, 20), (0, 20)]
+        self.obstacles: list[str] = []
+        self.start = (4.0, 10.0, 0.0)
+        self.goal = (36.0, 10.0, 0.0)
+
+    @property
+    def needed_width(self) -> float:
+        """The pair's width turned in line with its way (docs/planning.md: max(2·uav_radius, object_width))."""
+        return 2 * self.radius
+
+    @property
+    def length(self) -> float:
+        """The pair's length at the ideal distance, UAV discs included."""
+        return self.ideal + 2 * self.radius
+
+    def yaw(self) -> float:
+        return float(self.rng.choice([0, 45, 90, 135]))
+
+
+def _corridor(s: _Spec) -> None:
+    """A corridor with two to four right-angle bends from the left end of the map to the right."""
+    rng = s.rng
+    w = rng.uniform(1.0, 1.4) * s.length
+    half = w / 2
+    legs = int(rng.integers(2, 5))
+    xs = np.sort(rng.uniform(8, 32, legs))
+    xs = np.concatenate([[0.0], xs, [40.0]])
+    y = rng.uniform(half + 1, 20 - half - 1)
+    free: list[Rect] = []
+    points = [(0.0, y)]
+    for i in range(1, len(xs)):
+        free.append((xs[i - 1] - half, y - half, xs[i] + half, y + half))
+        if i < len(xs) - 1:
+            ny = rng.uniform(half + 1, 20 - half - 1)
+            free.append((xs[i] - half, min(y, ny) - half, xs[i] + half, max(y, ny) + half))
+            y = ny
+        points.append((float(xs[i]), y))
+    s.obstacles += [_rect(r) for r in _complement(40, 20, free)]
+    s.start = (4.0, points[0][1], 0.0)
+    s.goal = (36.0, points[-1][1], 0.0)
+
+
+def _narrow(s: _Spec) -> None:
+    """One thick wall across the map with a gap barely wider than the pair's width (thesis narrow passages)."""
+    rng = s.rng
+    x = rng.uniform(14, 24)
+    thick = rng.uniform(0.5, 2.5)
+    gap = rng.uniform(1.6, 2.4) * s.needed_width
+    y = rng.uniform(4, 16 - gap)
+    s.obstacles += [_rect((x, 0, x + thick, y)), _rect((x, y + gap, x + thick, 20))]
+    s.start = (4.0, rng.uniform(5, 15), s.yaw())
+    s.goal = (36.0, rng.uniform(5, 15), s.yaw())
+
+
+def _gaps(s: _Spec) -> None:
+    """Two or three thin walls across the map, each with one gap."""
+    rng = s.rng
+    n = int(rng.integers(2, 4))
+    xs = np.linspace(10, 30, n) + rng.uniform(-2, 2, n)
+    for x in xs:
+        gap = rng.uniform(1.6, 3.0)
+        y = rng.uniform(1.5, 18.5 - gap)
+        s.obstacles += [_rect((x, 0, x + 0.4, y)), _rect((x, y + gap, x + 0.4, 20))]
+    s.start = (4.0, rng.uniform(5, 15), s.yaw())
+    s.goal = (36.0, rng.uniform(5, 15), s.yaw())
+
+
+def _forest(s: _Spec) -> None:
+    """Poles of radius 0.15-0.5 m between start and goal, at least a pair's width plus 0.6 m apart."""
+    rng = s.rng
+    poles: list[tuple[float, float, float]] = []
+    spacing = 2 * s.radius + 0.6
+    for _ in range(400):
+        if len(poles) >= int(rng.integers(25, 45)):
+            break
+        x, y, r = rng.uniform(8.5, 31.5), rng.uniform(0.5, 19.5), rng.uniform(0.15, 0.5)
+        if all(math.hypot(x - px, y - py) - r - pr >= spacing for px, py, pr in poles):
+            poles.append((x, y, r))
+    s.obstacles += [_circle(*p) for p in poles]
+    s.start = (4.0, rng.uniform(5, 15), s.yaw())
+    s.goal = (36.0, rng.uniform(5, 15), s.yaw())
+
+
+def _rooms(s: _Spec) -> None:
+    """Two rows of rooms; each inner wall has one door 1.8-2.6 m wide, start and goal in opposite rooms."""
+    rng = s.rng
+    cols = int(rng.integers(2, 4))
+    xs = np.linspace(0, 40, cols + 1)
+    t = 0.3
+    door = lambda: rng.uniform(1.8, 2.6)  # noqa: E731
+    # The horizontal wall at y = 10, cut by one door per room.
+    for a, b in zip(xs[:-1], xs[1:]):
+        w = door()
+        d0 = rng.uniform(a + 1, b - 1 - w)
+        s.obstacles += [_rect((a, 10 - t / 2, d0, 10 + t / 2)), _rect((d0 + w, 10 - t / 2, b, 10 + t / 2))]
+    for x in xs[1:-1]:
+        for y0, y1 in ((0.0, 10 - t / 2), (10 + t / 2, 20.0)):
+            w = door()
+            d0 = rng.uniform(y0 + 1, y1 - 1 - w)
+            s.obstacles += [_rect((x - t / 2, y0, x + t / 2, d0)), _rect((x - t / 2, d0 + w, x + t / 2, y1))]
+    first, last = 0.5 * (xs[0] + xs[1]), 0.5 * (xs[-2] + xs[-1])
+    lower = rng.uniform() < 0.5
+    s.start = (first, 5.0 if lower else 15.0, 0.0)
+    s.goal = (last, 15.0 if lower else 5.0, 0.0)
+
+
+def _door(s: _Spec) -> None:
+    """A wall across the map with one door near a corner: the pair, across its way at start, must turn."""
+    rng = s.rng
+    x = rng.uniform(16, 22)
+    w = s.needed_width * rng.uniform(1.5, 2.2)
+    top = rng.uniform() < 0.5
+    y0 = 20 - w - rng.uniform(0.3, 1.5) if top else rng.uniform(0.3, 1.5)
+    s.obstacles += [_rect((x, 0, x + 0.3, y0)), _rect((x, y0 + w, x + 0.3, 20))]
+    s.start = (rng.uniform(4, 8), rng.uniform(5, 15), 90.0)
+    s.goal = (rng.uniform(32, 36), rng.uniform(5, 15), 90.0)
+
+
+def _slalom(s: _Spec) -> None:
+    """Walls from the bottom and the top in turn, leaving 2.5-4 m at the other side."""
+    rng = s.rng
+    n = int(rng.integers(3, 6))
+    xs = np.linspace(9, 31, n)
+    for i, x in enumerate(xs):
+        opening = rng.uniform(1.0, 1.3) * s.length
+        if i % 2 == 0:
+            s.obstacles.append(_rect((x, 0, x + 0.4, 20 - opening)))
+        else:
+            s.obstacles.append(_rect((x, opening, x + 0.4, 20)))
+    s.start = (4.0, rng.uniform(5, 15), s.yaw())
+    s.goal = (36.0, rng.uniform(5, 15), s.yaw())
+
+
+def _star(s: _Spec) -> None:
+    """A star-shaped room (5-7 arms): start in one arm, goal in another, the walls between them in the way."""
+    rng = s.rng
+    arms = int(rng.integers(5, 8))
+    outer, inner = rng.uniform(10, 12), rng.uniform(5.5, 7)
+    c = 13.0
+    phase = rng.uniform(0, 2 * math.pi)
+    pts = []
+    for k in range(2 * arms):
+        r = outer if k % 2 == 0 else inner
+        a = phase + math.pi * k / arms
+        pts.append((c + r * math.cos(a), c + r * math.sin(a)))
+    s.border = pts
+    i, j = 0, int(rng.integers(1, arms))
+    def in_arm(k: int) -> tuple[float, float, float]:
+        a = phase + 2 * math.pi * k / arms
+        return (c + inner * math.cos(a), c + inner * math.sin(a), math.degrees(a) % 180)
+
+    s.start, s.goal = in_arm(i), in_arm(j)
+
+
+def _clutter(s: _Spec) -> None:
+    """Boxes and poles scattered between start and goal (the older `random_map`'s mix, denser)."""
+    rng = s.rng
+    for _ in range(int(rng.integers(6, 14))):
+        cx, cy = rng.uniform(9, 31), rng.uniform(1, 19)
+        if rng.uniform() < 0.4:
+            s.obstacles.append(_circle(cx, cy, rng.uniform(0.2, 1.0)))
+        else:
+            w, h, a = rng.uniform(0.5, 3.0), rng.uniform(0.5, 3.0), rng.uniform(0, np.pi)
+            corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) / 2
+            rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+            p = corners @ rot.T + [cx, cy]
+            s.obstacles.append("  - polygon: [" + ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in p) + "]")
+    s.start = (4.0, rng.uniform(5, 15), s.yaw())
+    s.goal = (36.0, rng.uniform(5, 15), s.yaw())
+
+
+BUILDERS: dict[str, Callable[[_Spec], None]] = {
+    "corridor": _corridor,
+    "narrow": _narrow,
+    "gaps": _gaps,
+    "forest": _forest,
+    "rooms": _rooms,
+    "door": _door,
+    "slalom": _slalom,
+    "star": _star,
+    "clutter": _clutter,
+}
+KINDS = tuple(BUILDERS)
+
+
+def generated_map(kind: str, seed: int) -> Map:
+    """The map of ``kind`` (one of `KINDS`) and ``seed``, named ``KIND-SEED``. A draw whose start or goal is
+    infeasible (an obstacle on it) is drawn again from the same generator, so the result is still a function
+    of (kind, seed)."""
+    if kind not in BUILDERS:
+        raise InputError(f"unknown map kind {kind!r} (known: {', '.join(KINDS)})")
+    rng = np.random.default_rng([seed, KINDS.index(kind)])
+    for _ in range(50):
+        s = _Spec(rng)
+        BUILDERS[kind](s)
+        text = "\n".join(
+            [
+                f"name: {kind}-{seed}",
+                "border: [" + ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in s.border) + "]",
+                "obstacles:" if s.obstacles else "obstacles: []",
+                *s.obstacles,
+                f"formation: {s.formation}",
+                f"start: {{x: {s.start[0]:.3f}, y: {s.start[1]:.3f}, yaw_deg: {s.start[2]:.1f}}}",
+                f"goal: {{x: {s.goal[0]:.3f}, y: {s.goal[1]:.3f}, yaw_deg: {s.goal[2]:.1f}}}",
+                "",
+            ]
+        )
+        try:
+            return parse_map(text, source=f"{kind}-{seed}")
+        except InputError as err:
+            if "infeasible" not in str(err):
+                raise
+    raise InputError(f"{kind}-{seed}: no feasible start and goal in 50 draws")

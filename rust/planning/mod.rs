@@ -1,7 +1,9 @@
 //! The four planners of thesis chapter 6 for the carrying pair: RRT (Algorithm 1), RRT-Path (Algorithm 2),
 //! T-RRT (Algorithms 3 and 4) and T-RRT-Path (Algorithm 5), one loop with two switches (guided sampling,
-//! transition test). A tree node holds both UAV positions; an expansion moves each UAV at most one step
-//! toward its own target (§3.2) and every added edge passes the continuous motion check.
+//! transition test). A tree node holds both UAV positions; an expansion moves the pair as a body (its centre
+//! toward the sample's, its heading by a bounded turn, its UAV distance toward the ideal distance as far as
+//! the map allows: `sampling::steer_body`, `distance_choices`), each UAV at most one step, and every added
+//! edge passes the continuous motion check.
 //!
 //! The planners are generic over [`ConfigSpace`] (the collision world implements it); the guiding path is an
 //! input (`&[[f64; 2]]`, object-centre points from start to goal) so that the grid layer stays a separate seam.
@@ -21,7 +23,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::CoreError;
 pub use params::{Algorithm, CostKind, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
-use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer, Orientation, Region, Sample};
+use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer_body, Orientation, Region, Sample};
 use transition::TransitionTest;
 pub use transition::{config_cost, deviation_cost, distance_cost, path_cost, uav_distance};
 use tree::Tree;
@@ -261,38 +263,57 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 let hi = l + (problem.max_distance - l) * spread;
                 sample_pair(&mut rng, region, lo, hi, orientation)
             };
-            let (near, target) = match sample {
-                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal),
-                Sample::Ordered(a) => (tree.nearest(&a).0, a),
+            let (near, target, ordered) = match sample {
+                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal, true),
+                Sample::Ordered(a) => (tree.nearest(&a).0, a, true),
                 // The nearer of the two assignments, in one query of the mirrored index.
                 Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
-                    (i, false, _) => (i, a),
-                    (i, true, _) => (i, b),
+                    (i, false, _) => (i, a, false),
+                    (i, true, _) => (i, b, false),
                 },
             };
             let q_near = *tree.node(near);
-            let q_new = steer(&q_near, &target, params.step);
-            if q_new == q_near {
-                rej_still += 1;
-                continue;
+            let mut expansion = Expansion::NoMotion;
+            for d in distance_choices(l, uav_distance(&q_near), uav_distance(&target)) {
+                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
+                if q_new == q_near {
+                    continue;
+                }
+                let c_new = config_cost(&q_new, l);
+                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
+                // check changes no outcome, only the work. The later choices lie no nearer l than this one.
+                if algorithm.uses_transition_test() && c_new > c_max {
+                    expansion = Expansion::AboveCMax;
+                    break;
+                }
+                // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
+                if space.motion_feasible_from_feasible(&q_near, &q_new) {
+                    expansion = Expansion::Feasible(q_new, c_new);
+                    break;
+                }
+                expansion = Expansion::Infeasible;
             }
-            let c_new = config_cost(&q_new, l);
-            // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
-            // check changes no outcome, only the work.
-            if algorithm.uses_transition_test() && c_new > c_max {
-                rej_transition += 1;
-                continue;
-            }
-            // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
-            if !space.motion_feasible_from_feasible(&q_near, &q_new) {
-                rej_infeasible += 1;
-                continue;
-            }
-            if algorithm.uses_transition_test() && !transition.accept(tree.cost(near), c_new, &mut rng) {
+            let (q_new, c_new) = match expansion {
+                Expansion::Feasible(q, c) => (q, c),
+                Expansion::NoMotion => {
+                    rej_still += 1;
+                    continue;
+                }
+                Expansion::AboveCMax => {
+                    rej_transition += 1;
+                    continue;
+                }
+                Expansion::Infeasible => {
+                    rej_infeasible += 1;
+                    continue;
+                }
+            };
+            if algorithm.uses_transition_test() && !transition.accept(near, tree.cost(near), c_new, &mut rng) {
                 rej_transition += 1;
                 continue;
             }
             let new = tree.add(q_new, c_new, near);
+            transition.added(new, near, tree.cost(near), c_new);
 
             if algorithm.guided() {
                 let c = centre(&q_new);
@@ -339,6 +360,30 @@ pub fn plan<S: ConfigSpace + ?Sized>(
         final_temperature: transition.temperature(),
         c_max,
         plan_time,
+    })
+}
+
+/// How one expansion ended.
+enum Expansion {
+    /// Every choice of distance was the node itself (the sample coincides with it).
+    NoMotion,
+    /// The first choice that moved was dearer than c_max.
+    AboveCMax,
+    /// No choice passed the motion check.
+    Infeasible,
+    Feasible(Config, f64),
+}
+
+/// The UAV distances an expansion aims at, in order: the ideal distance `l`; then, when the map refuses that
+/// motion, halfway between the node's distance and l, the node's own distance, halfway toward the sample's
+/// distance and the sample's. So the pair keeps (or regains) the ideal distance wherever the map allows and
+/// otherwise deviates as little as the choices allow; the sample's distance keeps the whole feasible band
+/// reachable. Choices equal to an earlier one are left out.
+fn distance_choices(l: f64, node: f64, sample: f64) -> impl Iterator<Item = f64> {
+    let choices = [l, 0.5 * (l + node), node, 0.5 * (node + sample), sample];
+    (0..choices.len()).filter_map(move |i| {
+        let d = choices[i];
+        (!choices[..i].iter().any(|&e| (e - d).abs() < 1e-9)).then_some(d)
     })
 }
 

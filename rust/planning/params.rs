@@ -42,6 +42,9 @@ choice_enum! {
         /// Jaillet, Cortés and Siméon (2008): accept uphill with probability exp(−Δc/(K·T)); T falls by
         /// `temperature_ratio` after an accepted uphill move and rises by it after `max_fails` refusals in a row.
         Jaillet = "jaillet",
+        /// Algorithm 4 with one temperature per tree node: a refusal heats only the node that was blocked,
+        /// an uphill child starts at its own cost, a level or downhill one inherits its parent's temperature.
+        Local = "local",
     }
 }
 
@@ -111,6 +114,9 @@ typed_params! {
         jaillet_k: f64 = 1.0, Range::above(0.0);
         /// Jaillet test: refusals in a row before the temperature rises.
         jaillet_max_fails: u32 = 10, Range::ANY;
+        /// Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each
+        /// UAV at most `step` whatever the turn.
+        max_turn: f64 = 0.1, Range::above(0.0);
     }
 }
 

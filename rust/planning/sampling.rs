@@ -1,9 +1,17 @@
-//! Samples of the pair and the kinematic expansion of §3.2.
+//! Samples of the pair and the body expansion of the planners.
 //!
-//! A sample is an *unordered* pair of UAV targets: an object centre, an orientation in [0, π) and a UAV
-//! distance uniform in [min_distance, max_distance]. The planner assigns the two targets to the two UAVs by
-//! whichever assignment lies nearer to the tree (two nearest-neighbour queries), so a sample never asks the
-//! pair to swap ends. The goal sample (goal bias) is the ordered goal configuration itself.
+//! A sample of the pair is an object centre, a heading and a UAV distance (uniform in
+//! [min_distance, max_distance] scaled by `sample_distance_spread`). It is *unordered* (either UAV may take
+//! either end: the planner assigns the ends by whichever assignment lies nearer to the tree, in one
+//! nearest-neighbour query of a mirrored index) or *ordered* (UAV 2 ahead along the heading: aligned guided
+//! samples and the goal). The goal sample (goal bias) is the ordered goal configuration itself.
+//!
+//! A step ([`steer_body`]) moves the pair as a body: its centre toward the sample's centre by at most one
+//! step, its heading toward the sample's by at most `max_turn`, and its UAV distance to a distance the
+//! planner chooses: the ideal distance first, and only when the map refuses that motion a distance nearer
+//! the node's or the sample's (`plan`), so in free space the pair travels at d = l exactly and deviates only
+//! where the map forces it. Each UAV moves at most one step (its straight displacement, the edge the motion
+//! check tests).
 
 use std::f64::consts::PI;
 
@@ -92,20 +100,97 @@ pub fn sample_pair(
     Sample::Unordered([a, b])
 }
 
-/// §3.2 for both UAVs at once: each UAV flies straight toward its own target, both commanded together so that
-/// they arrive at the same time; the UAV with the longer way moves `step` (or reaches its target when nearer),
-/// the other proportionally less. Each UAV thus moves at most one step toward its own target, and the pair's
-/// shape changes smoothly from the node's toward the sample's.
-#[inline]
-pub fn steer(from: &Config, target: &Config, step: f64) -> Config {
-    let m1 = norm(target[0] - from[0], target[1] - from[1]);
-    let m2 = norm(target[2] - from[2], target[3] - from[3]);
-    let longest = m1.max(m2);
-    if longest <= step {
-        return *target;
+/// A configuration seen as a body: the object's centre, the heading (UAV 1 toward UAV 2) and the UAV distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    pub centre: [f64; 2],
+    pub heading: f64,
+    pub distance: f64,
+}
+
+impl Body {
+    #[inline]
+    pub fn of(q: &Config) -> Body {
+        let (dx, dy) = (q[2] - q[0], q[3] - q[1]);
+        Body { centre: [0.5 * (q[0] + q[2]), 0.5 * (q[1] + q[3])], heading: dy.atan2(dx), distance: norm(dx, dy) }
     }
-    let f = step / longest;
-    [0, 1, 2, 3].map(|k| from[k] + (target[k] - from[k]) * f)
+
+    #[inline]
+    pub fn config(&self) -> Config {
+        let (s, c) = self.heading.sin_cos();
+        let (hx, hy) = (0.5 * self.distance * c, 0.5 * self.distance * s);
+        [self.centre[0] - hx, self.centre[1] - hy, self.centre[0] + hx, self.centre[1] + hy]
+    }
+}
+
+/// `a` wrapped into (−π, π].
+#[inline]
+fn wrap_pi(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w > PI {
+        w - 2.0 * PI
+    } else {
+        w
+    }
+}
+
+/// The longer of the two UAVs' straight displacements from `a` to `b`.
+#[inline]
+pub fn longest_uav_move(a: &Config, b: &Config) -> f64 {
+    norm(b[0] - a[0], b[1] - a[1]).max(norm(b[2] - a[2], b[3] - a[3]))
+}
+
+/// The body expansion: one step of the pair from `from` toward `target` as a rigid body whose length is
+/// steered separately. The object centre moves straight toward the target's centre by at most `step`, the
+/// heading turns toward the target's by at most `max_turn` (the shorter way; for an unordered target, whose
+/// ends may be taken either way round, modulo π, so the pair never turns more than a quarter turn toward it),
+/// and the UAV distance moves to `distance` (the caller's choice: the ideal distance first, see
+/// `plan`). All three are then scaled down together until each UAV's straight displacement (the edge the
+/// motion check tests) is at most `step`, so the pair keeps its way and turning ratio whatever limits it.
+/// Returns `from` itself when there is nothing to move.
+pub fn steer_body(from: &Config, target: &Config, ordered: bool, distance: f64, step: f64, max_turn: f64) -> Config {
+    let a = Body::of(from);
+    let t = Body::of(target);
+    let (dx, dy) = (t.centre[0] - a.centre[0], t.centre[1] - a.centre[1]);
+    let way = norm(dx, dy);
+    let shift = if way > step { step / way } else { 1.0 };
+    let (dx, dy) = (dx * shift, dy * shift);
+    let mut turn = wrap_pi(t.heading - a.heading);
+    if !ordered {
+        // The other end of the target is as good: turn toward the nearer of the two headings.
+        if turn > 0.5 * PI {
+            turn -= PI;
+        } else if turn < -0.5 * PI {
+            turn += PI;
+        }
+    }
+    let turn = turn.clamp(-max_turn, max_turn);
+    let stretch = distance - a.distance;
+    let at = |f: f64| {
+        Body {
+            centre: [a.centre[0] + dx * f, a.centre[1] + dy * f],
+            heading: a.heading + turn * f,
+            distance: a.distance + stretch * f,
+        }
+        .config()
+    };
+    // A UAV's displacement grows nearly linearly with f (a turn's chord slightly less than linearly), so
+    // rescaling by step / longest converges in a few rounds; the final guard halves until it holds.
+    let mut f = 1.0;
+    let mut q = at(f);
+    for _ in 0..8 {
+        let longest = longest_uav_move(from, &q);
+        if longest <= step {
+            return if longest == 0.0 { *from } else { q };
+        }
+        f *= step / longest * (1.0 - 1e-9);
+        q = at(f);
+    }
+    while longest_uav_move(from, &q) > step {
+        f *= 0.5;
+        q = at(f);
+    }
+    q
 }
 
 /// The guiding path resampled at arc-length `spacing` along the polyline; the first and last points are kept.
@@ -195,13 +280,43 @@ mod tests {
     use rand::SeedableRng;
 
     #[test]
-    fn steer_moves_each_uav_at_most_one_step() {
+    fn body_steps_keep_the_ideal_distance_and_each_uav_within_one_step() {
         let from = [0.0, 0.0, 3.0, 0.0];
-        let q = steer(&from, &[10.0, 0.0, 3.0, 0.1], 0.25);
-        assert!((q[0] - 0.25).abs() < 1e-12 && q[1] == 0.0, "the longer way moves one step");
-        assert!((q[3] - 0.0025).abs() < 1e-12 && q[2] == 3.0, "the shorter way moves proportionally");
-        let near = [0.1, 0.0, 3.0, 0.2];
-        assert_eq!(steer(&from, &near, 0.25), near, "targets within one step are reached");
+        // Far target, same heading, other distance: the centre moves one step, d goes to the asked distance.
+        let q = steer_body(&from, &[10.0, 1.0, 12.5, 1.0], true, 3.0, 0.25, 0.1);
+        let b = Body::of(&q);
+        assert!((b.distance - 3.0).abs() < 1e-12 && b.heading.abs() < 1e-12, "{b:?}");
+        assert!((longest_uav_move(&from, &q) - 0.25).abs() < 1e-6);
+        // Turning: the heading changes by at most max_turn, each UAV by at most one step.
+        let mut rng = Pcg64Mcg::seed_from_u64(5);
+        for _ in 0..2000 {
+            let a = Body {
+                centre: [rng.random::<f64>() * 4.0, rng.random::<f64>() * 4.0],
+                heading: (rng.random::<f64>() - 0.5) * 2.0 * PI,
+                distance: 2.2 + 1.2 * rng.random::<f64>(),
+            };
+            let t = Body {
+                centre: [rng.random::<f64>() * 4.0, rng.random::<f64>() * 4.0],
+                heading: (rng.random::<f64>() - 0.5) * 2.0 * PI,
+                distance: 2.2 + 1.2 * rng.random::<f64>(),
+            };
+            let ordered = rng.random::<f64>() < 0.5;
+            let (qa, qt) = (a.config(), t.config());
+            let q = steer_body(&qa, &qt, ordered, 3.0, 0.25, 0.1);
+            assert!(longest_uav_move(&qa, &q) <= 0.25 + 1e-12);
+            let b = Body::of(&q);
+            assert!(wrap_pi(b.heading - a.heading).abs() <= 0.1 + 1e-9);
+            // d moves toward the ideal distance, never away from it.
+            assert!((b.distance - 3.0).abs() <= (a.distance - 3.0).abs() + 1e-9);
+            let turn = wrap_pi(t.heading - a.heading);
+            let wanted = if ordered || turn.abs() <= 0.5 * PI { turn } else { wrap_pi(turn + PI) };
+            assert!(wrap_pi(b.heading - a.heading) * wanted >= -1e-12, "turned the wrong way");
+        }
+        // Unordered: the target's other end is nearer, so the pair turns the short way (−), not by +170°.
+        let t = Body { centre: [1.5, 0.0], heading: 170f64.to_radians(), distance: 3.0 }.config();
+        let b = Body::of(&steer_body(&from, &t, false, 3.0, 0.25, 0.1));
+        assert!(b.heading < 0.0 && b.heading >= -0.1 - 1e-12, "{b:?}");
+        assert_eq!(steer_body(&from, &from, true, 3.0, 0.25, 0.1), from, "nothing to move");
     }
 
     #[test]

@@ -58,6 +58,8 @@ pub struct TransitionTest {
     k: f64,
     max_fails: u32,
     fails: u32,
+    /// The local test's temperature of every tree node (index = node), the root's first.
+    node_temperature: Vec<f64>,
 }
 
 impl TransitionTest {
@@ -71,19 +73,55 @@ impl TransitionTest {
             k: params.jaillet_k,
             max_fails: params.jaillet_max_fails,
             fails: 0,
+            node_temperature: if params.transition == TransitionKind::Local {
+                vec![params.initial_temperature]
+            } else {
+                Vec::new()
+            },
         }
     }
 
+    /// The temperature (the local test: the hottest node's).
     pub fn temperature(&self) -> f64 {
-        self.temperature
+        match self.kind {
+            TransitionKind::Local => self.node_temperature.iter().copied().fold(self.floor, f64::max),
+            _ => self.temperature,
+        }
     }
 
-    /// May a node of cost `c_new` join the tree as a child of a node of cost `c_near`?
-    pub fn accept(&mut self, c_near: f64, c_new: f64, rng: &mut Pcg64Mcg) -> bool {
+    /// May a node of cost `c_new` join the tree as a child of node `near`, of cost `c_near`?
+    pub fn accept(&mut self, near: usize, c_near: f64, c_new: f64, rng: &mut Pcg64Mcg) -> bool {
         match self.kind {
             TransitionKind::Thesis => self.thesis(c_near, c_new),
             TransitionKind::Jaillet => self.jaillet(c_near, c_new, rng),
+            TransitionKind::Local => self.local(near, c_near, c_new),
         }
+    }
+
+    /// Node `child` (cost `c_child`) joined the tree under `parent` (cost `c_parent`) after `accept` said yes.
+    pub fn added(&mut self, child: usize, parent: usize, c_parent: f64, c_child: f64) {
+        if self.kind == TransitionKind::Local {
+            debug_assert_eq!(child, self.node_temperature.len());
+            // An uphill child starts as cold as its own cost (Algorithm 4's T = c_new, for this node alone);
+            // a level or downhill one inherits its parent's temperature.
+            let t = self.node_temperature[parent];
+            self.node_temperature.push(if c_child <= c_parent { t } else { c_child.max(self.floor) });
+        }
+    }
+
+    /// Algorithm 4 with one temperature per node: a refusal heats only the node that was blocked, so the
+    /// refusals where the map forces a deviation do not heat the rest of the tree, and cheap moves elsewhere
+    /// do not cool the blocked node again.
+    fn local(&mut self, near: usize, c_near: f64, c_new: f64) -> bool {
+        if c_new > self.c_max {
+            return false;
+        }
+        let t = self.node_temperature[near];
+        if c_new < c_near || c_new < t {
+            return true;
+        }
+        self.node_temperature[near] = t * self.ratio;
+        false
     }
 
     /// Algorithm 4, line by line.
@@ -149,20 +187,20 @@ mod tests {
         let params = PlanParams { initial_temperature: 1.0, min_temperature: 0.0, ..PlanParams::default() };
         let mut t = TransitionTest::new(&params, 100.0);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
-        assert!(!t.accept(0.0, 101.0, &mut rng), "above c_max");
+        assert!(!t.accept(0, 0.0, 101.0, &mut rng), "above c_max");
         assert_eq!(t.temperature(), 1.0, "c_max refusal leaves T alone");
-        assert!(t.accept(5.0, 4.0, &mut rng), "downhill");
+        assert!(t.accept(0, 5.0, 4.0, &mut rng), "downhill");
         assert_eq!(t.temperature(), 1.0);
-        assert!(t.accept(0.1, 0.5, &mut rng), "uphill below T");
+        assert!(t.accept(0, 0.1, 0.5, &mut rng), "uphill below T");
         assert_eq!(t.temperature(), 0.5, "T drops to the accepted cost");
-        assert!(!t.accept(0.1, 0.6, &mut rng), "uphill above T");
+        assert!(!t.accept(0, 0.1, 0.6, &mut rng), "uphill above T");
         assert!((t.temperature() - 0.5 * THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
         assert!((2f64.powf(0.8) - THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
         // T = 0 would never recover; the floor keeps the increase working.
-        assert!(t.accept(0.0, 0.0, &mut rng));
+        assert!(t.accept(0, 0.0, 0.0, &mut rng));
         assert_eq!(t.temperature(), MIN_TEMPERATURE);
-        assert!(t.accept(0.0, 0.0, &mut rng), "zero-cost moves stay acceptable");
-        assert!(!t.accept(0.0, 1e-6, &mut rng));
+        assert!(t.accept(0, 0.0, 0.0, &mut rng), "zero-cost moves stay acceptable");
+        assert!(!t.accept(0, 0.0, 1e-6, &mut rng));
         assert!(t.temperature() > MIN_TEMPERATURE);
     }
 
@@ -177,12 +215,40 @@ mod tests {
         };
         let mut t = TransitionTest::new(&params, 100.0);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
-        assert!(t.accept(2.0, 1.0, &mut rng));
-        assert!(!t.accept(0.0, 101.0, &mut rng));
+        assert!(t.accept(0, 2.0, 1.0, &mut rng));
+        assert!(!t.accept(0, 0.0, 101.0, &mut rng));
         // Very cold: uphill refused; the temperature rises after max_fails + 1 refusals.
         for _ in 0..3 {
-            assert!(!t.accept(0.0, 1.0, &mut rng));
+            assert!(!t.accept(0, 0.0, 1.0, &mut rng));
         }
         assert!(t.temperature() > 1e-6);
+    }
+
+    #[test]
+    fn local_test_heats_only_the_blocked_node() {
+        let params = PlanParams {
+            transition: TransitionKind::Local,
+            initial_temperature: 1.0,
+            min_temperature: 0.5,
+            ..PlanParams::default()
+        };
+        let mut t = TransitionTest::new(&params, 100.0);
+        let mut rng = Pcg64Mcg::seed_from_u64(0);
+        assert!(t.accept(0, 0.0, 0.0, &mut rng), "level move below T");
+        t.added(1, 0, 0.0, 0.0);
+        assert!(!t.accept(0, 0.0, 101.0, &mut rng), "above c_max");
+        assert!(!t.accept(1, 0.0, 2.0, &mut rng), "uphill above node 1's T");
+        assert!((t.node_temperature[1] - THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
+        assert_eq!(t.node_temperature[0], 1.0, "node 0 stays as it was");
+        assert!(!t.accept(1, 0.0, 2.0, &mut rng));
+        assert!(t.accept(1, 0.0, 2.0, &mut rng), "node 1 heated past 2 after two refusals");
+        t.added(2, 1, 0.0, 2.0);
+        assert_eq!(t.node_temperature[2], 2.0, "an uphill child starts at its own cost");
+        assert!(t.accept(2, 2.0, 1.0, &mut rng), "downhill");
+        t.added(3, 2, 2.0, 1.0);
+        assert_eq!(t.node_temperature[3], 2.0, "a downhill child inherits its parent's temperature");
+        t.added(4, 0, 0.0, 0.1);
+        assert_eq!(t.node_temperature[4], 0.5, "the floor");
+        assert!(!t.accept(0, 0.0, 1.5, &mut rng), "node 0 is still cold");
     }
 }

@@ -1,0 +1,75 @@
+"""Issue #10: the body expansion keeps the pair in formation, and T-RRT-Path plans maps nobody tuned on.
+
+The generated-map test draws fresh seeds at every run (printed on failure, so a failure can be replayed with
+`generated_map(kind, seed)`); benches/quality_bench.py gives the success rate over hundreds of such maps.
+"""
+
+from __future__ import annotations
+
+import secrets
+
+import numpy as np
+import pytest
+
+import dualcarry as dc
+from dualcarry import _core
+from dualcarry.maps.generate import KINDS, generated_map
+
+STEP = dc.PlanParams().step
+
+
+def check_path(m: dc.Map, r: dc.PlanResult, label: str) -> None:
+    """Independently of the planner: ends, nodes, every edge (exact continuous check), steps and the cost."""
+    path = np.asarray(r.path)
+    assert r.success, f"{label}: {r.reason}"
+    np.testing.assert_allclose(path[0], m.start_config, err_msg=label)
+    np.testing.assert_allclose(path[-1], m.goal_config, err_msg=label)
+    assert np.all(m.feasible(path)), label
+    assert np.all(m.motion_feasible(path[:-1], path[1:])), f"{label}: an edge fails the continuous check"
+    moves = np.maximum(np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T))
+    assert moves.max() <= STEP + 1e-9, f"{label}: a UAV moved {moves.max()} m between consecutive nodes"
+    d = np.hypot(path[:, 2] - path[:, 0], path[:, 3] - path[:, 1])
+    cost = float(np.sum(_core.distance_cost(d, m.formation.ideal_distance)))
+    assert r.stats["path_cost"] == pytest.approx(cost, rel=1e-12, abs=1e-12), label
+
+
+def test_generated_maps_are_seeded_and_feasible() -> None:
+    for kind in KINDS:
+        a, b = generated_map(kind, 3), generated_map(kind, 3)
+        assert a.name == f"{kind}-3" and a.sha256 == b.sha256
+        assert generated_map(kind, 4).sha256 != a.sha256
+        assert m_feasible_ends(a)
+    with pytest.raises(dc.InputError, match="unknown map kind"):
+        generated_map("maze", 1)
+
+
+def m_feasible_ends(m: dc.Map) -> bool:
+    return bool(np.all(m.feasible(np.array([m.start_config, m.goal_config]))))
+
+
+@pytest.mark.parametrize("kind", ["door", "slalom", "star", "fresh"])
+def test_trrt_path_plans_fresh_generated_maps_feasibly(kind: str) -> None:
+    seed = secrets.randbelow(10**9)
+    chosen = KINDS[seed % len(KINDS)] if kind == "fresh" else kind
+    m = generated_map(chosen, seed)
+    r = dc.plan(m, algorithm="trrt-path", seed=seed % 1000, max_nodes=10_000)
+    check_path(m, r, f"generated_map({chosen!r}, {seed}), plan seed {seed % 1000}")
+
+
+@pytest.mark.parametrize("algorithm", ["rrt", "rrt-path", "trrt", "trrt-path"])
+def test_free_space_is_crossed_at_the_ideal_distance(algorithm: str) -> None:
+    """Without obstacles nothing forces a deviation: every node of the path is at d = l (to rounding)."""
+    m = dc.load_map("without-obstacles")
+    r = dc.plan(m, algorithm=algorithm, seed=3)
+    check_path(m, r, algorithm)
+    path = np.asarray(r.path)
+    d = np.hypot(path[:, 2] - path[:, 0], path[:, 3] - path[:, 1])
+    assert np.abs(d - m.formation.ideal_distance).max() < 1e-9
+    assert r.stats["path_cost"] < 1e-20
+
+
+def test_shipped_paths_keep_one_step_per_uav_and_their_cost() -> None:
+    for name in ("narrow-passage-2", "two-corners"):
+        m = dc.load_map(name)
+        for algorithm in ("rrt-path", "trrt-path"):
+            check_path(m, dc.plan(m, algorithm=algorithm, seed=5), f"{name} {algorithm}")
