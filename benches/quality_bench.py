@@ -7,7 +7,7 @@
 Generated maps (`dualcarry.maps.generate.generated_map`, every kind of `KINDS`, seeds first-seed ..
 first-seed + seeds − 1): per kind and planner the success rate within `max_nodes` (10 000), the median path
 cost (eq. 6.1 summed over the path's nodes), the median of max |d − l|, the median total time and the number of
-successful paths that fail the independent check (every node feasible, every edge passing the exact continuous
+successful paths that fail the independent check (mean and 90th percentile of the cost beside) (every node feasible, every edge passing the exact continuous
 motion check of `Map.motion_feasible`, each UAV ≤ one step per edge). Then, unless --no-check, the four shipped
 Table 6.1 maps with 20 seeds each, ours against the thesis: path cost and success per planner.
 
@@ -103,6 +103,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "runs": len(rows),
         "success": len(ok) / len(rows),
         "cost": med([r["cost"] for r in ok]),
+        "mean_cost": statistics.fmean([r["cost"] for r in ok]) if ok else float("nan"),
+        "p90_cost": float(np.quantile([r["cost"] for r in ok], 0.9)) if ok else float("nan"),
         "max_dev": med([r["max_dev"] for r in ok]),
         "time_ms": 1e3 * med([r["time"] for r in rows]),
         "tree_nodes": med([r["tree_nodes"] for r in rows]),
@@ -144,14 +146,18 @@ def main() -> None:
         tasks = [((k, s), params_for(alg, a.param, s)) for alg in algorithms for k in kinds for s in seeds]
         rows = run_all(tasks, a.jobs)
         print(f"\ngenerated maps, seeds {seeds[0]}..{seeds[-1]}: medians (cost over successes, time over all runs)")
-        print(f"{'planner':<10}{'kind':<10}{'success':>9}{'cost':>10}{'max|d-l|':>10}{'time ms':>9}{'nodes':>8}{'bad':>5}")
+        print(
+            f"{'planner':<10}{'kind':<10}{'success':>9}{'cost':>10}{'mean':>10}{'p90':>10}{'max|d-l|':>10}"
+            f"{'time ms':>9}{'nodes':>8}{'bad':>5}"
+        )
         for alg in algorithms:
             mine = [r for r in rows if r["algorithm"] == alg]
             for k in [*kinds, "all"]:
                 sel = mine if k == "all" else [r for r in mine if r["kind"] == k]
                 s = summarise(sel)
                 print(
-                    f"{alg:<10}{k:<10}{s['success']:>9.1%}{s['cost']:>10.3g}{s['max_dev']:>10.3f}"
+                    f"{alg:<10}{k:<10}{s['success']:>9.1%}{s['cost']:>10.3g}{s['mean_cost']:>10.3g}"
+                    f"{s['p90_cost']:>10.3g}{s['max_dev']:>10.3f}"
                     f"{s['time_ms']:>9.2f}{s['tree_nodes']:>8.0f}{s['bad_paths']:>5}"
                 )
                 if a.show_failures and s["failed"] and k != "all":

@@ -73,3 +73,17 @@ def test_shipped_paths_keep_one_step_per_uav_and_their_cost() -> None:
         m = dc.load_map(name)
         for algorithm in ("rrt-path", "trrt-path"):
             check_path(m, dc.plan(m, algorithm=algorithm, seed=5), f"{name} {algorithm}")
+
+
+def test_where_the_map_forces_a_squeeze_trrt_path_deviates_less_than_rrt_path() -> None:
+    """Bends too tight for the pair at its ideal distance: both planners must close up somewhere; the transition
+    test keeps T-RRT-Path's deviations smaller (median over seeds, fixed maps)."""
+    costs: dict[str, list[float]] = {"rrt-path": [], "trrt-path": []}
+    for seed in range(6):
+        m = generated_map("bend", 500 + seed)
+        for algorithm in costs:
+            r = dc.plan(m, algorithm=algorithm, seed=seed)
+            check_path(m, r, f"bend-{500 + seed} {algorithm}")
+            costs[algorithm].append(r.stats["path_cost"])
+    assert max(costs["rrt-path"]) > 1, "no map forced a deviation: the test shows nothing"
+    assert np.median(costs["trrt-path"]) * 10 < np.median(costs["rrt-path"]), costs

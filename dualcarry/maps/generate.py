@@ -3,7 +3,7 @@
 - `random_map(seed)`: a 40 × 20 m room, the shipped formation, start and goal at its two ends, and between them
   poles, boxes and (often) a wall with one gap;
 - `generated_map(kind, seed)`, `KINDS` (issue #10: the planners are tuned on these, never on the shipped maps
-  alone): corridors with bends, narrow passages, walls with gaps, forests, rooms with doors, a door the pair must
+  alone): corridors with bends, bends so tight the pair must close up, narrow passages, walls with gaps, forests, rooms with doors, a door the pair must
   turn for, a slalom, a star-shaped room and clutter, each with the shipped formation or the OMPL peer's. Every
   kind is built so that the pair can pass (its passages are wider than the pair turned in line, with room to
   spare), though a seed may still make a way too tight to turn in.
@@ -130,10 +130,11 @@ class _Spec:
         return float(self.rng.choice([0, 45, 90, 135]))
 
 
-def _corridor(s: _Spec) -> None:
-    """A corridor with two to four right-angle bends from the left end of the map to the right."""
+def _corridor(s: _Spec, widths: tuple[float, float] = (1.0, 1.4)) -> None:
+    """A corridor with two to four right-angle bends from the left end of the map to the right, ``widths``
+    (as shares of the pair's length) wide."""
     rng = s.rng
-    w = rng.uniform(1.0, 1.4) * s.length
+    w = rng.uniform(*widths) * s.length
     half = w / 2
     legs = int(rng.integers(2, 5))
     xs = np.sort(rng.uniform(8, 32, legs))
@@ -151,6 +152,12 @@ def _corridor(s: _Spec) -> None:
     s.obstacles += [_rect(r) for r in _complement(40, 20, free)]
     s.start = (4.0, points[0][1], 0.0)
     s.goal = (36.0, points[-1][1], 0.0)
+
+
+def _bend(s: _Spec) -> None:
+    """A corridor whose bends are too tight for the pair at its ideal distance (0.4-0.55 of its length wide):
+    the pair must close up to turn, as in the thesis's acute corner (figure 6.3)."""
+    _corridor(s, (0.4, 0.55))
 
 
 def _narrow(s: _Spec) -> None:
@@ -284,6 +291,7 @@ def _clutter(s: _Spec) -> None:
 
 BUILDERS: dict[str, Callable[[_Spec], None]] = {
     "corridor": _corridor,
+    "bend": _bend,
     "narrow": _narrow,
     "gaps": _gaps,
     "forest": _forest,

@@ -128,13 +128,14 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost of a deviation of half the smaller distance margin (min(l − min, max − l)); for
-/// the shipped formation (3.0 m in 2.2–3.4 m) that is 0.2 m, cost 16. Nodes dearer than that are refused
-/// outright, whatever the temperature. (Three quarters of the margin, cost 81 there, gave paths 5–7× dearer
-/// at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13× dearer than OMPL's.)
+/// The default c_max: the cost at the distance limits (the farther of min and max from l; 4096 for the
+/// shipped formation, 3.0 m in 2.2–3.4 m, and 1296 for the OMPL peer's, 2.6 m in 2.0–3.2 m), so the test never
+/// refuses a deviation the map forces. The body expansion already keeps the pair at l wherever the map allows
+/// it; half the smaller margin (the default before it, 16 there) left T-RRT-Path stuck at the iteration limit
+/// on 3–7% of the generated tight bends, which need the pair closed up further (docs/planning.md).
 pub fn default_c_max(problem: &Problem) -> f64 {
-    let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
-    deviation_cost(0.5 * margin, CostKind::Thesis)
+    let margin = (problem.ideal_distance - problem.min_distance).max(problem.max_distance - problem.ideal_distance);
+    deviation_cost(margin, CostKind::Thesis)
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {
@@ -274,7 +275,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             };
             let q_near = *tree.node(near);
             let mut expansion = Expansion::NoMotion;
-            for d in distance_choices(l, uav_distance(&q_near), uav_distance(&target)) {
+            for d in distance_choices(l, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
                 let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
                 if q_new == q_near {
                     continue;
@@ -375,12 +376,14 @@ enum Expansion {
 }
 
 /// The UAV distances an expansion aims at, in order: the ideal distance `l`; then, when the map refuses that
-/// motion, halfway between the node's distance and l, the node's own distance, halfway toward the sample's
-/// distance and the sample's. So the pair keeps (or regains) the ideal distance wherever the map allows and
-/// otherwise deviates as little as the choices allow; the sample's distance keeps the whole feasible band
-/// reachable. Choices equal to an earlier one are left out.
-fn distance_choices(l: f64, node: f64, sample: f64) -> impl Iterator<Item = f64> {
-    let choices = [l, 0.5 * (l + node), node, 0.5 * (node + sample), sample];
+/// motion, halfway between the node's distance and l, the node's own distance, and the node's distance moved
+/// by at most `distance_step` toward the sample's. So the pair keeps (or regains) the ideal distance wherever
+/// the map allows and otherwise deviates a little at a time, as far as the map forces it and the transition
+/// test lets it; the sample's distance, uniform over the band, says which way. Choices equal to an earlier one
+/// are left out.
+fn distance_choices(l: f64, node: f64, sample: f64, distance_step: f64) -> impl Iterator<Item = f64> {
+    let nudged = node + (sample - node).clamp(-distance_step, distance_step);
+    let choices = [l, 0.5 * (l + node), node, nudged, sample];
     (0..choices.len()).filter_map(move |i| {
         let d = choices[i];
         (!choices[..i].iter().any(|&e| (e - d).abs() < 1e-9)).then_some(d)

@@ -107,8 +107,8 @@ typed_params! {
         min_temperature: f64 = 0.0625, Range::at_least(0.0);
         /// Temperature change ratio (thesis: 2^0.8).
         temperature_ratio: f64 = THESIS_TEMPERATURE_RATIO, Range::above(1.0);
-        /// Nodes dearer than this are refused by the transition test; None: the cost of half the smaller
-        /// distance margin (16, a 0.2 m deviation, for the shipped formation).
+        /// Nodes dearer than this are refused by the transition test; None: the cost at the distance limits
+        /// (the farther of min and max from the ideal distance: 4096 for the shipped formation).
         c_max: Option<f64> = None, Range::above(0.0);
         /// Jaillet test: cost normalisation K.
         jaillet_k: f64 = 1.0, Range::above(0.0);
@@ -117,6 +117,10 @@ typed_params! {
         /// Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each
         /// UAV at most `step` whatever the turn.
         max_turn: f64 = 0.1, Range::above(0.0);
+        /// When the map refuses the motion at the ideal distance, the UAV distance changes by at most this
+        /// (m) from its node's toward the sample's in one expansion, so the pair closes up or stretches only
+        /// as far as the map forces it.
+        distance_step: f64 = 0.05, Range::above(0.0);
     }
 }
 
@@ -171,7 +175,7 @@ mod tests {
         let err = p.set_text("max_nodes", "1").unwrap_err();
         assert_eq!(err.to_string(), "planner parameter max_nodes = 1 is out of range: allowed [2, 2147483647]");
         let err = p.set_text("transition", "metropolis").unwrap_err();
-        assert_eq!(err.to_string(), "planner parameter transition = \"metropolis\" is not one of thesis, jaillet");
+        assert_eq!(err.to_string(), "planner parameter transition = \"metropolis\" is not one of thesis, jaillet, local");
         assert!(p.set_text("step", "nan").is_err());
         assert_eq!(p.step, 0.5, "a refused value leaves the field as it was");
     }

@@ -125,7 +125,14 @@ fn every_planner_crosses_open_space() {
         let out = plan(&space, &problem, Some(&guide), &p).unwrap();
         check_path(&space, &problem, &out, &p);
         assert_eq!(out.tree_nodes.len(), out.tree_parents.len());
-        assert!(out.iterations >= out.tree_nodes.len() - 1);
+        // Every node but the root and the goal's connecting node came from one iteration (in open space the
+        // body expansion wastes none: there may be exactly that many).
+        assert!(out.iterations + 2 >= out.tree_nodes.len());
+        // Nothing forces a deviation on the way: the body expansion keeps every path node at the ideal distance.
+        for q in out.path.iter() {
+            assert!((uav_distance(q) - problem.ideal_distance).abs() < 1e-9, "{algorithm:?}: d = {}", uav_distance(q));
+        }
+        assert!(out.path_cost < 1e-20);
     }
 }
 
@@ -174,6 +181,9 @@ fn guided_planners_pass_the_gap_and_trrt_path_is_cheaper() {
     rrt_path.sort_by(f64::total_cmp);
     trrt_path.sort_by(f64::total_cmp);
     assert!(trrt_path[5] * 10.0 < rrt_path[5], "T-RRT-Path {trrt_path:?} vs RRT-Path {rrt_path:?}");
+    // The 1.6 m gap is twice as wide as the pair turned in line: nothing forces a deviation, and T-RRT-Path's
+    // paths keep the ideal distance but for a few centimetres (eq. 6.1 below 1: |d − l| < 0.1 m everywhere).
+    assert!(trrt_path[9] < 1.0, "T-RRT-Path {trrt_path:?}");
 }
 
 #[test]
