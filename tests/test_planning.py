@@ -67,8 +67,12 @@ def test_each_planner_returns_a_checked_path(maps, algorithm):
 
 def test_guided_planners_succeed_on_every_map_and_trrt_path_is_cheaper(maps):
     """Issue #4: RRT-Path and T-RRT-Path reach the goal for >= 95% of 50 seeds on every shipped map within
-    10 000 nodes; on the thesis maps T-RRT-Path's median path cost is >= 10x lower than RRT-Path's with a
-    median tree at most 2x RRT-Path's. Every returned path passes the independent check."""
+    10 000 nodes, with T-RRT-Path's median tree at most 2x RRT-Path's. Every returned path passes the
+    independent check. Issue #10: on the thesis maps T-RRT-Path's median path cost is at most half the thesis's
+    and no more than RRT-Path's (the body expansion keeps both at the ideal distance wherever the map allows, so
+    the old ">= 10x below RRT-Path's" compares two costs at rounding level, 1e-53)."""
+    from dualcarry.planning.bench import THESIS_TABLE
+
     report = []
     for name, m in maps.items():
         med = {}
@@ -86,7 +90,8 @@ def test_guided_planners_succeed_on_every_map_and_trrt_path_is_cheaper(maps):
         report.append((name, med))
         if name in THESIS_MAPS:
             (c_rrt, n_rrt), (c_trrt, n_trrt) = med["rrt-path"], med["trrt-path"]
-            assert c_rrt >= 10 * c_trrt, (name, c_rrt, c_trrt)
+            assert c_trrt <= 0.5 * THESIS_TABLE["trrt-path"][name][4], (name, c_trrt)
+            assert c_trrt <= max(c_rrt, 1e-12), (name, c_rrt, c_trrt)
             assert n_trrt <= 2 * n_rrt, (name, n_rrt, n_trrt)
 
 
@@ -140,18 +145,17 @@ def test_limits_stop_a_run_and_say_which(maps):
 
 def test_trrt_path_turns_the_pair_before_a_one_metre_gap():
     """benches/peer/gap-1m-turn.yaml: the pair starts and ends across a 1 m gap it can only pass in line.
-    The guiding index waits until the pair is turned along the guide (guide_yaw_tolerance); without that it ran
-    into the gap while the tree was still crosswise and T-RRT-Path solved 16 of 50 seeds."""
+    The guiding index waits until the pair is turned along the guide (guide_yaw_tolerance); without that, with
+    the expansion before issue #10, it ran into the gap while the tree was still crosswise and T-RRT-Path solved
+    16 of 50 seeds. The body expansion turns the pair toward the samples' heading as it goes, and solves it
+    without the yaw condition too (10 of 10), so the map no longer tells the two apart; the ends, the success
+    rate and the independent path check remain."""
     m = dc.load_map(ROOT / "benches" / "peer" / "gap-1m-turn.yaml")
     results = [dc.plan(m, algorithm="trrt-path", guide="dijkstra", seed=s) for s in range(1, 31)]
     ok = [r for r in results if r.success]
     for r in ok:
         check_path(m, r)
     assert len(ok) >= 29, {r.reason for r in results if not r.success}
-    unguarded = [
-        dc.plan(m, algorithm="trrt-path", seed=s, guide_yaw_tolerance=float("inf")).success for s in range(1, 11)
-    ]
-    assert sum(unguarded) <= 6, "the map no longer exercises the crosswise pair"
 
 
 @pytest.mark.parametrize(
