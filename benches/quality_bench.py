@@ -6,9 +6,10 @@
 
 Generated maps (`dualcarry.maps.generate.generated_map`, every kind of `KINDS`, seeds first-seed ..
 first-seed + seeds − 1): per kind and planner the success rate within `max_nodes` (10 000), the median path
-cost (eq. 6.1 summed over the path's nodes), the median of max |d − l|, the median total time and the number of
-successful paths that fail the independent check (mean and 90th percentile of the cost beside) (every node feasible, every edge passing the exact continuous
-motion check of `Map.motion_feasible`, each UAV ≤ one step per edge). Then, unless --no-check, the four shipped
+cost (eq. 6.1 summed over the path's nodes; its mean and 90th percentile beside), the median of max |d − l|,
+the median total time and the number of successful paths that fail the independent check (every node
+feasible, every edge passing the exact continuous motion check of `Map.motion_feasible`, each UAV ≤ one step
+per edge). Then, unless --no-check, the four shipped
 Table 6.1 maps with 20 seeds each, ours against the thesis: path cost and success per planner.
 
 Defaults are each planner's documented defaults; --param changes them (as `dualcarry plan --param`). Tune with
@@ -44,9 +45,7 @@ def path_problems(m: Any, path: np.ndarray, step: float, tolerance: float) -> li
     if len(path) > 1:
         if not np.all(m.motion_feasible(path[:-1], path[1:])):
             out.append("infeasible edge")
-        moves = np.maximum(
-            np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T)
-        )
+        moves = np.maximum(np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T))
         if moves.max() > max(step, tolerance) + 1e-9:
             out.append(f"a UAV moved {moves.max():.3f} m in one edge")
     return out

@@ -240,10 +240,10 @@ def main() -> None:
             f"{s['median_mean_cost_2cm']:>10.3f}"
         )
     keys = ("time_ms", "cost_resampled", "cost_nodes", "mean_cost_2cm")
-    ratio = {k: (o[k] / d[k] if d[k] > 0 else float("inf")) for k in keys}
+    ratio = {k: (f"{o[k] / d[k]:.3g}x" if d[k] > 1e-9 else "inf (ours 0 to rounding)") for k in keys}
     print(
-        f"ratio OMPL / dualcarry: time {ratio['time_ms']:.1f}x, cost (0.25 m) {ratio['cost_resampled']:.2f}x, "
-        f"cost (nodes) {ratio['cost_nodes']:.2f}x, mean cost at 2 cm {ratio['mean_cost_2cm']:.2f}x"
+        f"ratio OMPL / dualcarry: time {ratio['time_ms']}, cost (0.25 m) {ratio['cost_resampled']}, "
+        f"cost (nodes) {ratio['cost_nodes']}, mean cost at 2 cm {ratio['mean_cost_2cm']}"
     )
 
 

@@ -3,10 +3,11 @@
 - `random_map(seed)`: a 40 × 20 m room, the shipped formation, start and goal at its two ends, and between them
   poles, boxes and (often) a wall with one gap;
 - `generated_map(kind, seed)`, `KINDS` (issue #10: the planners are tuned on these, never on the shipped maps
-  alone): corridors with bends, bends so tight the pair must close up, narrow passages, walls with gaps, forests, rooms with doors, a door the pair must
-  turn for, a slalom, a star-shaped room and clutter, each with the shipped formation or the OMPL peer's. Every
-  kind is built so that the pair can pass (its passages are wider than the pair turned in line, with room to
-  spare), though a seed may still make a way too tight to turn in.
+  alone): corridors with bends, bends so tight the pair must close up, narrow passages, walls with gaps,
+  forests, rooms with doors, a door the pair must turn for, a slalom, a star-shaped room and clutter, each with
+  the shipped formation or the OMPL peer's. Every kind is built so that the pair can pass (its passages are
+  wider than the pair turned in line, with room to spare), though a seed may still make a way too tight to
+  turn in.
 """
 
 from __future__ import annotations
@@ -207,7 +208,10 @@ def _rooms(s: _Spec) -> None:
     cols = int(rng.integers(2, 4))
     xs = np.linspace(0, 40, cols + 1)
     t = 0.3
-    door = lambda: rng.uniform(1.8, 2.6)  # noqa: E731
+
+    def door() -> float:
+        return float(rng.uniform(1.8, 2.6))
+
     # The horizontal wall at y = 10, cut by one door per room.
     for a, b in zip(xs[:-1], xs[1:]):
         w = door()
@@ -265,6 +269,7 @@ def _star(s: _Spec) -> None:
         pts.append((c + r * math.cos(a), c + r * math.sin(a)))
     s.border = pts
     i, j = 0, int(rng.integers(1, arms))
+
     def in_arm(k: int) -> tuple[float, float, float]:
         a = phase + 2 * math.pi * k / arms
         return (c + inner * math.cos(a), c + inner * math.sin(a), math.degrees(a) % 180)

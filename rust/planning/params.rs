@@ -175,7 +175,10 @@ mod tests {
         let err = p.set_text("max_nodes", "1").unwrap_err();
         assert_eq!(err.to_string(), "planner parameter max_nodes = 1 is out of range: allowed [2, 2147483647]");
         let err = p.set_text("transition", "metropolis").unwrap_err();
-        assert_eq!(err.to_string(), "planner parameter transition = \"metropolis\" is not one of thesis, jaillet, local");
+        assert_eq!(
+            err.to_string(),
+            "planner parameter transition = \"metropolis\" is not one of thesis, jaillet, local"
+        );
         assert!(p.set_text("step", "nan").is_err());
         assert_eq!(p.step, 0.5, "a refused value leaves the field as it was");
     }
