@@ -167,7 +167,7 @@ def main() -> None:
         tasks = [(p, params_for(alg, a.param, s)) for alg in algorithms for p in paths for s in seeds]
         rows = run_all(tasks, a.jobs)
         print(f"\nthe check: Table 6.1 maps, {a.check_seeds} seeds, medians; ours / thesis")
-        print(f"{'planner':<10}" + "".join(f"{n:>26}" for n in THESIS_MAPS))
+        print(f"{'planner':<10}" + " | ".join(f"{n:>32}" for n in THESIS_MAPS))
         for alg in algorithms:
             cells = []
             for n in THESIS_MAPS:
@@ -175,7 +175,7 @@ def main() -> None:
                 thesis = THESIS_TABLE.get(alg, {}).get(n)
                 ref = f"{thesis[4]:.4g}" if thesis else "-"
                 cells.append(f"{s['cost']:.3g} / {ref} ({s['success']:.0%}, {s['time_ms']:.2g} ms)")
-            print(f"{alg:<10}" + "".join(f"{c:>26}" for c in cells))
+            print(f"{alg:<10}" + " | ".join(f"{c:>32}" for c in cells))
     print(f"\n({time.perf_counter() - t0:.0f} s)")
 
 
