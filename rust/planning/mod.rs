@@ -1,7 +1,9 @@
 //! The four planners of thesis chapter 6 for the carrying pair: RRT (Algorithm 1), RRT-Path (Algorithm 2),
 //! T-RRT (Algorithms 3 and 4) and T-RRT-Path (Algorithm 5), one loop with two switches (guided sampling,
-//! transition test). A tree node holds both UAV positions; an expansion moves each UAV at most one step
-//! toward its own target (§3.2) and every added edge passes the continuous motion check.
+//! transition test). A tree node holds both UAV positions; an expansion moves the pair as a body (its centre
+//! toward the sample's, its heading by a bounded turn, its UAV distance toward the ideal distance as far as
+//! the map allows: `sampling::steer_body`, `distance_choices`), each UAV at most one step, and every added
+//! edge passes the continuous motion check.
 //!
 //! The planners are generic over [`ConfigSpace`] (the collision world implements it); the guiding path is an
 //! input (`&[[f64; 2]]`, object-centre points from start to goal) so that the grid layer stays a separate seam.
@@ -23,7 +25,7 @@ use rand_pcg::Pcg64Mcg;
 use crate::CoreError;
 pub use params::{Algorithm, CostKind, PlanParams, TransitionKind, THESIS_TEMPERATURE_RATIO};
 pub use quality::{path_statistics, segment_integrated_cost, PathStatistics};
-use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer, Orientation, Region, Sample};
+use sampling::{guide_yaws, norm, resample_guide, sample_pair, steer_body, Orientation, Region, Sample};
 use transition::TransitionTest;
 pub use transition::{config_cost, deviation_cost, distance_cost, path_cost, uav_distance};
 use tree::Tree;
@@ -128,15 +130,15 @@ pub struct PlanOutcome {
     pub plan_time: f64,
 }
 
-/// The default c_max: the cost under `kind` of a stretch (d > l, the dearer direction of an asymmetric cost) by
-/// half the smaller distance margin (min(l − min, max − l)); for the shipped formation (3.0 m in 2.2–3.4 m) that
-/// is 0.2 m, cost 16 under both kinds (the asymmetric cost then lets the pair close in by up to 0.4 m). Nodes
-/// dearer than that are refused outright, whatever the temperature. (Three quarters of the margin, cost 81 there,
-/// gave paths 5–7× dearer at 5–30% less time, and 410 on the OMPL peer's 2.6 m in 2.0–3.2 m formation, paths 13×
-/// dearer than OMPL's.)
+/// The default c_max: the cost under `kind` at the distance limits (the dearer of min and max; under eq. 6.1 the
+/// farther of them from l: 4096 for the shipped formation, 3.0 m in 2.2–3.4 m, and 1296 for the OMPL peer's,
+/// 2.6 m in 2.0–3.2 m), so the test never refuses a deviation the map forces. The body expansion already keeps
+/// the pair at l wherever the map allows it; half the smaller margin (the default before it, 16 there) left
+/// T-RRT-Path stuck at the iteration limit on 3–7% of the generated tight bends, which need the pair closed up
+/// further (docs/planning.md).
 pub fn default_c_max(problem: &Problem, kind: CostKind) -> f64 {
-    let margin = (problem.ideal_distance - problem.min_distance).min(problem.max_distance - problem.ideal_distance);
-    deviation_cost(0.5 * margin, kind)
+    let l = problem.ideal_distance;
+    deviation_cost(problem.max_distance - l, kind).max(deviation_cost(problem.min_distance - l, kind))
 }
 
 fn check_problem(problem: &Problem) -> Result<(), CoreError> {
@@ -266,38 +268,57 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 let hi = l + (problem.max_distance - l) * spread;
                 sample_pair(&mut rng, region, lo, hi, orientation)
             };
-            let (near, target) = match sample {
-                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal),
-                Sample::Ordered(a) => (tree.nearest(&a).0, a),
+            let (near, target, ordered) = match sample {
+                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal, true),
+                Sample::Ordered(a) => (tree.nearest(&a).0, a, true),
                 // The nearer of the two assignments, in one query of the mirrored index.
                 Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
-                    (i, false, _) => (i, a),
-                    (i, true, _) => (i, b),
+                    (i, false, _) => (i, a, false),
+                    (i, true, _) => (i, b, false),
                 },
             };
             let q_near = *tree.node(near);
-            let q_new = steer(&q_near, &target, params.step);
-            if q_new == q_near {
-                rej_still += 1;
-                continue;
+            let mut expansion = Expansion::NoMotion;
+            for d in distance_choices(l, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
+                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
+                if q_new == q_near {
+                    continue;
+                }
+                let c_new = config_cost(&q_new, l, cost);
+                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
+                // check changes no outcome, only the work. The later choices lie no nearer l than this one.
+                if algorithm.uses_transition_test() && c_new > c_max {
+                    expansion = Expansion::AboveCMax;
+                    break;
+                }
+                // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
+                if space.motion_feasible_from_feasible(&q_near, &q_new) {
+                    expansion = Expansion::Feasible(q_new, c_new);
+                    break;
+                }
+                expansion = Expansion::Infeasible;
             }
-            let c_new = config_cost(&q_new, l, cost);
-            // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
-            // check changes no outcome, only the work.
-            if algorithm.uses_transition_test() && c_new > c_max {
-                rej_transition += 1;
-                continue;
-            }
-            // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
-            if !space.motion_feasible_from_feasible(&q_near, &q_new) {
-                rej_infeasible += 1;
-                continue;
-            }
-            if algorithm.uses_transition_test() && !transition.accept(tree.cost(near), c_new, &mut rng) {
+            let (q_new, c_new) = match expansion {
+                Expansion::Feasible(q, c) => (q, c),
+                Expansion::NoMotion => {
+                    rej_still += 1;
+                    continue;
+                }
+                Expansion::AboveCMax => {
+                    rej_transition += 1;
+                    continue;
+                }
+                Expansion::Infeasible => {
+                    rej_infeasible += 1;
+                    continue;
+                }
+            };
+            if algorithm.uses_transition_test() && !transition.accept(near, tree.cost(near), c_new, &mut rng) {
                 rej_transition += 1;
                 continue;
             }
             let new = tree.add(q_new, c_new, near);
+            transition.added(new, near, tree.cost(near), c_new);
 
             if algorithm.guided() {
                 let c = centre(&q_new);
@@ -344,6 +365,32 @@ pub fn plan<S: ConfigSpace + ?Sized>(
         final_temperature: transition.temperature(),
         c_max,
         plan_time,
+    })
+}
+
+/// How one expansion ended.
+enum Expansion {
+    /// Every choice of distance was the node itself (the sample coincides with it).
+    NoMotion,
+    /// The first choice that moved was dearer than c_max.
+    AboveCMax,
+    /// No choice passed the motion check.
+    Infeasible,
+    Feasible(Config, f64),
+}
+
+/// The UAV distances an expansion aims at, in order: the ideal distance `l`; then, when the map refuses that
+/// motion, halfway between the node's distance and l, the node's own distance, and the node's distance moved
+/// by at most `distance_step` toward the sample's. So the pair keeps (or regains) the ideal distance wherever
+/// the map allows and otherwise deviates a little at a time, as far as the map forces it and the transition
+/// test lets it; the sample's distance, uniform over the band, says which way. Choices equal to an earlier one
+/// are left out.
+fn distance_choices(l: f64, node: f64, sample: f64, distance_step: f64) -> impl Iterator<Item = f64> {
+    let nudged = node + (sample - node).clamp(-distance_step, distance_step);
+    let choices = [l, 0.5 * (l + node), node, nudged, sample];
+    (0..choices.len()).filter_map(move |i| {
+        let d = choices[i];
+        (!choices[..i].iter().any(|&e| (e - d).abs() < 1e-9)).then_some(d)
     })
 }
 
