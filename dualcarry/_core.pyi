@@ -52,6 +52,7 @@ class TransitionKind(_Choice):
     # BEGIN GENERATED TransitionKind (scripts/update_stub.py)
     THESIS: ClassVar[TransitionKind]
     JAILLET: ClassVar[TransitionKind]
+    LOCAL: ClassVar[TransitionKind]
     # END GENERATED TransitionKind
     def __init__(self, value: TransitionKind | str) -> None: ...
     @classmethod
@@ -94,6 +95,8 @@ class _PlanParamsFields(TypedDict, total=False):
     jaillet_k: float
     jaillet_max_fails: int
     cost: CostKind | str
+    max_turn: float
+    distance_step: float
     # END GENERATED fields
 
 class PlanParams:
@@ -167,7 +170,7 @@ class PlanParams:
     @property
     def transition(self) -> TransitionKind:
         """T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008). Default
-        'thesis', allowed thesis, jaillet."""
+        'thesis', allowed thesis, jaillet, local."""
     @property
     def initial_temperature(self) -> float:
         """Initial temperature of the transition test (cost units). Default 0.0625, allowed (0, inf)."""
@@ -181,8 +184,9 @@ class PlanParams:
         """Temperature change ratio (thesis: 2^0.8). Default 1.7411011265922485, allowed (1, inf)."""
     @property
     def c_max(self) -> float | None:
-        """Nodes dearer than this are refused by the transition test; None: the cost of half the smaller distance
-        margin (16, a 0.2 m deviation, for the shipped formation). Default None, allowed (0, inf) or None."""
+        """Nodes dearer than this are refused by the transition test; None: the cost at the distance limits (the
+        dearer of min and max under `cost`: 4096 for the shipped formation under eq. 6.1). Default None, allowed
+        (0, inf) or None."""
     @property
     def jaillet_k(self) -> float:
         """Jaillet test: cost normalisation K. Default 1.0, allowed (0, inf)."""
@@ -194,6 +198,15 @@ class PlanParams:
         """The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
         asymmetric: closing in 16× cheaper than stretching, thesis §6.3). Default 'thesis', allowed thesis,
         asymmetric."""
+    @property
+    def max_turn(self) -> float:
+        """Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each UAV
+        at most `step` whatever the turn. Default 0.1, allowed (0, inf)."""
+    @property
+    def distance_step(self) -> float:
+        """When the map refuses the motion at the ideal distance, the UAV distance changes by at most this (m) from
+        its node's toward the sample's in one expansion, so the pair closes up or stretches only as far as the
+        map forces it. Default 0.05, allowed (0, inf)."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...
