@@ -278,8 +278,11 @@ pub fn plan<S: ConfigSpace + ?Sized>(
                 },
             };
             let q_near = *tree.node(near);
+            // The goal sample aims at the goal's own UAV distance (a load put down closed up, say: the goal is
+            // reached only within `goal_tolerance` of each UAV's position); every other sample at l.
+            let aim = if matches!(sample, Sample::Goal) { uav_distance(&problem.goal) } else { l };
             let mut expansion = Expansion::NoMotion;
-            for d in distance_choices(l, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
+            for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
                 let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
                 if q_new == q_near {
                     continue;
@@ -379,7 +382,8 @@ enum Expansion {
     Feasible(Config, f64),
 }
 
-/// The UAV distances an expansion aims at, in order: the ideal distance `l`; then, when the map refuses that
+/// The UAV distances an expansion aims at, in order: the ideal distance `l` (the goal's distance for a goal
+/// sample); then, when the map refuses that
 /// motion, halfway between the node's distance and l, the node's own distance, and the node's distance moved
 /// by at most `distance_step` toward the sample's. So the pair keeps (or regains) the ideal distance wherever
 /// the map allows and otherwise deviates a little at a time, as far as the map forces it and the transition

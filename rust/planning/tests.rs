@@ -187,10 +187,14 @@ fn guided_planners_pass_the_gap_and_trrt_path_is_cheaper() {
 }
 
 #[test]
-fn the_asymmetric_cost_steers_the_search_and_prices_the_path() {
+fn the_asymmetric_cost_prices_the_path_and_sets_c_max() {
+    // The body expansion keeps d = l wherever the map allows, so only a deviation the problem forces tells the
+    // kinds apart: the pair puts its load down closed up, 0.6 m short of the ideal distance.
     let (space, problem, guide) = wall(1.6);
+    let problem = Problem { goal: pair(17.0, 5.0, 0.0, 2.4), ..problem };
     let l = problem.ideal_distance;
-    for algorithm in [Algorithm::Trrt, Algorithm::TrrtPath] {
+    // T-RRT-Path is left out: it does not reach a goal this far from l (docs/planning.md, "Limits").
+    for algorithm in [Algorithm::Rrt, Algorithm::RrtPath, Algorithm::Trrt] {
         let thesis = params(algorithm, 5);
         let asymmetric = PlanParams { cost: CostKind::Asymmetric, ..thesis.clone() };
         let (a, b) = (
@@ -199,11 +203,19 @@ fn the_asymmetric_cost_steers_the_search_and_prices_the_path() {
         );
         check_path(&space, &problem, &a, &thesis);
         check_path(&space, &problem, &b, &asymmetric);
-        assert_ne!(a.path, b.path, "{algorithm:?}: the transition test saw the same costs");
+        // The goal's closing in costs 16× less under the asymmetric kind, and each plan prices its path in its own.
+        assert!((a.path_cost - path_cost(&a.path, l, CostKind::Thesis)).abs() <= 1e-9 * (1.0 + a.path_cost));
+        let goal_costs = [CostKind::Thesis, CostKind::Asymmetric].map(|k| config_cost(&problem.goal, l, k));
+        assert!((goal_costs[0] - 1296.0).abs() < 1e-9 && (goal_costs[1] - 81.0).abs() < 1e-9, "{goal_costs:?}");
+        assert!(b.path_cost >= goal_costs[1] && b.path_cost < a.path_cost, "{algorithm:?}");
         // Every reported cost is the plan's own kind, and the statistics agree with the planner's node sum.
         let s = path_statistics(&b.path, l, CostKind::Asymmetric).unwrap();
         assert!((s.path_cost - b.path_cost).abs() <= 1e-9 * (1.0 + b.path_cost));
-        assert_eq!(a.c_max, b.c_max, "c_max is a stretch's cost, the same under both kinds");
+        // c_max is the cost at the dearer distance limit under each kind: 4096 (min, 0.8 m closer) under
+        // eq. 6.1, 256 (max, 0.4 m farther; min costs 256 too) under the asymmetric cost.
+        assert!((a.c_max - 4096.0).abs() < 1e-9 && (b.c_max - 256.0).abs() < 1e-9, "{} {}", a.c_max, b.c_max);
+        assert_eq!(a.c_max, default_c_max(&problem, CostKind::Thesis));
+        assert_eq!(b.c_max, default_c_max(&problem, CostKind::Asymmetric));
     }
 }
 
