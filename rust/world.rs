@@ -14,7 +14,9 @@
 //! Curved motions (`BezierMotion`, a quadratic Bézier curve in (x1, y1, x2, y2), what the trajectories' corner
 //! blends are) are checked the same way: the derivative of a quadratic Bézier is affine in the curve
 //! parameter, so every speed is largest at an end of the curve, and the UAV distance is the norm of a
-//! quadratic Bézier, whose extremes are found exactly (`BezierMotion::distance_range`).
+//! quadratic Bézier, whose extremes are found exactly (`BezierMotion::distance_range`). Motions in body
+//! coordinates (`body::BodyMotion`: centre, heading and UAV distance on a quadratic Bézier, what the
+//! trajectories fly) likewise, with the speed bound of a rotating, stretching body.
 
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::Isometry;
@@ -608,6 +610,25 @@ impl World {
         self.advance(|t| motion.at(t), motion.speed_bound(self.formation.object_width, d_min))
     }
 
+    /// Whether every configuration on the motion `motion` in body coordinates (`body::BodyMotion`: centre,
+    /// heading and UAV distance along a quadratic Bézier) is feasible, checked continuously like
+    /// `bezier_motion_feasible`: both ends, the exact UAV distance range, conservative advancement with the
+    /// motion's speed bound.
+    pub fn body_motion_feasible(&self, motion: &body::BodyMotion) -> bool {
+        let ends = [motion.start, motion.control, motion.end];
+        if !ends.iter().flatten().all(|v| v.is_finite()) {
+            return false;
+        }
+        if !(self.config_feasible(&motion.at(0.0)) && self.config_feasible(&motion.at(1.0))) {
+            return false;
+        }
+        let (d_min, d_max) = motion.distance_range();
+        if !(d_min >= self.formation.min_distance && d_max <= self.formation.max_distance) {
+            return false;
+        }
+        self.advance(|t| motion.at(t), motion.speed_bound(self.formation.object_width, d_max))
+    }
+
     /// Conservative advancement along `at(t)`, t from 0 to 1, for a motion on which no point of the pair moves
     /// faster than `speed` metres per unit t: at a configuration whose parts are `δ` away from everything, no
     /// point can reach an obstacle within the next `δ / speed` of t. The end `at(1)` is checked by the caller.
@@ -823,6 +844,7 @@ fn unit_quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
     roots
 }
 
+pub mod body;
 pub mod grid;
 #[cfg(test)]
 mod tests;

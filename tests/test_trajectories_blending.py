@@ -42,27 +42,45 @@ def along(*centres):
     return np.array([[x - 1.5, y, x + 1.5, y] for x, y in centres])
 
 
+def body_to_config(b):
+    """Configurations of body coordinates (cx, cy, θ, d), written here independently of the core."""
+    u = np.stack([np.cos(b[..., 2]), np.sin(b[..., 2])], axis=-1)
+    return np.concatenate([b[..., :2] - b[..., 3:4] / 2 * u, b[..., :2] + b[..., 3:4] / 2 * u], axis=-1)
+
+
+def curve_configs(sampled_path, n=64):
+    """Dense configurations (P, n + 1, 4) along every piece of a blended path, evaluated independently."""
+    c = sampled_path.control
+    t = np.linspace(0, 1, n + 1)[None, :, None]
+    pts = (1 - t) ** 2 * c[:, None, 0] + 2 * t * (1 - t) * c[:, None, 1] + t**2 * c[:, None, 2]
+    return body_to_config(pts) if sampled_path.geometry == "body" else pts
+
+
 def assert_checked(m, sampled, raw_path):
     """Independent checks of a blended, timed trajectory: samples and the curve pieces between them through the
-    world, finite-difference limits at rest outside, max |d − l| on the samples and on the whole curve."""
+    world, finite-difference limits at rest outside, max |d − l| on the samples and on the whole curve (densely,
+    in independent formulas) not above the raw path's (its straight 4-D segments, exact)."""
     traj = sampled.trajectory
     q = configs(traj)
     assert np.asarray(m.feasible(q)).all()
+    body = sampled.path.geometry == "body"
+    as_config = body_to_config if body else (lambda x: x)
     pieces, owner = interval_pieces(sampled)
     assert set(owner) == set(range(len(q) - 1)), "every interval between samples has its piece of curve"
     # the pieces join the samples: each interval starts at its sample and ends at the next one
     first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
     last = np.r_[first[1:] - 1, len(owner) - 1]
-    assert np.allclose(pieces[first, 0], q[owner[first]], atol=1e-12)
-    assert np.allclose(pieces[last, 2], q[owner[last] + 1], atol=1e-12)
+    assert np.allclose(as_config(pieces[first, 0]), q[owner[first]], atol=1e-12)
+    assert np.allclose(as_config(pieces[last, 2]), q[owner[last] + 1], atol=1e-12)
     # within one path piece, the checked piece is that part of the curve (its middle is the curve's), not a chord
     same = np.flatnonzero(sampled.piece[:-1] == sampled.piece[1:])
     single = first[np.isin(owner[first], same) & (np.bincount(owner, minlength=len(q))[owner[first]] == 1)]
     i = owner[single]
     middle = sampled.path.at(sampled.piece[i], (sampled.lam[i] + sampled.lam[i + 1]) / 2)
     assert len(single) > len(q) // 2
-    assert np.allclose(bezier_at(pieces[single], np.full(len(single), 0.5)), middle, atol=1e-9)
-    assert np.asarray(m.bezier_motion_feasible(pieces[:, 0], pieces[:, 1], pieces[:, 2])).all()
+    assert np.allclose(as_config(bezier_at(pieces[single], np.full(len(single), 0.5))), middle, atol=1e-9)
+    check = m.body_motion_feasible if body else m.bezier_motion_feasible
+    assert np.asarray(check(pieces[:, 0], pieces[:, 1], pieces[:, 2])).all()
     fl = m.flight
     for uav in (traj.uav1, traj.uav2):
         speed, accel = finite_differences(uav[:, :2], traj.dt)
@@ -71,9 +89,9 @@ def assert_checked(m, sampled, raw_path):
     ideal = m.formation.ideal_distance
     bound = max_deviation(raw_path, ideal)
     assert np.abs(traj.distance() - ideal).max() <= bound + 1e-9
-    c = sampled.path.control
-    d = np.asarray(m.bezier_distance_range(c[:, 0], c[:, 1], c[:, 2]))
-    assert np.maximum(d[:, 1] - ideal, ideal - d[:, 0]).max() <= bound + 1e-9
+    dense = curve_configs(sampled.path)
+    d = np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1])
+    assert np.abs(d - ideal).max() <= bound + 1e-9
     assert np.array_equal(q[0], raw_path[0]) and np.array_equal(q[-1], raw_path[-1])
 
 
@@ -116,22 +134,61 @@ def test_a_pole_inside_the_corner_shrinks_the_blend_and_the_curve_stays_feasible
     assert np.asarray(m.feasible(configs(stopped.trajectory))).all()
 
 
-def test_the_deviation_bound_shrinks_blends():
-    # a quarter turn in three chords; each chord's middle is 3·cos 15° = 2.90 m: a bound of 0.05 m leaves only
-    # blends close enough to the nodes (d = 3 there)
+def test_a_turning_pair_at_the_ideal_distance_stays_at_it():
+    # a bend in three segments, the pair turning by 30° at each node at d = 3: the straight 4-D chords of the
+    # turns bring the UAVs 10 cm closer, every body blend keeps d = 3 exactly, so none is refused
     m = open_room()
+    centres = np.array([[6.0, 10.0], [14.0, 10.0], [18.0, 12.0], [20.0, 16.0], [24.0, 15.0]])
+    yaw = np.radians([0, 0, 30, 60, 90])
+    u = np.column_stack([np.cos(yaw), np.sin(yaw)]) * 1.5
+    raw = np.column_stack([centres - u, centres + u])
+    assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
+    assert 0.1 < max_deviation(raw, 3.0) < 0.11
+    blended = blend_corners(m, raw, max_deviation=0.0)
+    assert blended.stats["corners"] == 3 and blended.stats["blended"] == 3 and blended.stats["raw"] == 0
+    dense = curve_configs(blended)
+    assert np.abs(np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1]) - 3.0).max() < 1e-12
+    sampled = plan_trajectory(m, raw)
+    assert_checked(m, sampled, raw)
+    assert np.abs(sampled.trajectory.distance() - 3.0).max() < 1e-12
+    assert slowdowns(sampled.trajectory, 1.0) == 0
+    # a pure rotation in place in three chords is one straight motion in body coordinates: no corner at all
     yaw = np.radians([0, 30, 60, 90])
-    c, s = np.cos(yaw), np.sin(yaw)
-    raw = np.column_stack([20 - 1.5 * c, 10 - 1.5 * s, 20 + 1.5 * c, 10 + 1.5 * s])
-    assert max_deviation(raw, 3.0) > 0.1
-    free = blend_corners(m, raw)
-    tight = blend_corners(m, raw, max_deviation=0.05)
-    assert free.stats["shrunk"] == 0 and tight.stats["shrunk"] == 2 and tight.stats["raw"] == 0
-    ctl = tight.control[tight.length > 0]
-    curved = np.any(np.abs(ctl[:, 0] - 2 * ctl[:, 1] + ctl[:, 2]) > 1e-12, axis=1)
-    d = np.asarray(m.bezier_distance_range(ctl[curved, 0], ctl[curved, 1], ctl[curved, 2]))
-    assert (3.0 - d[:, 0]).max() <= 0.05 * (1 + 1e-9)
-    assert_checked(m, plan_trajectory(m, raw), raw)
+    rot = np.column_stack(
+        [20 - 1.5 * np.cos(yaw), 10 - 1.5 * np.sin(yaw), 20 + 1.5 * np.cos(yaw), 10 + 1.5 * np.sin(yaw)]
+    )
+    turn = blend_corners(m, rot)
+    assert turn.stats["corners"] == 0 and slowdowns(time_optimal(turn, m.flight).trajectory, 1.0) == 0
+    assert_checked(m, plan_trajectory(m, rot), rot)
+
+
+def test_a_segment_grazing_an_obstacle_is_split_on_its_straight_motion():
+    # UAV1 turns about a pole so closely that the body motion (d = 3 throughout) hits it while the chord (d dips
+    # to 2.96, UAV1 moving straight) passes: the segment is flown on points of its chord
+    m0 = open_room()
+    a = np.array([20 - 1.5, 10.0, 20 + 1.5, 10.0])
+    yaw = np.radians(40)
+    b = np.array([21 - 1.5 * np.cos(yaw), 10 - 1.5 * np.sin(yaw), 21 + 1.5 * np.cos(yaw), 10 + 1.5 * np.sin(yaw)])
+    mid_chord = (a + b) / 2
+    from dualcarry.trajectories import body as bd
+
+    arc = bd.body_configs(bd.bodies(np.array([a, b])).mean(axis=0, keepdims=True))[0]
+    # a pole 1 cm clear of UAV1's disc beside the middle of its straight trace, on the side where the body
+    # motion's UAV1 bulges out (8.5 cm)
+    along = b[:2] - a[:2]
+    normal = np.array([-along[1], along[0]]) / np.hypot(*along)
+    normal *= np.sign(normal @ (arc[:2] - mid_chord[:2]))
+    pole = mid_chord[:2] + normal * (0.5 + 0.2 + 0.01)
+    m = open_room(f"  - circle: {{center: [{pole[0]}, {pole[1]}], radius: 0.2}}\n")
+    raw = np.array([a, b, b + [6, 0, 6, 0]])
+    assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
+    assert not m.body_motion_feasible(*bd.straight(bd.bodies(raw[:2])[:1], bd.bodies(raw[:2])[1:])[0][:, None, :])[0]
+    nodes, _ = bd.body_path(m, raw)
+    assert len(nodes) > len(raw) and np.array_equal(nodes[[0, -1]], raw[[0, -1]])
+    sampled = plan_trajectory(m, raw)
+    assert sampled.path.stats["segments_split"] > 0
+    assert_checked(m, sampled, raw)
+    assert blend_corners(m0, raw).stats["segments_split"] == 0
 
 
 def test_jerk_limit_holds_on_the_samples():

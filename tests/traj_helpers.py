@@ -8,7 +8,17 @@ from conftest import MAPS
 import dualcarry as dc
 from dualcarry.planfile import PlanDocument
 
-__all__ = ["MAPS", "POSES", "assert_flyable", "dense_cost", "finite_differences", "jittered_path", "plan_doc"]
+__all__ = [
+    "MAPS",
+    "POSES",
+    "assert_flyable",
+    "dense_body_cost",
+    "dense_cost",
+    "formation_path",
+    "finite_differences",
+    "jittered_path",
+    "plan_doc",
+]
 
 # object-centre poses (x, y, yaw_deg) that lead from start to goal on every shipped map
 POSES = {
@@ -106,6 +116,55 @@ def dense_cost(path, ideal, per_metre=200):
         total += np.trapezoid(c, dx=1.0 / n) * w
         dev = max(dev, np.abs(d - ideal).max())
     return total, dev
+
+
+def dense_body_cost(path, ideal, per_metre=200):
+    """`dense_cost` of the path flown as straight motions in body coordinates (centre, unwrapped heading and UAV
+    distance interpolated linearly; written here independently of the core): (integrated cost, max |d - l|,
+    summed UAV length)."""
+    c = (path[:, 0:2] + path[:, 2:4]) / 2
+    theta = np.unwrap(np.arctan2(path[:, 3] - path[:, 1], path[:, 2] - path[:, 0]))
+    dist = np.hypot(path[:, 2] - path[:, 0], path[:, 3] - path[:, 1])
+    total, dev, length = 0.0, 0.0, 0.0
+    for k in range(len(path) - 1):
+        n = max(8, int(np.ceil(per_metre * (np.hypot(*(c[k + 1] - c[k])) + 2 * abs(theta[k + 1] - theta[k])))))
+        lam = np.linspace(0, 1, n + 1)
+        cc = c[k] + lam[:, None] * (c[k + 1] - c[k])
+        th = theta[k] + lam * (theta[k + 1] - theta[k])
+        d = dist[k] + lam * (dist[k + 1] - dist[k])
+        u = np.column_stack([np.cos(th), np.sin(th)]) * (d / 2)[:, None]
+        step = (np.hypot(*np.diff(cc - u, axis=0).T) + np.hypot(*np.diff(cc + u, axis=0).T)) / 2
+        cost = ((d - ideal) * 10) ** 4
+        total += float(((cost[1:] + cost[:-1]) / 2 * step).sum())
+        length += 2 * float(step.sum())
+        dev = max(dev, float(np.abs(d - ideal).max()))
+    return total, dev, length
+
+
+def formation_path(m, poses, *, steps=40, jitter=0.15, seed=0) -> np.ndarray:
+    """A wobbly feasible path through ``poses`` with every node at the ideal distance (what a formation-keeping
+    planner makes): centre and heading moved at random where the straight motion from the node before stays
+    feasible, the heading turning by at most about 0.1 rad per node."""
+    rng = np.random.default_rng(seed)
+    l = m.formation.ideal_distance  # noqa: E741 (the thesis's symbol)
+    pts = []
+    for (x0, y0, a0), (x1, y1, a1) in zip(poses[:-1], poses[1:]):
+        n = max(steps, int(np.ceil(abs(np.radians(a1 - a0)) / 0.08)))
+        for s in np.linspace(0, 1, n, endpoint=False):
+            pts.append((x0 + (x1 - x0) * s, y0 + (y1 - y0) * s, a0 + (a1 - a0) * s))
+    out = [_config(*poses[0], l)]
+    for x, y, a in pts[1:]:
+        for _ in range(5):
+            q = _config(x + rng.normal() * jitter, y + rng.normal() * jitter, a + rng.normal() * jitter * 10, l)
+            if m.motion_feasible(out[-1][None], q[None])[0]:
+                break
+        else:
+            q = _config(x, y, a, l)
+        out.append(q)
+    out.append(_config(*poses[-1], l))
+    path = np.array(out)
+    assert np.asarray(m.motion_feasible(path[:-1], path[1:])).all()
+    return path
 
 
 def finite_differences(p: np.ndarray, dt: float):

@@ -142,6 +142,14 @@ class Map:
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
+    def body_motion_feasible(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
+        """(N, 4) x 3 -> (N,) bool: each motion of the pair along a quadratic Bézier in body coordinates
+        (cx, cy, θ, d: the object's centre, heading UAV1 → UAV2 and UAV distance; `dualcarry.trajectories.body`),
+        checked continuously like `motion_feasible`."""
+        return self.world.body_motion_feasible(
+            as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
+        )
+
     def bezier_distance_range(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
         """(N, 4) x 3 -> (N, 2): the exact smallest and largest UAV distance along each quadratic Bézier motion."""
         return self.world.bezier_distance_range(

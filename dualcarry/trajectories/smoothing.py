@@ -1,22 +1,28 @@
-"""Shortcutting of the 4-D path (x1, y1, x2, y2) of the two UAVs.
+"""Shortcutting of the pair's path in body coordinates (cx, cy, θ, d; see `body`).
 
-A shortcut replaces the piece of the path between two points of it (anywhere on its segments, or at its
-nodes) by the straight 4-D segment between them. It is kept only when
+The path's segments are flown as straight body motions (`body.body_path` checks each, splitting on the straight
+4-D motion the few that graze an obstacle). A shortcut replaces the piece of the path between two points of it
+(anywhere on its segments, or at its nodes) by the straight body motion between them: centre, heading and UAV
+distance interpolated linearly, so a pair at the ideal distance at both ends stays exactly at it while it
+turns. It is kept only when
 
-- the straight segment is a feasible motion (``m.motion_feasible``, checked continuously; its ends lie on
-  segments already checked, so they are feasible configurations), batched over many candidates at once;
-- it shortens the path: each UAV's trace of a straight 4-D segment is straight, so neither UAV's path gets
-  longer, and the summed UAV length must drop;
-- it does not raise the path's integrated cost (see `integrated_cost`) and does not raise the path's largest
-  deviation from the ideal distance above the planner's path's (see `max_deviation`).
+- the motion is feasible (``m.body_motion_feasible``, checked continuously; its ends lie on segments already
+  checked, so they are feasible configurations), batched over many candidates at once;
+- it turns by at most `body.MAX_TURN` (headings are unwrapped along the path, each turn taken the short way);
+- it shortens the summed UAV path length (along the curves, Gauss–Legendre);
+- it does not raise the path's integrated cost (see `body.segment_integrals`) and does not raise the path's
+  largest deviation from the ideal distance above the planner's path's: d is linear along a body motion, so
+  its deviation is its ends', which lie on the path.
 
 Cost of a path whose node count changes: the sum of node costs (the planner's ``path_cost``, Table 6.1) is not
 comparable between paths with different node counts, so the path's cost here is the thesis's configuration
 cost c(q) = ((d − l)·10)⁴ (eq. 6.1) integrated along the path, ``∫ c(q(σ)) dσ``, with σ the mean of the two
-UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). Each segment is integrated
-by Gauss–Legendre quadrature on pieces no longer than 0.5 m of change of the UAV-to-UAV vector. The largest
-deviation ``max |d − l|`` along a segment is exact: d is the norm of an affine function of the segment
-parameter, convex, so its maximum sits at an end and its minimum has a closed form.
+UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). The functions of this
+module (`integrated_cost`, `max_deviation`, `summed_length`, `uav_lengths`) measure a path the way the
+planner made it, straight motions in (x1, y1, x2, y2) (the "before" figures); `body`'s measure the body path
+(the "after" figures). The largest deviation ``max |d − l|`` along a straight 4-D segment is exact: d is the
+norm of an affine function of the segment parameter, convex, so its maximum sits at an end and its minimum has
+a closed form (the core's).
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
+from . import body as bd
 from .paths import as_path, drop_repeats
 
 if TYPE_CHECKING:
@@ -110,22 +117,25 @@ class SmoothResult:
 def smooth_path(
     m: Map, path: ArrayLike, *, seed: int = 0, rounds: int = 200, batch: int = 48, patience: int = 25
 ) -> SmoothResult:
-    """Shortcut ``path`` on map ``m`` (anything with ``feasible``, ``motion_feasible`` and
-    ``formation.ideal_distance``). Deterministic for a given ``seed``; start and goal are kept exactly.
-    Stops after ``rounds`` rounds of ``batch`` candidates, or ``patience`` rounds in a row without a gain."""
-    path = drop_repeats(as_path(path).copy())
-    nodes0 = len(path)
+    """Shortcut ``path`` on map ``m`` in body coordinates (module docstring). Deterministic for a given
+    ``seed``; start and goal are kept exactly, and so is every node that is not shortcut away. Stops after
+    ``rounds`` rounds of ``batch`` candidates, or ``patience`` rounds in a row without a gain."""
+    raw = drop_repeats(as_path(path).copy())
     ideal = float(m.formation.ideal_distance)
     rng = np.random.default_rng(seed)
-    cost0, dev0, len0 = integrated_cost(path, ideal), max_deviation(path, ideal), summed_length(path)
-    cost, accepted, idle, done = cost0, 0, 0, 0
+    cost0, dev0, len0 = integrated_cost(raw, ideal), max_deviation(raw, ideal), summed_length(raw)
+    q, b = bd.body_path(m, raw)  # the nodes (K, 4) and their body coordinates, every body motion feasible
+    splits = len(q) - len(raw)
+    body_cost0 = cost = bd.integrated_cost(b, ideal)
+    length = body_len0 = bd.summed_length(b)
+    accepted, idle, done = 0, 0, 0
     for done in range(1, rounds + 1):
-        if len(path) < 3 or idle >= patience:
+        if len(b) < 3 or idle >= patience:
             done -= 1
             break
         gained = False
-        delta = np.diff(path, axis=0)
-        seg_w = (np.hypot(delta[:, 0], delta[:, 1]) + np.hypot(delta[:, 2], delta[:, 3])) / 2
+        delta = np.diff(b, axis=0)
+        seg_w = bd.piece_uav_lengths(bd.straight(b[:-1], b[1:])).mean(axis=1)
         sig = np.concatenate([[0.0], np.cumsum(seg_w)])
         total = sig[-1]
         u = np.sort(rng.uniform(0.0, total, size=(batch, 2)), axis=1)
@@ -134,47 +144,65 @@ def smooth_path(
         u = np.where(snap, sig[nearest], u)
         k = np.clip(np.searchsorted(sig, u, side="right") - 1, 0, len(seg_w) - 1)
         lam = np.clip((u - sig[k]) / np.where(seg_w[k] > 0, seg_w[k], 1.0), 0.0, 1.0)
-        q = path[k] + lam[..., None] * delta[k]
+        p = b[k] + lam[..., None] * delta[k]  # points of the body path (lam of a straight body motion)
         ka, kb = k[:, 0], k[:, 1]
         # an end at a node's position belongs to the segment after the node for qa, before it for qb
         kb = np.where((lam[:, 1] == 0.0) & (kb > 0), kb - 1, kb)
         lam_b = np.where((lam[:, 1] == 0.0) & (k[:, 1] > 0), 1.0, lam[:, 1])
-        new_w = (np.hypot(*(q[:, 1, 0:2] - q[:, 0, 0:2]).T) + np.hypot(*(q[:, 1, 2:4] - q[:, 0, 2:4]).T)) / 2
+        new_w = bd.piece_uav_lengths(bd.straight(p[:, 0], p[:, 1])).mean(axis=1)
         gain = (u[:, 1] - u[:, 0]) - new_w
         cand = np.flatnonzero((kb > ka) & (gain > 1e-9 * max(1.0, total)))
-        if len(cand):  # the cheap test first: the collision check is what costs
-            cand = cand[segment_max_deviation(q[cand, 0], q[cand, 1], ideal) <= dev0]
+        # the cheap tests first (d is linear along a body motion: its deviation is its ends'), then the world
+        ends_dev = np.maximum(np.abs(p[cand, 0, 3] - ideal), np.abs(p[cand, 1, 3] - ideal))
+        cand = cand[(ends_dev <= dev0) & (np.abs(p[cand, 1, 2] - p[cand, 0, 2]) <= bd.MAX_TURN)]
         if len(cand):
-            cand = cand[np.asarray(m.motion_feasible(q[cand, 0], q[cand, 1]), dtype=bool)]
+            cand = cand[bd.feasible(m, bd.straight(p[cand, 0], p[cand, 1]))]
         # apply disjoint shortcuts, largest gain first, from the goal end backwards so indices stay valid
         chosen: list[int] = []
         for i in cand[np.argsort(-gain[cand], kind="stable")]:
             if all(kb[i] < ka[j] or kb[j] < ka[i] for j in chosen):
                 chosen.append(int(i))
         for i in sorted(chosen, key=lambda j: -ka[j]):
-            head = path[: ka[i] + 1]
-            tail = path[kb[i] + 1 :]
-            mid = [q[i, 0]] if lam[i, 0] > 0.0 else []
-            mid += [q[i, 1]] if lam_b[i] < 1.0 else []
-            trial = drop_repeats(np.vstack([head] + [np.atleast_2d(x) for x in mid] + [tail]))
-            trial_cost = integrated_cost(trial, ideal)
-            if trial_cost <= cost and summed_length(trial) < summed_length(path):
-                path, cost, gained = trial, trial_cost, True
+            mid = [p[i, 0]] if lam[i, 0] > 0.0 else []
+            mid += [p[i, 1]] if lam_b[i] < 1.0 else []
+            mid_b = np.array(mid).reshape(-1, 4)
+            trial_b = np.vstack([b[: ka[i] + 1], mid_b, b[kb[i] + 1 :]])
+            trial_q = np.vstack([q[: ka[i] + 1], bd.body_configs(mid_b) if len(mid_b) else mid_b, q[kb[i] + 1 :]])
+            keep = _moves(trial_q)
+            trial_b, trial_q = trial_b[keep], trial_q[keep]
+            trial_cost, trial_len = bd.integrated_cost(trial_b, ideal), bd.summed_length(trial_b)
+            if trial_cost <= cost and trial_len < length:
+                b, q, cost, length, gained = trial_b, trial_q, trial_cost, trial_len, True
                 accepted += 1
         idle = 0 if gained else idle + 1
-    len1 = summed_length(path)
     stats = {
         "seed": seed,
         "rounds": done,
         "shortcuts": accepted,
-        "nodes_before": nodes0,
-        "nodes_after": len(path),
+        "nodes_before": len(raw),
+        "nodes_after": len(q),
+        "segments_split": splits,
         "length_before": len0,
-        "length_after": len1,
-        "length_reduction": len0 - len1,
+        "length_after": length,
+        "length_reduction": len0 - length,
         "integrated_cost_before": cost0,
         "integrated_cost_after": cost,
+        "integrated_cost_body_before": body_cost0,
+        "length_body_before": body_len0,
         "max_deviation_before": dev0,
-        "max_deviation_after": max_deviation(path, ideal),
+        "max_deviation_after": bd.max_deviation(b, ideal),
     }
-    return SmoothResult(path=path, stats=stats)
+    return SmoothResult(path=q, stats=stats)
+
+
+def _moves(q: np.ndarray) -> np.ndarray:
+    """Which nodes to keep so that no node repeats the one before (`drop_repeats`'s rule), the goal kept."""
+    keep = np.ones(len(q), dtype=bool)
+    if len(q) > 1:
+        step = np.maximum(np.hypot(*(q[1:, 0:2] - q[:-1, 0:2]).T), np.hypot(*(q[1:, 2:4] - q[:-1, 2:4]).T))
+        keep[1:] = step > 1e-12
+        if not keep[-1]:  # the goal repeats the node before it: drop that node instead
+            keep[-1] = True
+            keep[np.flatnonzero(keep[:-1])[-1]] = False
+            keep[0] = True
+    return keep

@@ -50,7 +50,8 @@ from .. import _core
 from ..errors import InputError, JobFailed
 from ..maps.model import Flight
 from ..planfile import Trajectory
-from .blending import BlendedPath, bezier_at, bezier_pieces, blend_corners, polyline
+from . import body as bd
+from .blending import BlendedPath, bezier_pieces, blend_corners, body_polyline, polyline
 from .paths import as_path, drop_repeats, start_heading
 
 if TYPE_CHECKING:
@@ -122,6 +123,8 @@ def _grid(path: BlendedPath, step: float) -> tuple[np.ndarray, np.ndarray, np.nd
     """Grid points of the profile: (piece, lam, sigma) and the (N, 10) rows `_core.time_optimal` takes."""
     c = path.control
     curved = np.any(np.abs(c[:, 0] - 2 * c[:, 1] + c[:, 2]) > 1e-12, axis=1)
+    if path.geometry == "body":  # a straight body motion that turns is a curve of both UAVs
+        curved |= np.abs(c[:, 2, 2] - c[:, 0, 2]) > 1e-12
     n = np.maximum(np.where(curved, BLEND_POINTS, 2), np.ceil(path.length / step)).astype(np.int64)
     first = np.concatenate([[0], np.cumsum(n)[:-1]])
     piece = np.concatenate([np.repeat(np.arange(len(n)), n), [len(n) - 1]])
@@ -129,10 +132,7 @@ def _grid(path: BlendedPath, step: float) -> tuple[np.ndarray, np.ndarray, np.nd
     offset = np.concatenate([[0.0], np.cumsum(path.length)[:-1]])
     sigma = offset[piece] + lam * path.length[piece]
     sigma[-1] = offset[-1] + path.length[-1]
-    L = path.length[piece][:, None]
-    cp = c[piece]
-    tangent = 2 * ((1 - lam[:, None]) * (cp[:, 1] - cp[:, 0]) + lam[:, None] * (cp[:, 2] - cp[:, 1])) / L
-    curvature = 2 * (cp[:, 2] - 2 * cp[:, 1] + cp[:, 0]) / L**2
+    _, tangent, curvature = path.derivatives(piece, lam)
     cap = np.full(len(piece), np.inf)
     cap[first[1:][path.stop[:-1]]] = 0.0  # the first grid point of the piece after a raw corner
     steps = np.concatenate([np.diff(sigma), [0.0]])
@@ -182,7 +182,9 @@ def time_optimal(
         lam_s = np.minimum(lam_s, np.where(piece[j + 1] == k, lam[j + 1], 1.0))  # within the grid interval
         k[-1], lam_s[-1] = len(path.length) - 1, 1.0
         lam_s[0], k[0] = 0.0, 0
-        return np.arange(n + 1) * dt, bezier_at(path.control[k], lam_s), k, lam_s
+        q = path.at(k, lam_s)
+        q[0], q[-1] = path.start, path.end  # the exact start and goal (a body curve's ends agree to rounding)
+        return np.arange(n + 1) * dt, q, k, lam_s
 
     scale = 1.0
     for _ in range(_STRETCH_ROUNDS):
@@ -236,8 +238,9 @@ def configs(traj: Trajectory) -> np.ndarray:
 
 
 def interval_pieces(sampled: Sampled) -> tuple[np.ndarray, np.ndarray]:
-    """The path between consecutive samples as quadratic Bézier pieces (M, 3, 4), and the interval each
-    belongs to (M,): an interval that crosses junctions is one piece per path piece it touches."""
+    """The path between consecutive samples as quadratic Bézier pieces (M, 3, 4) in the path's geometry, and
+    the interval each belongs to (M,): an interval that crosses junctions is one piece per path piece it
+    touches."""
     k, lam = sampled.piece, sampled.lam
     parts: list[tuple[int, float, float]] = []
     owner: list[int] = []
@@ -264,18 +267,19 @@ def plan_trajectory(
     max_jerk: float | None = None,
     blend: bool = True,
 ) -> Sampled:
-    """Blend ``path``'s corners on map ``m`` (`blend_corners`; ``blend=False`` keeps the raw corners) and time it
-    with ``flight`` (a `dualcarry.maps.Flight`: dt, limits and altitude; the map's by default). Checks first that
-    every segment of ``path`` is a feasible motion, and at the end that every sample is a feasible configuration
-    and every piece of the path between two samples a feasible motion (the curve itself, checked continuously).
-    Raises `JobFailed` when one is not."""
+    """Blend ``path``'s corners on map ``m`` in body coordinates (`blend_corners`; ``blend=False`` keeps the raw
+    corners, the pair at rest there) and time it with ``flight`` (a `dualcarry.maps.Flight`: dt, limits and
+    altitude; the map's by default). Every segment of ``path`` is flown as its straight body motion, checked
+    first (`body.body_path`); at the end every sample is checked as a feasible configuration and every piece of
+    the path between two samples as a feasible motion (the curve itself, checked continuously). Raises
+    `JobFailed` when one is not."""
     path = drop_repeats(as_path(path))
     fl = m.flight if flight is None else flight
-    if len(path) > 1:
-        ok = np.asarray(m.motion_feasible(path[:-1], path[1:]), dtype=bool)
-        if not ok.all():
-            raise JobFailed(f"path segment {int(np.flatnonzero(~ok)[0])} is not a feasible motion on map {m.name}")
-    blended = blend_corners(m, path) if blend else polyline(path)
+    if blend:
+        blended = blend_corners(m, path)
+    else:
+        _, b = bd.body_path(m, path)
+        blended = body_polyline(b, path[[0, -1]].copy())
     sampled = time_optimal(blended, fl, heading=start_heading(path) if heading is None else heading, max_jerk=max_jerk)
     traj = sampled.trajectory
     ok = np.asarray(m.feasible(configs(traj)), dtype=bool)
@@ -284,7 +288,7 @@ def plan_trajectory(
         raise JobFailed(f"trajectory sample {j} (t = {traj.t[j]:.3f} s) is not a feasible configuration")
     pieces, owner = interval_pieces(sampled)
     if len(pieces):
-        ok = np.asarray(m.bezier_motion_feasible(pieces[:, 0], pieces[:, 1], pieces[:, 2]), dtype=bool)
+        ok = blended.feasible(m, pieces)
         if not ok.all():
             j = int(owner[np.flatnonzero(~ok)[0]])
             raise JobFailed(

@@ -1,16 +1,21 @@
 //! The core's rules for Python, vectorized: equation 6.1 (`distance_cost`), the exact UAV-distance range of a
-//! straight motion (`segment_distance_range`) and polygon area (`polygon_area`), so that no formula is written in
-//! Python again.
+//! straight motion (`segment_distance_range`), polygon area (`polygon_area`) and the pair's body coordinates
+//! (`body_configs`, `path_bodies`, `body_curve`, `body_distance_range`; `world::body`), so that no formula is
+//! written in Python again.
 
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyReadonlyArrayDyn, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
 use super::params::PyCostKind;
-use super::world::rows;
+use super::world::{body_motions, rows};
 use crate::planning::{distance_cost as cost, CostKind};
+use crate::world::body::{bodies_of_path, config_of, Body};
 use crate::world::{segment_min_distance, uav_distance, Config};
 
 fn cost_kind(kind: &Bound<'_, PyAny>) -> PyResult<CostKind> {
@@ -72,9 +77,75 @@ fn polygon_area(points: Vec<[f64; 2]>) -> f64 {
     crate::polygon::area(&points)
 }
 
+fn matrix<'py>(py: Python<'py>, rows: Vec<[f64; 4]>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows.len();
+    PyArray1::from_vec(py, rows.into_iter().flatten().collect()).reshape([n, 4])
+}
+
+/// (N, 4) body coordinates `(cx, cy, θ, d)` -> (N, 4) configurations `(x1, y1, x2, y2)` (`world::body::config_of`).
+#[pyfunction]
+fn body_configs<'py>(py: Python<'py>, body: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let b: Vec<Body> = rows(&body, "body")?;
+    matrix(py, b.iter().map(config_of).collect())
+}
+
+/// (K, 4) configurations of a path -> (K, 4) body coordinates, the headings unwrapped along the path
+/// (`world::body::bodies_of_path`).
+#[pyfunction]
+fn path_bodies<'py>(py: Python<'py>, path: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let q: Vec<Config> = rows(&path, "path")?;
+    matrix(py, bodies_of_path(&q))
+}
+
+/// Motions in body coordinates ((N, 4) start, control and end each) at parameters `t` (N,) -> (N, 3, 4): the
+/// configuration and its first and second derivatives with respect to t (`BodyMotion::derivatives`).
+#[pyfunction]
+fn body_curve<'py>(
+    py: Python<'py>,
+    start: PyReadonlyArray2<'py, f64>,
+    control: PyReadonlyArray2<'py, f64>,
+    end: PyReadonlyArray2<'py, f64>,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let motions = body_motions(&start, &control, &end)?;
+    let t: Vec<f64> = t.as_array().iter().copied().collect();
+    if t.len() != motions.len() {
+        return Err(PyValueError::new_err(format!("t has {} values for {} motions", t.len(), motions.len())));
+    }
+    let n = motions.len();
+    let flat: Vec<f64> =
+        py.detach(move || motions.iter().zip(&t).flat_map(|(m, &t)| m.derivatives(t).into_iter().flatten()).collect());
+    PyArray1::from_vec(py, flat).reshape([n, 3, 4])
+}
+
+/// Motions in body coordinates ((N, 4) start, control and end each) -> (N, 2): the exact smallest and largest
+/// UAV distance along each (`BodyMotion::distance_range`).
+#[pyfunction]
+fn body_distance_range<'py>(
+    py: Python<'py>,
+    start: PyReadonlyArray2<'py, f64>,
+    control: PyReadonlyArray2<'py, f64>,
+    end: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let motions = body_motions(&start, &control, &end)?;
+    let n = motions.len();
+    let flat: Vec<f64> = motions
+        .iter()
+        .flat_map(|m| {
+            let (lo, hi) = m.distance_range();
+            [lo, hi]
+        })
+        .collect();
+    PyArray1::from_vec(py, flat).reshape([n, 2])
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distance_cost, m)?)?;
     m.add_function(wrap_pyfunction!(segment_distance_range, m)?)?;
     m.add_function(wrap_pyfunction!(polygon_area, m)?)?;
+    m.add_function(wrap_pyfunction!(body_configs, m)?)?;
+    m.add_function(wrap_pyfunction!(path_bodies, m)?)?;
+    m.add_function(wrap_pyfunction!(body_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(body_distance_range, m)?)?;
     Ok(())
 }

@@ -7,6 +7,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, P
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::world::body::BodyMotion;
 use crate::world::grid::GridSpec;
 use crate::world::{BezierMotion, Config, Formation, Infeasibility, Obstacle, World, WorldSpec};
 
@@ -74,6 +75,18 @@ fn bezier_motions(
         )));
     }
     Ok(s.into_iter().zip(c).zip(e).map(|((start, control), end)| BezierMotion { start, control, end }).collect())
+}
+
+/// Rows of start, control and end body coordinates `(cx, cy, θ, d)` as motions in body coordinates.
+pub(crate) fn body_motions(
+    start: &PyReadonlyArray2<'_, f64>,
+    control: &PyReadonlyArray2<'_, f64>,
+    end: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<BodyMotion>> {
+    Ok(bezier_motions(start, control, end)?
+        .into_iter()
+        .map(|m| BodyMotion { start: m.start, control: m.control, end: m.end })
+        .collect())
 }
 
 #[pymethods]
@@ -202,6 +215,21 @@ impl PyWorld {
         let motions = bezier_motions(&start, &control, &end)?;
         let world = Arc::clone(&self.inner);
         let out: Vec<bool> = py.detach(move || motions.iter().map(|m| world.bezier_motion_feasible(m)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// (N, 4) start, control and end body coordinates `(cx, cy, θ, d)` -> (N,) bool: each motion of the pair
+    /// along a quadratic Bézier in body coordinates (`world::body`), checked continuously.
+    fn body_motion_feasible<'py>(
+        &self,
+        py: Python<'py>,
+        start: PyReadonlyArray2<'py, f64>,
+        control: PyReadonlyArray2<'py, f64>,
+        end: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let motions = body_motions(&start, &control, &end)?;
+        let world = Arc::clone(&self.inner);
+        let out: Vec<bool> = py.detach(move || motions.iter().map(|m| world.body_motion_feasible(m)).collect());
         Ok(PyArray1::from_vec(py, out))
     }
 

@@ -342,3 +342,85 @@ fn a_piece_of_a_curve_is_the_same_curve() {
         }
     }
 }
+
+/// A random motion in body coordinates: centre, heading (turning up to ±1.5 rad) and distance drawn at random,
+/// the control point off the straight line.
+fn random_body_motion(rng: &mut Pcg64Mcg) -> body::BodyMotion {
+    let mut b = || -> body::Body {
+        [
+            rng.random_range(2.0..38.0),
+            rng.random_range(2.0..18.0),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(2.3..3.3),
+        ]
+    };
+    let (a, far, off) = (b(), b(), b());
+    let e: body::Body = std::array::from_fn(|i| a[i] + (far[i] - a[i]) * 0.3);
+    let c: body::Body = std::array::from_fn(|i| (a[i] + e[i]) / 2.0 + (off[i] - a[i]) * 0.15);
+    body::BodyMotion { start: a, control: c, end: e }
+}
+
+#[test]
+fn no_body_motion_called_feasible_passes_an_infeasible_configuration() {
+    let mut rng = Pcg64Mcg::seed_from_u64(21);
+    let w = cluttered();
+    let mut feasible_motions = 0;
+    for _ in 0..3000 {
+        let motion = random_body_motion(&mut rng);
+        if w.body_motion_feasible(&motion) {
+            feasible_motions += 1;
+            for k in 0..=400 {
+                let q = motion.at(k as f64 / 400.0);
+                assert!(w.config_feasible(&q), "{motion:?} at {k}");
+            }
+        }
+    }
+    assert!(feasible_motions > 300, "the property needs feasible motions to check: {feasible_motions}");
+}
+
+#[test]
+fn body_motion_speed_bound_and_derivatives_hold() {
+    let mut rng = Pcg64Mcg::seed_from_u64(22);
+    for _ in 0..500 {
+        let motion = random_body_motion(&mut rng);
+        let (_, d_max) = motion.distance_range();
+        let bound = motion.speed_bound(FORMATION.object_width, d_max);
+        let h = 1e-6;
+        for k in 1..100 {
+            let t = k as f64 / 100.0;
+            let [q, dq, ddq] = motion.derivatives(t);
+            let (qa, qb) = (motion.at(t - h), motion.at(t + h));
+            for i in 0..4 {
+                assert!((q[i] - motion.at(t)[i]).abs() < 1e-12);
+                assert!((dq[i] - (qb[i] - qa[i]) / (2.0 * h)).abs() < 1e-5, "{motion:?} at {t}");
+                assert!((ddq[i] - (qb[i] - 2.0 * q[i] + qa[i]) / (h * h)).abs() < 1e-2, "{motion:?} at {t}");
+            }
+            // the UAV centres and the object's far corners move no faster than the bound
+            assert!(dq[0].hypot(dq[1]) <= bound && dq[2].hypot(dq[3]) <= bound);
+        }
+    }
+}
+
+#[test]
+fn a_body_turn_keeps_the_distance_exactly() {
+    let w = world(vec![]);
+    let a = [20.0, 10.0, 0.0, 3.0];
+    let b = [22.0, 11.0, std::f64::consts::FRAC_PI_2, 3.0];
+    let turn = body::BodyMotion::straight(&a, &b);
+    assert_eq!(turn.distance_range(), (3.0, 3.0));
+    for k in 0..=100 {
+        assert!((uav_distance(&turn.at(k as f64 / 100.0)) - 3.0).abs() < 1e-12);
+    }
+    assert!(w.body_motion_feasible(&turn));
+    // the chord of the same turn brings the UAVs to 2.12 m, below min_distance
+    assert!(!w.motion_feasible(&body::config_of(&a), &body::config_of(&b)));
+    // distance range of a curved d: 2.6 .. 3.0 with the minimum inside
+    let dip = body::BodyMotion { start: a, control: [21.0, 10.5, 0.5, 2.2], end: [22.0, 11.0, 1.0, 3.0] };
+    let (lo, hi) = dip.distance_range();
+    assert!((lo - 2.6).abs() < 1e-12 && hi == 3.0, "{lo} {hi}");
+    assert!(w.body_motion_feasible(&dip));
+    // unwrapping: headings of a path turning through ±π stay continuous
+    let path = [body::config_of(&[5.0, 5.0, 3.0, 3.0]), body::config_of(&[5.0, 5.0, 3.3, 3.0])];
+    let bodies = body::bodies_of_path(&path);
+    assert!((bodies[1][2] - 3.3).abs() < 1e-12, "{bodies:?}");
+}
