@@ -226,7 +226,9 @@ def blend_corners(
         out = body_polyline(b, ends)
         out.stats.update(kinks_dropped=nodes_before - len(b), segments_split=splits)
         return out
-    bound *= 1 + 1e-12  # the blend's own distance range is computed by another (exact) formula
+    # the blend's own distance range is computed by another (exact) formula: a relative and an absolute rounding
+    # margin (a path at d = l has a bound of a few 1e-15 m from the rounding of its nodes' distances)
+    bound = bound * (1 + 1e-12) + 1e-12
     seg = bd.segment_lengths(b)
     w = np.diff(b, axis=0) / seg[:, None]
     turns = ~np.all(np.abs(w[1:] - w[:-1]) <= 1e-12, axis=1)  # node k + 1 turns

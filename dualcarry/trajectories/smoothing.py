@@ -154,7 +154,7 @@ def smooth_path(
         cand = np.flatnonzero((kb > ka) & (gain > 1e-9 * max(1.0, total)))
         # the cheap tests first (d is linear along a body motion: its deviation is its ends'), then the world
         ends_dev = np.maximum(np.abs(p[cand, 0, 3] - ideal), np.abs(p[cand, 1, 3] - ideal))
-        cand = cand[(ends_dev <= dev0) & (np.abs(p[cand, 1, 2] - p[cand, 0, 2]) <= bd.MAX_TURN)]
+        cand = cand[(ends_dev <= dev0 + 1e-12) & (np.abs(p[cand, 1, 2] - p[cand, 0, 2]) <= bd.MAX_TURN)]
         if len(cand):
             cand = cand[bd.feasible(m, bd.straight(p[cand, 0], p[cand, 1]))]
         # apply disjoint shortcuts, largest gain first, from the goal end backwards so indices stay valid
