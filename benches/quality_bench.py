@@ -44,9 +44,7 @@ def path_problems(m: Any, path: np.ndarray, step: float, tolerance: float) -> li
     if len(path) > 1:
         if not np.all(m.motion_feasible(path[:-1], path[1:])):
             out.append("infeasible edge")
-        moves = np.maximum(
-            np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T)
-        )
+        moves = np.maximum(np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T))
         if moves.max() > max(step, tolerance) + 1e-9:
             out.append(f"a UAV moved {moves.max():.3f} m in one edge")
     return out
@@ -144,7 +142,9 @@ def main() -> None:
         tasks = [((k, s), params_for(alg, a.param, s)) for alg in algorithms for k in kinds for s in seeds]
         rows = run_all(tasks, a.jobs)
         print(f"\ngenerated maps, seeds {seeds[0]}..{seeds[-1]}: medians (cost over successes, time over all runs)")
-        print(f"{'planner':<10}{'kind':<10}{'success':>9}{'cost':>10}{'max|d-l|':>10}{'time ms':>9}{'nodes':>8}{'bad':>5}")
+        print(
+            f"{'planner':<10}{'kind':<10}{'success':>9}{'cost':>10}{'max|d-l|':>10}{'time ms':>9}{'nodes':>8}{'bad':>5}"
+        )
         for alg in algorithms:
             mine = [r for r in rows if r["algorithm"] == alg]
             for k in [*kinds, "all"]:

@@ -10,7 +10,8 @@ same run:
   core's profile, sampling every dt, check-and-stretch); `plan_trajectory` also checks every sample and every
   interval between samples on the curve, and this bench verifies the dt samples once more;
 - toppra 0.6 (TOPP-RA, seidel solver) on the very same blended path, evaluated exactly (a
-  `toppra.interpolator.AbstractGeometricPath` over the Bézier pieces), on the same grid points, with the same
+  `toppra.interpolator.AbstractGeometricPath` over the pieces in body coordinates, the UAV positions and their
+  derivatives from `BlendedPath.derivatives`, as our timing takes them), on the same grid points, with the same
   limits: each UAV's speed and acceleration norms as a 32-gon circumscribing the disc (16 projection axes per
   UAV as joints, box limits on them), so toppra's limits are at most 0.5 % looser than ours. Its time is the
   continuous duration of its profile, ours the sampled flight (goal on a sample, after the margin and the
@@ -18,7 +19,8 @@ same run:
 
 Columns: flight time, its lower bound (longer UAV path / v_max + v_max / a_max) and the ratio, toppra's
 duration and our time over it, slow-downs of the faster UAV below 0.3 v_max between start and goal, max |d − l|
-of the raw (unblended) path and of the samples, the smallest clearance of the pair along the samples, the
+of the planner's path (its straight 4-D edges, exact), of the smoothed path as flown (straight body motions)
+and of the samples, the smallest clearance of the pair along the samples, the
 stop-at-every-corner flight without blends (same profile code) for reference, and the median compute times of
 blending, of our timing (grid, core profile, sampling, check-and-stretch), of the whole `plan_trajectory` (the
 path's segments checked, blending, timing, every sample and every interval between samples checked on the
@@ -39,6 +41,7 @@ from dualcarry.maps.generate import random_map
 from dualcarry.maps.shipped import SHIPPED_DIR as MAPS  # noqa: E402
 from dualcarry.trajectories import (
     blend_corners,
+    max_deviation,
     polyline,
     smooth_path,
     time_optimal,
@@ -73,14 +76,8 @@ def toppra_duration(blended, max_speed: float, max_acceleration: float) -> float
         def __call__(self, path_positions, order=0):
             ss = np.atleast_1d(np.asarray(path_positions, dtype=np.float64))
             k = np.clip(np.searchsorted(offset, ss, side="right") - 1, 0, len(length) - 1)
-            lam = np.clip((ss - offset[k]) / length[k], 0.0, 1.0)[:, None]
-            c = blended.control[k]
-            if order == 0:
-                q = (1 - lam) ** 2 * c[:, 0] + 2 * lam * (1 - lam) * c[:, 1] + lam**2 * c[:, 2]
-            elif order == 1:
-                q = 2 * ((1 - lam) * (c[:, 1] - c[:, 0]) + lam * (c[:, 2] - c[:, 1])) / length[k][:, None]
-            else:
-                q = 2 * (c[:, 2] - 2 * c[:, 1] + c[:, 0]) / length[k][:, None] ** 2
+            lam = np.clip((ss - offset[k]) / length[k], 0.0, 1.0)
+            q = blended.derivatives(k, lam)[min(order, 2)]  # the exact curve (body coordinates mapped by the core)
             joints = np.hstack([q[:, 0:2] @ axes.T, q[:, 2:4] @ axes.T])
             return joints[0] if np.ndim(path_positions) == 0 else joints
 
@@ -123,7 +120,8 @@ def main() -> None:
     print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeat} runs; times in s, compute in ms")
     print(
         f"{'map':22} {'flight':>6} {'bound':>6} {'ratio':>5} {'toppra':>6} {'/tp':>5} {'slow':>4} "
-        f"{'dev raw':>7} {'dev out':>7} {'clear':>6} {'stops':>6} {'blend':>6} {'ours':>6} {'total':>6} {'toppra':>7}"
+        f"{'dev pl':>7} {'dev raw':>7} {'dev out':>7} {'clear':>6} {'stops':>6} {'blend':>6} {'ours':>6} "
+        f"{'total':>6} {'toppra':>7}"
     )
     for name, m in cases(args.maps, args.generated):
         plan = dc.plan(m, algorithm="trrt-path", seed=1)
@@ -142,9 +140,11 @@ def main() -> None:
         stops = time_optimal(polyline(path), fl).trajectory.t[-1]
         fig = trajectory_figures(m, sampled.trajectory, raw_path=path, blended=blended, **limits)
         dev = fig["max_deviation"]
+        dev_plan = max_deviation(plan.path, m.formation.ideal_distance)  # as planned: straight 4-D edges
         print(
             f"{name:22} {fig['flight_time']:>6.1f} {fig['lower_bound']:>6.1f} {fig['lower_bound_ratio']:>5.3f} "
-            f"{peer:>6.1f} {fig['flight_time'] / peer:>5.3f} {fig['slowdowns']:>4} {dev['raw_path']:>7.4f} "
+            f"{peer:>6.1f} {fig['flight_time'] / peer:>5.3f} {fig['slowdowns']:>4} {dev_plan:>7.4f} "
+            f"{dev['raw_path']:>7.4f} "
             f"{dev['samples']:>7.4f} {fig['min_clearance']:>6.3f} {stops:>6.1f} {t_blend * 1e3:>6.1f} "
             f"{t_ours * 1e3:>6.1f} {t_total * 1e3:>6.1f} {t_peer * 1e3:>7.1f}"
         )

@@ -4,7 +4,7 @@ independently through the map, on hand-made corners and on planned paths of seed
 
 import numpy as np
 import pytest
-from traj_helpers import MAPS, finite_differences
+from traj_helpers import MAPS, POSES, finite_differences, formation_path
 
 import dualcarry as dc
 from dualcarry.errors import InputError
@@ -189,6 +189,37 @@ def test_a_segment_grazing_an_obstacle_is_split_on_its_straight_motion():
     assert sampled.path.stats["segments_split"] > 0
     assert_checked(m, sampled, raw)
     assert blend_corners(m0, raw).stats["segments_split"] == 0
+
+
+@pytest.mark.parametrize("name", ["narrow-passage-1", "passage-two-corners"])
+def test_a_wobbly_formation_path_is_smoothed_blended_and_flown_at_the_ideal_distance(name):
+    # what a formation-keeping planner makes: every node at d = l, the heading turning a little at every node;
+    # its straight 4-D edges dip below l by the chord effect, the body motions do not
+    m = dc.load_map(MAPS / f"{name}.yaml")
+    ideal = m.formation.ideal_distance
+    raw = formation_path(m, POSES[name], seed=3)
+    assert np.abs(np.hypot(raw[:, 2] - raw[:, 0], raw[:, 3] - raw[:, 1]) - ideal).max() < 1e-12
+    assert max_deviation(raw, ideal) > 1e-4
+    smooth = smooth_path(m, raw, seed=1)
+    assert smooth.stats["max_deviation_after"] < 1e-12 and smooth.stats["nodes_after"] < len(raw) / 4
+    sampled = plan_trajectory(m, smooth.path)
+    assert_checked(m, sampled, raw)
+    stats = sampled.path.stats
+    assert stats["corners"] > 0 and stats["raw"] == 0, stats
+    dense = curve_configs(sampled.path)
+    assert np.abs(np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1]) - ideal).max() < 1e-12
+    fl = m.flight
+    fig = trajectory_figures(
+        m,
+        sampled.trajectory,
+        max_speed=fl.max_speed,
+        max_acceleration=fl.max_acceleration,
+        blended=sampled.path,
+        raw_path=raw,
+    )
+    assert fig["slowdowns"] <= 1 and fig["lower_bound_ratio"] <= 1.2, fig
+    assert fig["max_deviation"]["samples"] <= fig["max_deviation"]["raw_path"] + 1e-12
+    print(f"{name}: {fig['flight_time']:.1f} s, {fig['lower_bound_ratio']:.3f}x the bound, {stats}")
 
 
 def test_jerk_limit_holds_on_the_samples():

@@ -258,6 +258,7 @@ def _star(s: _Spec) -> None:
         pts.append((c + r * math.cos(a), c + r * math.sin(a)))
     s.border = pts
     i, j = 0, int(rng.integers(1, arms))
+
     def in_arm(k: int) -> tuple[float, float, float]:
         a = phase + 2 * math.pi * k / arms
         return (c + inner * math.cos(a), c + inner * math.sin(a), math.degrees(a) % 180)

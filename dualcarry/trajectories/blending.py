@@ -214,17 +214,18 @@ def blend_corners(
     ends = path[[0, -1]].copy()
     nodes, b = bd.body_path(m, path)
     ideal = float(m.formation.ideal_distance)
-    bound = bd.max_deviation(b, ideal) if max_deviation is None else float(max_deviation)
+    flown = bd.max_deviation(b, ideal)  # exact max |d − l| of the straight body motions
+    bound = flown if max_deviation is None else float(max_deviation)
     splits = len(nodes) - len(path)
     if len(b) < 3:
         out = body_polyline(b, ends)
-        out.stats.update(kinks_dropped=0, segments_split=splits)
+        out.stats.update(kinks_dropped=0, segments_split=splits, max_deviation_path=flown)
         return out
     nodes_before = len(b)
     b = drop_kinks(m, b, bound, short=short)
     if len(b) < 3:
         out = body_polyline(b, ends)
-        out.stats.update(kinks_dropped=nodes_before - len(b), segments_split=splits)
+        out.stats.update(kinks_dropped=nodes_before - len(b), segments_split=splits, max_deviation_path=flown)
         return out
     # the blend's own distance range is computed by another (exact) formula: a relative and an absolute rounding
     # margin (a path at d = l has a bound of a few 1e-15 m from the rounding of its nodes' distances)
@@ -279,6 +280,7 @@ def blend_corners(
         "raw": raw,
         "kinks_dropped": nodes_before - len(b),
         "segments_split": splits,
+        "max_deviation_path": flown,
         "max_deviation_bound": bound,
     }
     return BlendedPath(np.array(control), np.array(length), np.array(stop, dtype=bool), stats, "body", ends)

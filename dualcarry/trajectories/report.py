@@ -5,7 +5,9 @@ All speeds and accelerations are the finite differences of the samples (UAVs at 
 way the trackers see them. The lower bound is the time no timing of the same path can beat: the longer UAV
 path over ``max_speed``, plus ``max_speed / max_acceleration`` to start from and come back to rest. A slow-down
 is a run of samples, between the first and the last sample where the faster UAV moves at ``SLOW`` × max_speed
-or more, in which it moves slower than that.
+or more, in which it moves slower than that. The raw path's max |d − l| is that of the path as flown, straight
+motions in body coordinates (`body`): the blended path's exact figure (``max_deviation_path``, which counts the
+nodes of split segments), else the largest deviation at the path's nodes.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import numpy as np
 
 from ..planfile import Trajectory
 from .blending import BlendedPath
-from .smoothing import max_deviation
+from .body import bodies
+from .body import max_deviation as body_max_deviation
 from .timing import configs, limit_violations
 
 if TYPE_CHECKING:
@@ -83,8 +86,10 @@ def trajectory_figures(
     if m is not None:
         ideal = float(m.formation.ideal_distance)
         out["max_deviation"]["samples"] = float(np.abs(d - ideal).max())
-        if raw_path is not None:
-            out["max_deviation"]["raw_path"] = max_deviation(raw_path, ideal)
+        if blended is not None and "max_deviation_path" in blended.stats:
+            out["max_deviation"]["raw_path"] = float(blended.stats["max_deviation_path"])
+        elif raw_path is not None:
+            out["max_deviation"]["raw_path"] = body_max_deviation(bodies(np.asarray(raw_path)), ideal)
         out["min_clearance"] = float(np.asarray(m.pair_distance(q)).min())
     if blended is not None:
         out["blending"] = dict(blended.stats)
