@@ -52,6 +52,7 @@ class TransitionKind(_Choice):
     # BEGIN GENERATED TransitionKind (scripts/update_stub.py)
     THESIS: ClassVar[TransitionKind]
     JAILLET: ClassVar[TransitionKind]
+    LOCAL: ClassVar[TransitionKind]
     # END GENERATED TransitionKind
     def __init__(self, value: TransitionKind | str) -> None: ...
     @classmethod
@@ -92,6 +93,7 @@ class _PlanParamsFields(TypedDict, total=False):
     c_max: float | None
     jaillet_k: float
     jaillet_max_fails: int
+    max_turn: float
     # END GENERATED fields
 
 class PlanParams:
@@ -165,7 +167,7 @@ class PlanParams:
     @property
     def transition(self) -> TransitionKind:
         """T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008). Default
-        'thesis', allowed thesis, jaillet."""
+        'thesis', allowed thesis, jaillet, local."""
     @property
     def initial_temperature(self) -> float:
         """Initial temperature of the transition test (cost units). Default 0.0625, allowed (0, inf)."""
@@ -187,6 +189,10 @@ class PlanParams:
     @property
     def jaillet_max_fails(self) -> int:
         """Jaillet test: refusals in a row before the temperature rises. Default 10, allowed [0, 4294967295]."""
+    @property
+    def max_turn(self) -> float:
+        """Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each UAV
+        at most `step` whatever the turn. Default 0.1, allowed (0, inf)."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...

@@ -390,10 +390,14 @@ fn body_motion_speed_bound_and_derivatives_hold() {
             let t = k as f64 / 100.0;
             let [q, dq, ddq] = motion.derivatives(t);
             let (qa, qb) = (motion.at(t - h), motion.at(t + h));
+            // the second difference needs a wider step: rounding grows as 1/h²
+            let h2 = 1e-4;
+            let (qa2, qb2) = (motion.at(t - h2), motion.at(t + h2));
             for i in 0..4 {
                 assert!((q[i] - motion.at(t)[i]).abs() < 1e-12);
                 assert!((dq[i] - (qb[i] - qa[i]) / (2.0 * h)).abs() < 1e-5, "{motion:?} at {t}");
-                assert!((ddq[i] - (qb[i] - 2.0 * q[i] + qa[i]) / (h * h)).abs() < 1e-2, "{motion:?} at {t}");
+                let second = (qb2[i] - 2.0 * q[i] + qa2[i]) / (h2 * h2);
+                assert!((ddq[i] - second).abs() < 1e-3 * (1.0 + ddq[i].abs()), "{motion:?} at {t}");
             }
             // the UAV centres and the object's far corners move no faster than the bound
             assert!(dq[0].hypot(dq[1]) <= bound && dq[2].hypot(dq[3]) <= bound);
