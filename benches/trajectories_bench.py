@@ -23,14 +23,19 @@ from dualcarry.trajectories import sample_path, smooth_path
 
 
 class OneAtATime:
-    """The map, with motion checks issued one segment per call (the unbatched baseline)."""
+    """The map, with motion checks issued one motion per call (the unbatched baseline)."""
 
     def __init__(self, m):
         self._m = m
         self.formation = m.formation
+        self.name = m.name
 
     def motion_feasible(self, a, b):
         return np.array([bool(self._m.motion_feasible(a[i : i + 1], b[i : i + 1])[0]) for i in range(len(a))])
+
+    def body_motion_feasible(self, s, c, e):
+        one = self._m.body_motion_feasible
+        return np.array([bool(one(s[i : i + 1], c[i : i + 1], e[i : i + 1])[0]) for i in range(len(s))])
 
 
 def _median(fn, repeat):

@@ -3,9 +3,10 @@ UAV's speed and acceleration limits.
 
 Both UAVs follow the same path parameter s, so sample i of UAV1 and sample i of UAV2 are the same
 configuration of the path, which the trackers' synchronization (thesis §5.2.2) relies on. The path is a
-`BlendedPath` (straight pieces and the corner blends of `blending`); ``s`` grows on each piece by its
-``length`` (the faster UAV's travel on a straight piece), and the derivatives ``dp_i/ds``, ``d²p_i/ds²`` of
-both UAVs are continuous across every blended junction.
+`BlendedPath` (straight pieces and the corner blends of `blending`, in body coordinates; straight 4-D pieces for
+the map-less `time_parameterize`); ``s`` grows on each piece by its ``length`` (the longer UAV path on a
+straight piece), and the derivatives ``dp_i/ds``, ``d²p_i/ds²`` of both UAVs (`BlendedPath.derivatives`, the
+core's formulas for body pieces) are continuous across every blended junction.
 
 **Path-velocity decomposition.** The time law ``s(t)`` is the time-optimal one of the discretized problem
 (TOPP-RA's discretization: grid points every ``GRID_STEP`` of s, at least 16 per blend, ``s̈`` constant
