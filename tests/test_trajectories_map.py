@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
+from test_trajectories_blending import assert_checked, curve_configs
 from traj_helpers import MAPS, POSES, assert_flyable, dense_body_cost, dense_cost, jittered_path, plan_doc
 
 import dualcarry as dc
 from dualcarry.errors import JobFailed
 from dualcarry.trajectories import body as bd
-from dualcarry.trajectories import configs, finish_plan, sample_path, smooth_path, summed_length
+from dualcarry.trajectories import configs, finish_plan, plan_trajectory, sample_path, smooth_path, summed_length
 
 
 @pytest.fixture(scope="module", params=sorted(POSES))
@@ -72,3 +73,19 @@ def test_infeasible_path_is_refused():
     through_wall = np.array([m.start_config, m.goal_config])  # vertical formation cannot pass the gap
     with pytest.raises(JobFailed, match="segment 0 is not a feasible motion"):
         sample_path(m, through_wall)
+
+
+def test_a_deviating_path_keeps_its_deviation_bound(case):
+    # the jittered paths stretch and slacken the pair (d within l ± 0.125 m): flown in body coordinates, d along
+    # every segment and blend stays within the range of the nodes' distances
+    m, raw, result = case
+    ideal = m.formation.ideal_distance
+    for path in (raw, result.path):
+        sampled = plan_trajectory(m, path)
+        assert_checked(m, sampled, path)
+        node_dev = np.abs(np.hypot(path[:, 2] - path[:, 0], path[:, 3] - path[:, 1]) - ideal).max()
+        if sampled.path.stats["segments_split"] == 0:
+            dense = curve_configs(sampled.path)
+            d = np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1])
+            assert np.abs(d - ideal).max() <= node_dev + 1e-9
+            assert np.abs(sampled.trajectory.distance() - ideal).max() <= node_dev + 1e-9
