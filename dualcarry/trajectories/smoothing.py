@@ -126,8 +126,10 @@ def smooth_path(
     cost0, dev0, len0 = integrated_cost(raw, ideal), max_deviation(raw, ideal), summed_length(raw)
     q, b = bd.body_path(m, raw)  # the nodes (K, 4) and their body coordinates, every body motion feasible
     splits = len(q) - len(raw)
-    body_cost0 = cost = bd.integrated_cost(b, ideal)
-    length = body_len0 = bd.summed_length(b)
+    # per segment: both UAVs' lengths and the integrated cost; a shortcut only recomputes its new segments
+    seg_len, seg_cost = bd.segment_integrals(b[:-1], b[1:], ideal)
+    body_cost0 = cost = float(seg_cost.sum())
+    length = body_len0 = float(seg_len.sum())
     accepted, idle, done = 0, 0, 0
     for done in range(1, rounds + 1):
         if len(b) < 3 or idle >= patience:
@@ -135,7 +137,7 @@ def smooth_path(
             break
         gained = False
         delta = np.diff(b, axis=0)
-        seg_w = bd.piece_uav_lengths(bd.straight(b[:-1], b[1:])).mean(axis=1)
+        seg_w = seg_len.mean(axis=1)
         sig = np.concatenate([[0.0], np.cumsum(seg_w)])
         total = sig[-1]
         u = np.sort(rng.uniform(0.0, total, size=(batch, 2)), axis=1)
@@ -169,10 +171,20 @@ def smooth_path(
             trial_b = np.vstack([b[: ka[i] + 1], mid_b, b[kb[i] + 1 :]])
             trial_q = np.vstack([q[: ka[i] + 1], bd.body_configs(mid_b) if len(mid_b) else mid_b, q[kb[i] + 1 :]])
             keep = _moves(trial_q)
-            trial_b, trial_q = trial_b[keep], trial_q[keep]
-            trial_cost, trial_len = bd.integrated_cost(trial_b, ideal), bd.summed_length(trial_b)
+            if keep.all():
+                n = len(mid_b) + 1  # the new segments, from node ka to the first node of the tail
+                new_len, new_cost = bd.segment_integrals(
+                    trial_b[ka[i] : ka[i] + n], trial_b[ka[i] + 1 : ka[i] + n + 1], ideal
+                )
+                t_len = np.concatenate([seg_len[: ka[i]], new_len, seg_len[kb[i] + 1 :]])
+                t_cost = np.concatenate([seg_cost[: ka[i]], new_cost, seg_cost[kb[i] + 1 :]])
+            else:  # a repeated node was dropped: recompute every segment
+                trial_b, trial_q = trial_b[keep], trial_q[keep]
+                t_len, t_cost = bd.segment_integrals(trial_b[:-1], trial_b[1:], ideal)
+            trial_cost, trial_len = float(t_cost.sum()), float(t_len.sum())
             if trial_cost <= cost and trial_len < length:
                 b, q, cost, length, gained = trial_b, trial_q, trial_cost, trial_len, True
+                seg_len, seg_cost = t_len, t_cost
                 accepted += 1
         idle = 0 if gained else idle + 1
     stats = {
