@@ -127,8 +127,9 @@ typed_params! {
 impl PlanParams {
     /// The documented defaults for `algorithm`: the unguided planners (RRT, T-RRT) sample the goal more often
     /// (0.2 instead of 0.05), as nothing else draws them toward it; T-RRT orients 95% of its samples toward the
-    /// goal instead of 80%, since its transition test makes every turn of the pair an uphill move that has to
-    /// wait for the temperature (68 against 99 ms median on narrow passage 1; RRT is slower at 95%).
+    /// goal instead of 80%, since with the expansion before issue #10 its transition test made every turn of the
+    /// pair an uphill move that had to wait for the temperature (68 against 99 ms median on narrow passage 1; RRT
+    /// is slower at 95%); not re-tuned for the body expansion, whose turns keep d = l.
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
         let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
