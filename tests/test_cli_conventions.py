@@ -93,7 +93,15 @@ def recipes(work, port):
         ("gripper", "monitor"): ["--count", "2", *dev],
         ("gripper", "tune"): [tmp / "hall.mcap"],
         ("ros", "record"): ["-o", tmp / "rec" / "r.mcap", "--duration", "0.3", "/uav1/odometry"],
+        ("sweep", "run"): [_sweep_file(tmp), "-o", tmp / "sw" / "r.parquet", "--workers", "1", "--no-progress"],
+        ("sweep", "report"): [tmp / "sw" / "r.parquet", "--plot", tmp / "sw" / "r.png"],
     }
+
+
+def _sweep_file(tmp):
+    path = tmp / "sweep.yaml"
+    path.write_text("maps: [without-obstacles]\nplanners: [{algorithm: rrt}]\nseeds: 2\n")
+    return path
 
 
 def test_json_is_the_only_stdout_of_every_command_that_has_it(work, monkeypatch, tmp_path):

@@ -92,3 +92,7 @@ main.add_command(simulate_cmd)
 from .ros_cmd import ros_group  # noqa: E402
 
 main.add_command(ros_group)
+
+from .sweep_cmd import sweep_group  # noqa: E402
+
+main.add_command(sweep_group)

@@ -13,8 +13,14 @@ import click
 from .options import MAP, check_file, choice, dumps, emit_json, json_option, output_option, say, say_wrote
 
 
+def _engine_options(command: Any) -> Any:
+    from .sweep_cmd import engine_options
+
+    return engine_options(command, progress=False)
+
+
 @click.command("analyze")
-@click.argument("log", type=click.Path())
+@click.argument("logs", nargs=-1, required=True, type=click.Path())
 @click.option("--plan", "plan", type=click.Path(dir_okay=False), help="Plan JSON to compare with (tracking, sync lag).")
 @click.option("--map", "map_file", type=MAP, help="Map file or shipped map name: distance limits and the XY plot.")
 @click.option(
@@ -53,8 +59,15 @@ from .options import MAP, check_file, choice, dumps, emit_json, json_option, out
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), help="Write a PNG plot.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on large logs.")
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
+@click.option(
+    "--table",
+    "table",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Analyse every LOG on the sweep engine (Dask) and write one row per log to this Parquet file.",
+)
+@_engine_options
 def analyze_cmd(
-    log: str,
+    logs: tuple[str, ...],
     plan: str | None,
     map_file: str | None,
     limits: tuple[float, float] | None,
@@ -73,6 +86,13 @@ def analyze_cmd(
     plot_out: str | None,
     no_progress: bool,
     quiet: bool,
+    table: Path | None,
+    scheduler: str | None,
+    workers: int | None,
+    batch_size: int | None,
+    tls_ca_file: str | None,
+    tls_cert: str | None,
+    tls_key: str | None,
 ) -> None:
     """Analyse a flight log (MCAP, a ROS 1 .bag, a rosbag2 folder or .db3 file): distance between the UAVs
     against the ideal, planned and limit values, tracking and synchronization against a plan, gripper
@@ -87,12 +107,33 @@ def analyze_cmd(
       dualcarry analyze flight.mcap --plan forest.plan.json --map forest \\
           -o report.json --csv series.csv --plot distance.png
       dualcarry analyze flight.mcap --json
+      dualcarry analyze logs/*.mcap --map forest --table fleet.parquet
     """
     from ..analysis import analyze, report
+    from ..errors import InputError
+
+    engine_given = scheduler or workers or batch_size or tls_ca_file or tls_cert or tls_key
+    if table is None:
+        if len(logs) > 1:
+            raise InputError(f"{len(logs)} logs: analysing several needs --table FILE (one row per log)")
+        if engine_given:
+            raise InputError("--scheduler, --workers, --batch-size and the TLS files go with --table")
+    else:
+        for value, option in (
+            (output, "-o"), (csv_out, "--csv"), (plot_out, "--plot"), (compare_log, "--compare"),
+            (plan_offset, "--plan-offset"),
+        ):
+            if value is not None:
+                raise InputError(f"{option} is for one log; with --table every log gets one row")
+        _fleet(logs, table, as_json, no_progress, quiet,
+               (scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key),
+               plan=plan, map=map_file, limits=limits or None, ideal=ideal, max_gap=max_gap,
+               uav1_topic=uav1_topic, uav2_topic=uav2_topic, gripper_topics=list(gripper_topics) or None,
+               time=time_source, force=force)
+        return
+    log = logs[0]
 
     if compare_log and not plan:
-        from ..errors import InputError
-
         raise InputError("--compare needs --plan: the flight and the simulation meet on the plan's time axis")
     for path, what in ((output, "report"), (csv_out, "CSV"), (plot_out, "plot")):
         check_file(path, what)
@@ -164,6 +205,27 @@ def analyze_cmd(
             )
         say(text, as_json)
     say_wrote(written, as_json)
+
+
+def _fleet(
+    logs: tuple[str, ...],
+    table: Path,
+    as_json: bool,
+    no_progress: bool,
+    quiet: bool,
+    engine: tuple[Any, ...],
+    **options: Any,
+) -> None:
+    from ..sweep.fleet import analyze_fleet
+    from .sweep_cmd import build_engine
+
+    check_file(table, "table")
+    outcome = analyze_fleet(list(logs), table, build_engine(*engine, no_progress), **options)
+    if as_json:
+        emit_json(outcome.to_dict())
+    if not quiet:
+        say(f"{outcome.total} logs: {outcome.computed} analysed now, {outcome.skipped} already done", as_json)
+    say_wrote([table], as_json)
 
 
 @click.command("convert")

@@ -1,0 +1,198 @@
+"""The sweep file, its expansion into runs, one run, and the report (no cluster: tests/test_sweep_engine.py)."""
+
+import json
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from click.testing import CliRunner
+
+import dualcarry as dc
+from dualcarry.cli import main
+from dualcarry.sweep import engine, expand, parse_spec
+from dualcarry.sweep.report import read_results, summarize, wilson_interval
+from dualcarry.sweep.runs import columns, execute_batch, max_distance_error, run_seed
+
+ISSUE_FORM = """\
+maps: [narrow-passage-1, two-corners]        # shipped names or paths
+planners: [{algorithm: trrt-path}, {algorithm: rrt-path, guide: astar}]
+seeds: 50                                     # or a list
+"""
+
+
+def test_the_issues_form_expands_to_maps_times_planners_times_seeds():
+    spec = parse_spec(ISSUE_FORM, "sweep.yaml")
+    runs = expand(spec)
+    assert len(runs) == 2 * 2 * 50
+    assert [r.index for r in runs] == list(range(200))
+    assert (runs[0].map.label, runs[0].planner.label) == ("narrow-passage-1", "trrt-path")
+    assert (runs[50].map.label, runs[50].planner.label) == ("narrow-passage-1", "rrt-path guide=astar")
+    assert runs[100].map.label == "two-corners"
+    seeds = [r.seed for r in runs]
+    assert len(set(seeds)) == len(seeds)  # every run its own seed ...
+    assert seeds == [run_seed(0, i) for i in range(200)]  # ... from the sweep seed and the run's index
+    other = expand(parse_spec("seed: 7\n" + ISSUE_FORM, "sweep.yaml"))
+    assert [r.seed for r in other] != seeds
+    assert [r.seed for r in expand(parse_spec(ISSUE_FORM, "again.yaml"))] == seeds
+
+
+def test_grids_seed_lists_and_generated_maps():
+    spec = parse_spec(
+        "maps: [{generator: random, seeds: [3, 8]}]\n"
+        "planners: [{algorithm: RRT, step: [0.2, 0.3], goal_bias: [0.05, 0.1]}]\n"
+        "seeds: [11, 12]\n",
+        "grid.yaml",
+    )
+    runs = expand(spec)
+    assert len(runs) == 2 * 4 * 2
+    assert runs[0].map.label == "generated-3" and runs[-1].map.label == "generated-8"
+    labels = [p.label for p in spec.planners]
+    assert labels == [
+        "rrt step=0.2 goal_bias=0.05",
+        "rrt step=0.2 goal_bias=0.1",
+        "rrt step=0.3 goal_bias=0.05",
+        "rrt step=0.3 goal_bias=0.1",
+    ]
+    assert [r.seed for r in runs[:4]] == [11, 12, 11, 12]
+
+
+def test_flights_draw_their_inputs_from_the_run_index():
+    spec = parse_spec(
+        "maps: [two-corners]\nplanners: [{algorithm: trrt-path}]\nseeds: 2\n"
+        "simulate:\n  flights: 20\n  start_offset: {uav2: {uniform: [0, 1.0]}}\n"
+        "  stall: {uav: {choice: [uav1, uav2]}, start: {uniform: [2, 4]}, duration: 0.5, probability: 0.5}\n"
+        "  wind: {mean_x: {normal: [0, 1]}, gust: {choice: [0, 0.5]}}\n",
+        "mc.yaml",
+    )
+    runs = expand(spec)
+    assert len(runs) == 40
+    assert len({r.seed for r in runs[:20]}) == 1 and runs[0].seed != runs[20].seed  # one plan per planner seed
+    offsets = np.array([r.flight.start_offset for r in runs])
+    assert np.all(offsets[:, 0] == 0) and np.all((offsets[:, 1] >= 0) & (offsets[:, 1] <= 1))
+    assert len(set(offsets[:, 1])) == 40
+    stalls = [r.flight.stall for r in runs]
+    assert 5 < sum(s is not None for s in stalls) < 35
+    assert {s[0] for s in stalls if s} == {0, 1} and all(2 <= s[1] <= 4 and s[2] == 0.5 for s in stalls if s)
+    assert {r.flight.wind[2] for r in runs} == {0.0, 0.5}
+    assert [r.flight for r in expand(spec)] == [r.flight for r in runs]
+
+
+@pytest.mark.parametrize(
+    ("text", "fragments"),
+    [
+        (
+            "maps: [two-corners]\nplanners:\n  - {algorithm: trrt-path}\n  - {algorithm: prm}\nseeds: 2\n",
+            ["sweep.yaml:4", "planners[1].algorithm", "unknown planner 'prm'"],
+        ),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt, step: []}]\nseeds: 2\n", ["planners[0].step", "empty grid"]),
+        ("maps: [two-corners]\nplanners: []\nseeds: 2\n", ["sweep.yaml:2", "planners", "non-empty"]),
+        ("maps: []\nplanners: [{algorithm: rrt}]\nseeds: 2\n", ["sweep.yaml:1", "maps"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: []\n", ["seeds", "empty list"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 0\n", ["seeds", "integer >= 1"]),
+        ("maps: [no-such-hall.yaml]\nplanners: [{algorithm: rrt}]\nseeds: 2\n", ["maps[0]", "no-such-hall.yaml"]),
+        ("maps: [broken.yaml]\nplanners: [{algorithm: rrt}]\nseeds: 2\n", ["maps[0]", "broken.yaml", "formation: missing"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt, stepp: 0.2}]\nseeds: 2\n", ["planners[0].stepp"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt, step: -1}]\nseeds: 2\n", ["planners[0]", "step"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 2\nsimulate: {wind: {gust: -1}}\n",
+         ["simulate.wind.gust", "negative"]),
+        ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 2\nsimulat: {}\n", ["sweep.yaml:4", "simulat"]),
+        ("maps: [two-corners\n", ["sweep.yaml", "not valid YAML"]),
+    ],
+)
+def test_a_malformed_sweep_file_is_exit_2_naming_the_entry_before_any_work(tmp_path, monkeypatch, text, fragments):
+    (tmp_path / "broken.yaml").write_text("name: broken\nborder: [[0, 0], [1, 0]]\n")
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text(text)
+
+    def no_cluster(*_args, **_kwargs):
+        raise AssertionError("the cluster was started for a malformed sweep")
+
+    monkeypatch.setattr(engine, "connect", no_cluster)
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(main, ["sweep", str(spec), "-o", "out/results.parquet"])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in result.output
+    for fragment in fragments:
+        assert fragment in lines[0], (fragment, lines[0])
+    assert not (tmp_path / "out").exists()  # nothing written, no part folder
+
+
+def test_an_unwritable_output_is_refused_before_the_spec_is_run(tmp_path):
+    (tmp_path / "file").write_text("")
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text(ISSUE_FORM)
+    result = CliRunner().invoke(main, ["sweep", str(spec), "-o", str(tmp_path / "file" / "r.parquet")])
+    assert result.exit_code == 2 and "is not a folder" in result.output
+
+
+def test_one_run_gives_the_plan_of_dualcarry_plan():
+    spec = parse_spec("maps: [two-corners]\nplanners: [{algorithm: rrt-path, guide: astar}]\nseeds: [5]\n", "s.yaml")
+    (row,) = execute_batch(expand(spec))
+    r = dc.plan(dc.load_map("two-corners"), algorithm="rrt-path", guide="astar", seed=5)
+    assert row["success"] == r.success and row["path_cost"] == r.stats["path_cost"]
+    assert row["iterations"] == r.stats["iterations"] and row["guide"] == "astar"
+    assert row["max_distance_error"] == max_distance_error(r.map, r.path)
+    # max |d - l| is at least the largest error at a node (the exact range between nodes can only add to it)
+    d = np.hypot(r.path[:, 2] - r.path[:, 0], r.path[:, 3] - r.path[:, 1])
+    assert row["max_distance_error"] >= np.max(np.abs(d - r.map.formation.ideal_distance)) - 1e-12
+    assert set(row) <= {name for name, _ in columns(spec)}
+
+
+def test_wilson_interval_matches_the_textbook_values():
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
+    lo, hi = wilson_interval(5, 10)
+    assert (lo, hi) == (pytest.approx(0.2366, abs=1e-4), pytest.approx(0.7634, abs=1e-4))
+    assert wilson_interval(0, 0) is None
+
+
+def _results(tmp_path, rows, spec):
+    schema = engine.arrow_schema(columns(spec))
+    path = tmp_path / "results.parquet"
+    pq.write_table(pa.Table.from_pylist(rows, schema=schema), path)
+    return path
+
+
+def test_report_groups_quantiles_and_the_probability_of_leaving_the_limits(tmp_path):
+    spec = parse_spec(
+        "maps: [two-corners]\nplanners: [{algorithm: rrt}, {algorithm: trrt}]\nseeds: 2\nsimulate: {flights: 2}\n",
+        "s.yaml",
+    )
+    rows = []
+    for i, r in enumerate(expand(spec)):
+        left = i in (0, 1, 2)  # rrt: 3 of 4 flights leave the limits; trrt: none
+        rows.append(
+            {"run": i, "map": "two-corners", "config": r.planner.label, "algorithm": r.planner.algorithm,
+             "seed": r.seed, "success": i != 7, "path_cost": float(i), "total_time": 0.01 * (i + 1),
+             "max_distance_error": 0.1, "left_limits": None if i == 7 else left, "sim_max_deviation": 0.2}
+        )
+    path = _results(tmp_path, rows, spec)
+    groups = summarize(read_results(path))
+    rrt, trrt = groups
+    assert rrt["group"] == {"map": "two-corners", "config": "rrt"} and rrt["successes"] == 4
+    assert rrt["path_cost"]["p50"] == pytest.approx(1.5)
+    assert rrt["flights"] == 4 and rrt["left_limits"] == 3 and rrt["p_leave_limits"] == 0.75
+    assert rrt["p_leave_limits_ci95"] == wilson_interval(3, 4)
+    assert trrt["successes"] == 3 and trrt["flights"] == 3 and trrt["p_leave_limits"] == 0.0
+    out = CliRunner().invoke(
+        main, ["sweep", "report", str(path), "--plot", str(tmp_path / "p.png"), "--json", "-o", str(tmp_path / "r.json")]
+    )
+    assert out.exit_code == 0, out.output
+    doc = json.loads(out.stdout)
+    assert doc["groups"][0]["left_limits"] == 3
+    assert json.loads((tmp_path / "r.json").read_text())["groups"] == doc["groups"]
+    png = (tmp_path / "p.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    text = CliRunner().invoke(main, ["sweep", "report", str(path)]).output
+    assert "left the limits  3/4 flights: p = 0.750" in text and "3/4 succeeded" in text
+
+
+def test_report_of_a_file_that_is_not_results(tmp_path):
+    bad = tmp_path / "x.parquet"
+    bad.write_text("not parquet")
+    out = CliRunner().invoke(main, ["sweep", "report", str(bad)])
+    assert out.exit_code == 2 and "not a results file" in out.output
+    out = CliRunner().invoke(main, ["sweep", "report", str(tmp_path / "missing.parquet")])
+    assert out.exit_code == 2 and "no such results file" in out.output
