@@ -156,7 +156,11 @@ def test_a_killed_worker_does_not_lose_runs_and_nothing_listens_beyond_loopback(
                 listening += [c.laddr for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
             except psutil.NoSuchProcess:
                 pass
-        workers = [p for p in family[1:] if "spawn_main" in " ".join(p.cmdline())]
+        # the workers: forked by the forkserver (or spawned), they are the processes that run the tasks' code
+        servers = [p for p in family[1:] if "forkserver" in " ".join(p.cmdline())]
+        workers = [c for s in servers for c in s.children()] or [
+            p for p in family[1:] if "spawn_main" in " ".join(p.cmdline())
+        ]
         assert len(workers) >= 2, [p.cmdline() for p in family]
         killed = workers[0]
         killed.kill()

@@ -209,26 +209,38 @@ def connect(options: EngineOptions) -> Iterator[tuple[Any, int]]:
             client.close()
         return
     workers = options.workers or os.cpu_count() or 1
+    import multiprocessing
+
+    import dask
+
+    method = "spawn"
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        # Workers forked from a server that has imported dualcarry and distributed once start in a fraction of a
+        # spawned interpreter's time (which imports everything again, per worker), and fork no threads of ours.
+        multiprocessing.set_forkserver_preload(["dualcarry.sweep.runs", "distributed"])
+        method = "forkserver"
     # host binds the scheduler, the nannies and the workers to loopback; no dashboard for the scheduler nor the
-    # workers: nothing of the embedded cluster can be reached from another machine.
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        scheduler_port=0,
-        dashboard_address=None,
-        worker_dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
-    try:
-        client = Client(cluster)
+    # workers: nothing of the embedded cluster can be reached from another machine. The start method holds for the
+    # cluster's whole life: a nanny restarting a dead worker reads it then.
+    with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            scheduler_port=0,
+            dashboard_address=None,
+            worker_dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
         try:
-            yield client, workers
+            client = Client(cluster)
+            try:
+                yield client, workers
+            finally:
+                client.close()
         finally:
-            client.close()
-    finally:
-        cluster.close()
+            cluster.close()
 
 
 def _timed_batch(execute: Callable[[list[Any]], list[dict[str, Any]]], batch: list[Any]) -> tuple[Any, float, float]:
