@@ -1,7 +1,11 @@
 """Throughput of `dualcarry sweep` (issue #17): the same 2 000 plans in this process, one after the other, and on the
 embedded LocalCluster (2 worker processes), in the same run.
 
-    python benches/sweep_bench.py [--runs 2000] [--workers 2] [--map two-corners] [--algorithm rrt-path]
+    python benches/sweep_bench.py [--runs 2000] [--workers 2] [--map narrow-passage-1]
+        [--planner "{algorithm: trrt-path, guide_resolution: 0.15}"]
+
+The default planner is the thesis's T-RRT-Path on a finer guide grid than its default: about 10 ms per plan on
+this machine class, the plan length the issue names (the defaults plan in 2-4 ms, where any engine's share grows).
 
 Figures:
 - ratio: single-process wall time / LocalCluster wall time, from the first task submitted to the last row kept
@@ -45,14 +49,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--map", default="two-corners")
-    ap.add_argument("--algorithm", default="rrt-path")
-    ap.add_argument("--guide", default="astar")
+    ap.add_argument("--map", default="narrow-passage-1")
+    ap.add_argument("--planner", default="{algorithm: trrt-path, guide_resolution: 0.15}", help="a sweep planner entry")
     ap.add_argument("--batch-size", type=int, default=None)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
-    text = f"maps: [{args.map}]\nplanners: [{{algorithm: {args.algorithm}, guide: {args.guide}}}]\nseeds: {args.runs}\n"
+    text = f"maps: [{args.map}]\nplanners: [{args.planner}]\nseeds: {args.runs}\n"
     spec = parse_spec(text, "bench.yaml")
     runs = expand(spec)
 
@@ -62,12 +65,13 @@ def main() -> None:
     rows = execute_batch(runs)
     single_wall, single_cpu = time.perf_counter() - wall0, _cpu([me]) - cpu0
     plan_ms = statistics.median(r["total_time"] for r in rows) * 1000
+    assert all(r["error"] is None for r in rows)
 
     with tempfile.TemporaryDirectory() as tmp:
         started = time.perf_counter()
         with connect(EngineOptions(workers=args.workers)) as (client, workers):
             startup = time.perf_counter() - started
-            pids = [int(w["pid"]) for w in client.scheduler_info(n_workers=-1)["workers"].values()]
+            pids = list(client.run(os.getpid).values())
             procs = [me, *[psutil.Process(p) for p in pids]]
             cpu0 = _cpu(procs)
             outcome = run_sweep(
@@ -80,7 +84,7 @@ def main() -> None:
     result = {
         "runs": args.runs,
         "map": args.map,
-        "planner": f"{args.algorithm} guide={args.guide}",
+        "planner": spec.planners[0].label,
         "plan_median_ms": plan_ms,
         "workers": workers,
         "batches": outcome.batches,
@@ -105,15 +109,18 @@ def main() -> None:
     print(f"{args.runs} plans of {result['planner']} on {args.map}: median plan {plan_ms:.1f} ms")
     print(f"single process   {single_wall:7.2f} s wall, {single_cpu:7.2f} s CPU")
     print(
-        f"LocalCluster x{workers} {cluster_wall:7.2f} s wall ({outcome.batches} tasks), {cluster_cpu:7.2f} s CPU of all "
-        f"its processes; start {startup:.2f} s"
+        f"in the tasks     {outcome.compute_time:7.2f} s wall, {outcome.compute_cpu:7.2f} s CPU (summed over workers)"
+    )
+    print(
+        f"LocalCluster x{workers} {cluster_wall:7.2f} s wall ({outcome.batches} tasks), "
+        f"{cluster_cpu:7.2f} s CPU of all its processes; start {startup:.2f} s"
     )
     print(f"ratio            {result['ratio']:.2f}x  ({result['ratio_with_startup']:.2f}x with the cluster's start)")
+    print(f"engine overhead  {result['overhead_wall']:.1%} per run (wall), {result['overhead_cpu']:.1%} (CPU)")
     print(
-        f"engine overhead  {result['overhead_wall']:.1%} per run (wall), {result['overhead_cpu']:.1%} (CPU)"
+        f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs",
+        file=sys.stdout,
     )
-    print(f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs",
-          file=sys.stdout)
 
 
 if __name__ == "__main__":

@@ -91,11 +91,16 @@ def test_flights_draw_their_inputs_from_the_run_index():
         ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: []\n", ["seeds", "empty list"]),
         ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 0\n", ["seeds", "integer >= 1"]),
         ("maps: [no-such-hall.yaml]\nplanners: [{algorithm: rrt}]\nseeds: 2\n", ["maps[0]", "no-such-hall.yaml"]),
-        ("maps: [broken.yaml]\nplanners: [{algorithm: rrt}]\nseeds: 2\n", ["maps[0]", "broken.yaml", "formation: missing"]),
+        (
+            "maps: [broken.yaml]\nplanners: [{algorithm: rrt}]\nseeds: 2\n",
+            ["maps[0]", "broken.yaml", "formation: missing"],
+        ),
         ("maps: [two-corners]\nplanners: [{algorithm: rrt, stepp: 0.2}]\nseeds: 2\n", ["planners[0].stepp"]),
         ("maps: [two-corners]\nplanners: [{algorithm: rrt, step: -1}]\nseeds: 2\n", ["planners[0]", "step"]),
-        ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 2\nsimulate: {wind: {gust: -1}}\n",
-         ["simulate.wind.gust", "negative"]),
+        (
+            "maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 2\nsimulate: {wind: {gust: -1}}\n",
+            ["simulate.wind.gust", "negative"],
+        ),
         ("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 2\nsimulat: {}\n", ["sweep.yaml:4", "simulat"]),
         ("maps: [two-corners\n", ["sweep.yaml", "not valid YAML"]),
     ],
@@ -164,9 +169,19 @@ def test_report_groups_quantiles_and_the_probability_of_leaving_the_limits(tmp_p
     for i, r in enumerate(expand(spec)):
         left = i in (0, 1, 2)  # rrt: 3 of 4 flights leave the limits; trrt: none
         rows.append(
-            {"run": i, "map": "two-corners", "config": r.planner.label, "algorithm": r.planner.algorithm,
-             "seed": r.seed, "success": i != 7, "path_cost": float(i), "total_time": 0.01 * (i + 1),
-             "max_distance_error": 0.1, "left_limits": None if i == 7 else left, "sim_max_deviation": 0.2}
+            {
+                "run": i,
+                "map": "two-corners",
+                "config": r.planner.label,
+                "algorithm": r.planner.algorithm,
+                "seed": r.seed,
+                "success": i != 7,
+                "path_cost": float(i),
+                "total_time": 0.01 * (i + 1),
+                "max_distance_error": 0.1,
+                "left_limits": None if i == 7 else left,
+                "sim_max_deviation": 0.2,
+            }
         )
     path = _results(tmp_path, rows, spec)
     groups = summarize(read_results(path))
@@ -177,7 +192,8 @@ def test_report_groups_quantiles_and_the_probability_of_leaving_the_limits(tmp_p
     assert rrt["p_leave_limits_ci95"] == wilson_interval(3, 4)
     assert trrt["successes"] == 3 and trrt["flights"] == 3 and trrt["p_leave_limits"] == 0.0
     out = CliRunner().invoke(
-        main, ["sweep", "report", str(path), "--plot", str(tmp_path / "p.png"), "--json", "-o", str(tmp_path / "r.json")]
+        main,
+        ["sweep", "report", str(path), "--plot", str(tmp_path / "p.png"), "--json", "-o", str(tmp_path / "r.json")],
     )
     assert out.exit_code == 0, out.output
     doc = json.loads(out.stdout)

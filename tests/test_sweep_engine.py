@@ -99,8 +99,9 @@ def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
     out = tmp_path / "r.parquet"
     parts = tmp_path / ".r.parquet.parts"
     first_log, second_log = tmp_path / "runs1.log", tmp_path / "runs2.log"
-    proc = _sweep_cli(spec_file, out, "--workers", 2, "--batch-size", 2,
-                      env={"DUALCARRY_SWEEP_RUN_LOG": str(first_log)})
+    proc = _sweep_cli(
+        spec_file, out, "--workers", 2, "--batch-size", 2, env={"DUALCARRY_SWEEP_RUN_LOG": str(first_log)}
+    )
     try:
         _wait_for_parts(parts, 3, proc)
         family = _family(proc.pid)
@@ -116,8 +117,9 @@ def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
     assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in family)  # cluster gone too
 
     # SIGKILL this time: nothing gets to clean up, the parts still hold what finished
-    proc = _sweep_cli(spec_file, out, "--workers", 2, "--batch-size", 2,
-                      env={"DUALCARRY_SWEEP_RUN_LOG": str(second_log)})
+    proc = _sweep_cli(
+        spec_file, out, "--workers", 2, "--batch-size", 2, env={"DUALCARRY_SWEEP_RUN_LOG": str(second_log)}
+    )
     try:
         _wait_for_parts(parts, len(list(parts.glob("part-*.parquet"))) + 2, proc)
         family = _family(proc.pid)
@@ -176,8 +178,7 @@ def test_a_killed_worker_does_not_lose_runs_and_nothing_listens_beyond_loopback(
 
 
 def test_analyze_many_logs_into_a_table(tmp_path):
-    from dualcarry.analysis import analyze
-    from dualcarry.analysis import synth
+    from dualcarry.analysis import analyze, synth
 
     logs = []
     for i, wobble in enumerate((0.2, 0.8)):  # 2.6 m +- wobble: inside [2.0, 3.2], then leaving it
@@ -187,9 +188,24 @@ def test_analyze_many_logs_into_a_table(tmp_path):
     logs.append(tmp_path / "missing.mcap")
     table = tmp_path / "fleet.parquet"
     result = subprocess.run(
-        [sys.executable, "-m", "dualcarry", "analyze", *map(str, logs), "--limits", "2.0", "3.2",
-         "--table", str(table), "--workers", "1", "--json"],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "dualcarry",
+            "analyze",
+            *map(str, logs),
+            "--limits",
+            "2.0",
+            "3.2",
+            "--table",
+            str(table),
+            "--workers",
+            "1",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert result.returncode == 0, result.stderr
     rows = pq.read_table(table).to_pylist()

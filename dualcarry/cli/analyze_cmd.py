@@ -120,16 +120,34 @@ def analyze_cmd(
             raise InputError("--scheduler, --workers, --batch-size and the TLS files go with --table")
     else:
         for value, option in (
-            (output, "-o"), (csv_out, "--csv"), (plot_out, "--plot"), (compare_log, "--compare"),
+            (output, "-o"),
+            (csv_out, "--csv"),
+            (plot_out, "--plot"),
+            (compare_log, "--compare"),
             (plan_offset, "--plan-offset"),
         ):
             if value is not None:
                 raise InputError(f"{option} is for one log; with --table every log gets one row")
-        _fleet(logs, table, as_json, no_progress, quiet,
-               (scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key),
-               plan=plan, map=map_file, limits=limits or None, ideal=ideal, max_gap=max_gap,
-               uav1_topic=uav1_topic, uav2_topic=uav2_topic, gripper_topics=list(gripper_topics) or None,
-               time=time_source, force=force)
+        from .sweep_cmd import build_engine
+
+        engine = build_engine(scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key, no_progress)
+        _fleet(
+            logs,
+            table,
+            as_json,
+            quiet,
+            engine,
+            plan=plan,
+            map=map_file,
+            limits=limits or None,
+            ideal=ideal,
+            max_gap=max_gap,
+            uav1_topic=uav1_topic,
+            uav2_topic=uav2_topic,
+            gripper_topics=list(gripper_topics) or None,
+            time=time_source,
+            force=force,
+        )
         return
     log = logs[0]
 
@@ -211,16 +229,14 @@ def _fleet(
     logs: tuple[str, ...],
     table: Path,
     as_json: bool,
-    no_progress: bool,
     quiet: bool,
-    engine: tuple[Any, ...],
+    engine: Any,
     **options: Any,
 ) -> None:
     from ..sweep.fleet import analyze_fleet
-    from .sweep_cmd import build_engine
 
     check_file(table, "table")
-    outcome = analyze_fleet(list(logs), table, build_engine(*engine, no_progress), **options)
+    outcome = analyze_fleet(list(logs), table, engine, **options)
     if as_json:
         emit_json(outcome.to_dict())
     if not quiet:

@@ -16,21 +16,21 @@ def engine_options(command: Any, progress: bool = True) -> Any:
     """``--scheduler``, ``--workers``, ``--batch-size``, the TLS files and ``--no-progress`` (unless ``progress``
     is False): where the runs go (shared with `analyze --table`)."""
     decorators = [
-            click.option(
-                "--scheduler",
-                metavar="ADDRESS",
-                help="A running Dask scheduler (tcp://HOST:8786, tls://HOST:8786) instead of the embedded "
-                "LocalCluster, which listens on 127.0.0.1 only.",
-            ),
-            click.option(
-                "--workers",
-                type=click.IntRange(min=1),
-                help="Worker processes of the embedded LocalCluster.  [default: the CPU count]",
-            ),
-            click.option("--batch-size", type=click.IntRange(min=1), help="Runs per Dask task (default: chosen)."),
-            click.option("--tls-ca-file", type=click.Path(dir_okay=False), help="tls:// scheduler: CA certificate."),
-            click.option("--tls-cert", type=click.Path(dir_okay=False), help="tls:// scheduler: client certificate."),
-            click.option("--tls-key", type=click.Path(dir_okay=False), help="tls:// scheduler: client private key."),
+        click.option(
+            "--scheduler",
+            metavar="ADDRESS",
+            help="A running Dask scheduler (tcp://HOST:8786, tls://HOST:8786) instead of the embedded "
+            "LocalCluster, which listens on 127.0.0.1 only.",
+        ),
+        click.option(
+            "--workers",
+            type=click.IntRange(min=1),
+            help="Worker processes of the embedded LocalCluster.  [default: the CPU count]",
+        ),
+        click.option("--batch-size", type=click.IntRange(min=1), help="Runs per Dask task (default: chosen)."),
+        click.option("--tls-ca-file", type=click.Path(dir_okay=False), help="tls:// scheduler: CA certificate."),
+        click.option("--tls-cert", type=click.Path(dir_okay=False), help="tls:// scheduler: client certificate."),
+        click.option("--tls-key", type=click.Path(dir_okay=False), help="tls:// scheduler: client private key."),
     ]
     if progress:
         decorators.append(click.option("--no-progress", is_flag=True, help="No progress bar on stderr."))

@@ -21,7 +21,7 @@ import sys
 import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -55,9 +55,9 @@ class EngineOptions:
 @dataclass
 class Outcome:
     """What a run of the engine did. ``skipped``: rows already finished before (a resume); ``computed``: rows
-    computed now; ``wall_time``: the whole call; ``run_time``: from the first task submitted to the last row kept
-(the cluster's start and the compaction left out); ``compute_time`` / ``compute_cpu``: the seconds the tasks
-themselves took (wall, CPU), summed."""
+        computed now; ``wall_time``: the whole call; ``run_time``: from the first task submitted to the last row kept
+    (the cluster's start and the compaction left out); ``compute_time`` / ``compute_cpu``: the seconds the tasks
+    themselves took (wall, CPU), summed."""
 
     output: Path
     total: int
@@ -69,7 +69,6 @@ themselves took (wall, CPU), summed."""
     run_time: float = 0.0
     compute_time: float = 0.0
     compute_cpu: float = 0.0
-    worker_pids: list[int] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -221,8 +220,19 @@ def connect(options: EngineOptions) -> Iterator[tuple[Any, int]]:
         method = "forkserver"
     # host binds the scheduler, the nannies and the workers to loopback; no dashboard for the scheduler nor the
     # workers: nothing of the embedded cluster can be reached from another machine. The start method holds for the
-    # cluster's whole life: a nanny restarting a dead worker reads it then.
-    with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+    # cluster's whole life: a nanny restarting a dead worker reads it then. Dask's housekeeping is made rarer: the
+    # workers' statistical profiler (a thread sampling every stack 100 times a second) is off and the system
+    # monitor samples every 2 s, as nobody looks at them without a dashboard; the memory monitor checks every second
+    # and the event loop's tick 5 times a second. Together they cost about a third of an idle cluster's CPU time
+    # otherwise (benches/sweep_bench.py), time taken from runs of a few milliseconds.
+    settings = {
+        "distributed.worker.multiprocessing-method": method,
+        "distributed.worker.profile.enabled": False,
+        "distributed.admin.system-monitor.interval": "2s",
+        "distributed.worker.memory.monitor-interval": "1s",
+        "distributed.admin.tick.interval": "200ms",
+    }
+    with dask.config.set(settings):
         cluster = LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -232,6 +242,9 @@ def connect(options: EngineOptions) -> Iterator[tuple[Any, int]]:
             dashboard_address=None,
             worker_dashboard_address=None,
             silence_logs=logging.ERROR,
+            # the sweep is parallel across runs: a run's own parallel parts (the guide grid's distance transform
+            # on rayon) would only add threads competing for the same cores
+            env={"RAYON_NUM_THREADS": "1"},
         )
         try:
             client = Client(cluster)
@@ -279,9 +292,10 @@ def run_jobs(
         **(metadata or {}),
     }
     schema = arrow_schema(columns)
-    if previous_complete(target, fingerprint, total) is not None and not target.with_name(
-        f".{target.name}.parts"
-    ).exists():
+    if (
+        previous_complete(target, fingerprint, total) is not None
+        and not target.with_name(f".{target.name}.parts").exists()
+    ):
         return Outcome(target, total, total, 0, 0, 0, time.perf_counter() - started)
     store = PartStore(target, fingerprint, schema)
     store.open()
@@ -309,16 +323,13 @@ def _run(
 
     with connect(options) as (client, workers):
         outcome.workers = workers
-        outcome.worker_pids = [int(w.get("pid", 0)) for w in client.scheduler_info(n_workers=-1)["workers"].values()]
         size = options.batch_size or (batch_size(len(todo), workers) if batch_size else 1)
         batches = _batches(todo, size)
         outcome.batches = len(batches)
         token = uuid.uuid4().hex[:8]
         started = time.perf_counter()
         futures = [
-            client.submit(
-                _timed_batch, execute, batch, retries=options.retries, pure=False, key=f"{label}-{token}-{i}"
-            )
+            client.submit(_timed_batch, execute, batch, retries=options.retries, pure=False, key=f"{label}-{token}-{i}")
             for i, batch in enumerate(batches)
         ]
         bar = tqdm(

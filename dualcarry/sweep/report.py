@@ -31,10 +31,13 @@ def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float,
 
 def _quantiles(values: list[Any]) -> dict[str, float | None]:
     data = np.array([v for v in values if v is not None and math.isfinite(v)], dtype=float)
-    if len(data) == 0:
-        return {f"p{round(q * 100)}": None for q in QUANTILES} | {"max": None}
-    qs = np.quantile(data, QUANTILES)
-    return {f"p{round(q * 100)}": float(v) for q, v in zip(QUANTILES, qs)} | {"max": float(data.max())}
+    out: dict[str, float | None] = {f"p{round(q * 100)}": None for q in QUANTILES}
+    out["max"] = None
+    if len(data):
+        for q, v in zip(QUANTILES, np.quantile(data, QUANTILES)):
+            out[f"p{round(q * 100)}"] = float(v)
+        out["max"] = float(data.max())
+    return out
 
 
 def read_results(path: str | os.PathLike[str]) -> dict[str, list[Any]]:
@@ -52,9 +55,9 @@ def read_results(path: str | os.PathLike[str]) -> dict[str, list[Any]]:
 
 def summarize(columns: dict[str, list[Any]], by: tuple[str, ...] = ("map", "config")) -> list[dict[str, Any]]:
     """One entry per group (in order of first appearance)."""
-    for key in by:
-        if key not in columns:
-            raise InputError(f"cannot group by {key!r}: the results have {', '.join(columns)}")
+    for name in by:
+        if name not in columns:
+            raise InputError(f"cannot group by {name!r}: the results have {', '.join(columns)}")
     n = len(next(iter(columns.values()), []))
     groups: dict[tuple[Any, ...], list[int]] = {}
     for i in range(n):
@@ -100,7 +103,9 @@ def text(groups: list[dict[str, Any]]) -> str:
     for g in groups:
         name = " / ".join(str(v) for v in g["group"].values()) or "all"
         ci = g["success_ci95"]
-        head = f"{name}: {g['successes']}/{g['runs']} succeeded ({g['success_rate']:.0%}, 95% CI {ci[0]:.0%}-{ci[1]:.0%})"
+        head = (
+            f"{name}: {g['successes']}/{g['runs']} succeeded ({g['success_rate']:.0%}, 95% CI {ci[0]:.0%}-{ci[1]:.0%})"
+        )
         if g.get("errors"):
             head += f", {g['errors']} errors"
         lines.append(head)
@@ -157,8 +162,9 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
     x = np.arange(len(groups))
     for ax, (name, title) in zip(axes, panels):
         if name in ("success", "left_limits"):
-            rate_key, ci_key = ("success_rate", "success_ci95") if name == "success" else (
-                "p_leave_limits", "p_leave_limits_ci95")
+            rate_key, ci_key = (
+                ("success_rate", "success_ci95") if name == "success" else ("p_leave_limits", "p_leave_limits_ci95")
+            )
             rates = np.array([g.get(rate_key) if g.get(rate_key) is not None else np.nan for g in groups])
             cis = [g.get(ci_key) or (np.nan, np.nan) for g in groups]
             # clipped at 0: the interval always holds the rate, but its ends are rounded

@@ -308,4 +308,3 @@ def auto_batch_size(todo: int, workers: int, simulate: bool) -> int:
     if simulate:
         return 1
     return max(1, min(50, math.ceil(todo / max(1, workers * 16))))
-

@@ -8,6 +8,7 @@ import hashlib
 import itertools
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -133,7 +134,9 @@ class _Lines:
 def _int(lines: _Lines, value: Any, path: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise lines.fail(path, f"must be an integer >= {minimum}, got {value!r}")
-    return value
+    if value >= 2**63:  # the results' integer columns are int64
+        raise lines.fail(path, f"must be below 2**63, got {value}")
+    return int(value)
 
 
 def _number(lines: _Lines, value: Any, path: str) -> float:
@@ -236,7 +239,9 @@ def _planners(lines: _Lines, value: Any) -> tuple[PlannerConfig, ...]:
         for combo in itertools.product(*(values for _, values in axes)):
             fields = {"algorithm": algorithm.lower(), **{k: c for (k, _), c in zip(axes, combo)}}
             try:
-                PlanParams.for_algorithm(fields["algorithm"]).replace(**{k: v for k, v in fields.items() if k != "algorithm"})
+                PlanParams.for_algorithm(fields["algorithm"]).replace(
+                    **{k: v for k, v in fields.items() if k != "algorithm"}
+                )
             except (TypeError, ValueError) as err:
                 raise lines.fail(path, str(err)) from None
             out.append(PlannerConfig(label=_label(fields), fields=tuple(fields.items())))
@@ -250,8 +255,11 @@ def _planners(lines: _Lines, value: Any) -> tuple[PlannerConfig, ...]:
 def _distribution(lines: _Lines, value: Any, path: str, non_negative: bool = True) -> Distribution:
     if isinstance(value, dict):
         if len(value) != 1 or next(iter(value)) not in _DISTRIBUTIONS:
-            raise lines.fail(path, f"a distribution is one of {{uniform: [a, b]}}, {{normal: [mean, sd]}}, "
-                             f"{{choice: [...]}}, got {value!r}")
+            raise lines.fail(
+                path,
+                f"a distribution is one of {{uniform: [a, b]}}, {{normal: [mean, sd]}}, "
+                f"{{choice: [...]}}, got {value!r}",
+            )
         kind, args = next(iter(value.items()))
         if not isinstance(args, list) or not args:
             raise lines.fail(f"{path}.{kind}", f"expected a list, got {args!r}")
@@ -392,7 +400,7 @@ def _with_fingerprint(spec: SweepSpec, data: dict[str, Any]) -> SweepSpec:
     return SweepSpec(**{**spec.__dict__, "fingerprint": digest.hexdigest()})
 
 
-def load_spec(path: str | Path) -> SweepSpec:
+def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
     """Read and check a sweep file (docs/sweep.md). Raises `InputError` with one line naming the entry."""
     path = Path(path)
     try:
