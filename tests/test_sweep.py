@@ -12,7 +12,7 @@ import dualcarry as dc
 from dualcarry.cli import main
 from dualcarry.sweep import engine, expand, parse_spec
 from dualcarry.sweep.report import read_results, summarize, wilson_interval
-from dualcarry.sweep.runs import columns, execute_batch, max_distance_error, run_seed
+from dualcarry.sweep.runs import TIMING_COLUMNS, columns, execute_batch, max_distance_error, run_seed
 
 ISSUE_FORM = """\
 maps: [narrow-passage-1, two-corners]        # shipped names or paths
@@ -212,3 +212,29 @@ def test_report_of_a_file_that_is_not_results(tmp_path):
     assert out.exit_code == 2 and "not a results file" in out.output
     out = CliRunner().invoke(main, ["sweep", "report", str(tmp_path / "missing.parquet")])
     assert out.exit_code == 2 and "no such results file" in out.output
+
+
+def test_flights_are_simulated_with_their_draws_and_repeat_exactly():
+    spec = parse_spec(
+        "maps: [without-obstacles]\nplanners: [{algorithm: rrt-path}]\nseeds: 1\n"
+        "simulate:\n  flights: 2\n  start_offset: {uav2: {uniform: [0, 1.0]}}\n"
+        "  stall: {uav: uav1, start: {uniform: [2, 4]}, duration: 0.5}\n  wind: {mean_x: {normal: [0, 1]}, gust: 0.3}\n",
+        "mc.yaml",
+    )
+    runs = expand(spec)
+    rows = execute_batch(runs)
+    again = execute_batch(list(reversed(runs)))[::-1]
+    strip = [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in rows]
+    assert strip == [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in again]
+    m = dc.load_map("without-obstacles")
+    lo, hi = m.formation.min_distance, m.formation.max_distance
+    for row, run in zip(rows, runs):
+        assert row["error"] is None and row["mission_state"] is not None
+        assert (row["start_offset_uav2"], row["stall_start"], row["wind_x"]) == (
+            run.flight.start_offset[1],
+            run.flight.stall[1],
+            run.flight.wind[0],
+        )
+        outside = row["sim_min_distance"] < lo or row["sim_max_distance"] > hi
+        assert row["left_limits"] == outside
+    assert rows[0]["sim_max_deviation"] != rows[1]["sim_max_deviation"]  # two flights, two draws
