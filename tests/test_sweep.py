@@ -218,7 +218,8 @@ def test_flights_are_simulated_with_their_draws_and_repeat_exactly():
     spec = parse_spec(
         "maps: [without-obstacles]\nplanners: [{algorithm: rrt-path}]\nseeds: 1\n"
         "simulate:\n  flights: 2\n  start_offset: {uav2: {uniform: [0, 1.0]}}\n"
-        "  stall: {uav: uav1, start: {uniform: [2, 4]}, duration: 0.5}\n  wind: {mean_x: {normal: [0, 1]}, gust: 0.3}\n",
+        "  stall: {uav: uav1, start: {uniform: [2, 4]}, duration: 0.5}\n"
+        "  wind: {mean_x: {normal: [0, 1]}, gust: 0.3}\n",
         "mc.yaml",
     )
     runs = expand(spec)

@@ -3,6 +3,7 @@ redoing finished runs, a killed worker survived, the embedded cluster on loopbac
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -232,3 +233,74 @@ def test_engine_options_are_checked_before_any_work(tmp_path, args):
     spec_file.write_text(SMALL)
     assert_one_line_error(run_cli("sweep", spec_file, "-o", tmp_path / "r.parquet", *args), 2)
     assert not (tmp_path / ".r.parquet.parts").exists()
+
+
+def _certificates(folder):
+    """A throwaway CA and one certificate it signed (for the scheduler, the worker and the client alike)."""
+    ec = ["-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1", "-nodes"]
+    run = lambda *args: subprocess.run(["openssl", *args], cwd=folder, check=True, capture_output=True)  # noqa: E731
+    run("req", "-x509", *ec, "-keyout", "ca.key", "-out", "ca.pem", "-subj", "/CN=sweep-test-ca", "-days", "1")
+    run("req", *ec, "-keyout", "node.key", "-out", "node.csr", "-subj", "/CN=127.0.0.1")
+    run(
+        "x509",
+        "-req",
+        "-in",
+        "node.csr",
+        "-CA",
+        "ca.pem",
+        "-CAkey",
+        "ca.key",
+        "-CAcreateserial",
+        "-out",
+        "node.pem",
+        "-days",
+        "1",
+    )
+    return folder / "ca.pem", folder / "node.pem", folder / "node.key"
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="needs the openssl command to make certificates")
+def test_a_tls_scheduler_is_reached_with_the_users_certificates(tmp_path):
+    from distributed import LocalCluster
+    from distributed.security import Security
+
+    ca, cert, key = _certificates(tmp_path)
+    security = Security(
+        tls_ca_file=str(ca),
+        tls_scheduler_cert=str(cert),
+        tls_scheduler_key=str(key),
+        tls_worker_cert=str(cert),
+        tls_worker_key=str(key),
+        tls_client_cert=str(cert),
+        tls_client_key=str(key),
+        require_encryption=True,
+    )
+    spec_file = tmp_path / "sweep.yaml"
+    spec_file.write_text("maps: [two-corners]\nplanners: [{algorithm: rrt-path}]\nseeds: 4\n")
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,
+        protocol="tls",
+        host="127.0.0.1",
+        security=security,
+        dashboard_address=None,
+    ) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tls://127.0.0.1:")
+        out = tmp_path / "r.parquet"
+        tls = ["--tls-ca-file", ca, "--tls-cert", cert, "--tls-key", key]
+        proc = _sweep_cli(spec_file, out, "--scheduler", address, *tls, "--json")
+        stdout, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        assert json.loads(stdout)["computed"] == 4 and len(_rows(out)) == 4
+        # the same address without the certificates: refused, one line, nothing run
+        proc = _sweep_cli(
+            spec_file,
+            tmp_path / "plain.parquet",
+            "--scheduler",
+            address.replace("tls://", "tcp://"),
+            env={"DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "2s"},
+        )
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 2 and "cannot connect" in err, err

@@ -198,7 +198,8 @@ def connect(options: EngineOptions) -> Iterator[tuple[Any, int]]:
 
     if options.scheduler:
         try:
-            client = Client(options.scheduler, security=options.security, timeout="20s")
+            # the connection timeout is Dask's (distributed.comm.timeouts.connect, 30 s unless configured)
+            client = Client(options.scheduler, security=options.security)
         except (OSError, TimeoutError, ValueError) as err:
             raise InputError(f"--scheduler {options.scheduler}: cannot connect: {err}") from None
         try:
