@@ -62,6 +62,9 @@ def build_engine(
         for option, value in given.items():
             if not Path(value).is_file():
                 raise InputError(f"{value}: no such file (--{option.replace('_client', '').replace('_', '-')})")
+        from ..sweep.engine import require_extra
+
+        require_extra("distributed")
         from distributed.security import Security
 
         security = Security(**given, require_encryption=True)

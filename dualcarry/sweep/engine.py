@@ -30,6 +30,16 @@ from ..fileio import atomic_write, check_output
 
 #: Format marker of the results' Parquet metadata.
 RESULTS_FORMAT = "dualcarry-sweep"
+INSTALL_HINT = "pip install 'dualcarry[sweep]'"
+
+
+def require_extra(*modules: str) -> None:
+    """One line naming the extra when its libraries are missing (exit 2), instead of an ImportError."""
+    import importlib.util
+
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise InputError(f"sweeps need {', '.join(missing)} (the sweep extra): {INSTALL_HINT}")
 
 
 class Job(Protocol):
@@ -282,6 +292,7 @@ def run_jobs(
     """Runs every job not yet finished (``execute`` takes a batch, returns one row per job, each with ``run`` =
     the job's index), keeps the rows as they arrive and writes ``output`` in run order. ``batch_size(todo,
     workers)`` picks the jobs per task unless ``options.batch_size`` is given."""
+    require_extra("distributed", "pyarrow", "tqdm")
     options = options or EngineOptions()
     target = check_output(output, "results")
     started = time.perf_counter()

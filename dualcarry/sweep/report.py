@@ -42,6 +42,9 @@ def _quantiles(values: list[Any]) -> dict[str, float | None]:
 
 def read_results(path: str | os.PathLike[str]) -> dict[str, list[Any]]:
     """The columns of a results file (`dualcarry sweep -o`)."""
+    from .engine import require_extra
+
+    require_extra("pyarrow")
     import pyarrow.parquet as pq
 
     try:
