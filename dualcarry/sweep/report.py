@@ -150,7 +150,7 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
         k = tuple(columns[c][i] for c in by)
         if k in keys:
             members[keys.index(k)].append(i)
-    panels: list[tuple[str, str]] = [("success", "success rate")]
+    panels: list[tuple[str, str]] = [("success", "success rate (whiskers: 95% Wilson interval)")]
     for name, title in (
         ("total_time", "planning time (s)"),
         ("path_cost", "path cost"),
@@ -159,7 +159,7 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
         if name in columns:
             panels.append((name, title))
     if any(g.get("flights") for g in groups):
-        panels.append(("left_limits", "P(leaving the distance limits)"))
+        panels.append(("left_limits", "P(leaving the distance limits) (whiskers: 95% Wilson interval)"))
     fig, axes = plt.subplots(len(panels), 1, figsize=(max(6.0, 1.2 * len(groups) + 2), 2.6 * len(panels)))
     axes = np.atleast_1d(axes)
     x = np.arange(len(groups))
@@ -176,16 +176,15 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
             )
             color = UAV1_COLOR if name == "success" else LIMIT_COLOR
             ax.bar(x, rates, color=color, alpha=0.7)
-            ax.errorbar(x, rates, yerr=err, fmt="none", ecolor="black", capsize=4, label="95% Wilson interval")
+            ax.errorbar(x, rates, yerr=err, fmt="none", ecolor="black", capsize=4)
             ax.set_ylim(0, 1.05)
-            ax.legend(loc="lower right", fontsize="small")
         else:
             data = []
             for rows in members:
                 values = [columns[name][i] for i in rows if columns["success"][i] and columns[name][i] is not None]
                 data.append(values if values else [np.nan])
             ax.boxplot(data, positions=x, widths=0.5)
-            if name == "total_time":
+            if name in ("total_time", "path_cost"):  # both span orders of magnitude between planners
                 ax.set_yscale("log")
         ax.set_title(title, fontsize="medium")
         ax.set_xticks(x)
