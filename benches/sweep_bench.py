@@ -13,7 +13,9 @@ Figures:
 - engine overhead per run, wall: (workers x cluster wall − the tasks' own seconds) / the tasks' own seconds;
 - engine overhead per run, CPU: (CPU seconds of every process of the cluster, this one included, during the
   sweep − the single-process CPU seconds) / the single-process CPU seconds. It does not depend on what else the
-  machine runs, so it is the figure to trust on a shared machine.
+  machine runs, so it is the figure to trust on a shared machine;
+- ratio, CPU: workers x single-process CPU seconds / the cluster's CPU seconds: the ratio the sweep reaches when
+  each worker has a core of its own and every process of the cluster shares them (a quiet machine).
 """
 
 from __future__ import annotations
@@ -99,6 +101,7 @@ def main() -> None:
         "tasks_cpu_s": outcome.compute_cpu,
         "overhead_wall": (workers * cluster_wall - outcome.compute_time) / outcome.compute_time,
         "overhead_cpu": (cluster_cpu - single_cpu) / single_cpu,
+        "ratio_cpu": workers * single_cpu / cluster_cpu,
         "cluster_cpu_s": cluster_cpu,
         "load_average": os.getloadavg(),
         "cpus": os.cpu_count(),
@@ -115,7 +118,10 @@ def main() -> None:
         f"LocalCluster x{workers} {cluster_wall:7.2f} s wall ({outcome.batches} tasks), "
         f"{cluster_cpu:7.2f} s CPU of all its processes; start {startup:.2f} s"
     )
-    print(f"ratio            {result['ratio']:.2f}x  ({result['ratio_with_startup']:.2f}x with the cluster's start)")
+    print(
+        f"ratio            {result['ratio']:.2f}x wall ({result['ratio_with_startup']:.2f}x with the cluster's start), "
+        f"{result['ratio_cpu']:.2f}x CPU-time based"
+    )
     print(f"engine overhead  {result['overhead_wall']:.1%} per run (wall), {result['overhead_cpu']:.1%} (CPU)")
     print(
         f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs",
