@@ -1,5 +1,6 @@
 """Throughput of `dualcarry sweep` (issue #17): the same 2 000 plans in this process, one after the other, and on the
-embedded LocalCluster (2 worker processes), in the same run.
+embedded LocalCluster (2 worker processes), in the same run: in interleaved rounds (A B B A), so that a change
+of the machine's load falls on both sides alike.
 
     python benches/sweep_bench.py [--runs 2000] [--workers 2] [--map narrow-passage-1]
         [--planner "{algorithm: trrt-path, guide_resolution: 0.15}"]
@@ -9,7 +10,8 @@ this machine class, the plan length the issue names (the defaults plan in 2-4 ms
 
 Figures:
 - ratio: single-process wall time / LocalCluster wall time, from the first task submitted to the last row kept
-  (the cluster's start, a few seconds once per sweep, is reported beside it, and the ratio with it included);
+  (the engine's whole path: batching, Dask, the Parquet parts, the compaction left out; the cluster's start, a few
+  seconds once per sweep, is reported beside it, and the ratio with it included), also per round;
 - engine overhead per run, wall: (workers x cluster wall − the tasks' own seconds) / the tasks' own seconds;
 - engine overhead per run, CPU: (CPU seconds of every process of the cluster, this one included, during the
   sweep − the single-process CPU seconds) / the single-process CPU seconds. It does not depend on what else the
@@ -24,16 +26,15 @@ import argparse
 import json
 import os
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import psutil
 
-from dualcarry.sweep import EngineOptions, expand, parse_spec, run_sweep
-from dualcarry.sweep.engine import connect
-from dualcarry.sweep.runs import execute_batch
+from dualcarry.sweep import EngineOptions, expand, parse_spec
+from dualcarry.sweep.engine import connect, run_jobs
+from dualcarry.sweep.runs import auto_batch_size, columns, execute_batch
 
 
 def _cpu(procs: list[psutil.Process]) -> float:
@@ -50,6 +51,7 @@ def _cpu(procs: list[psutil.Process]) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=2000)
+    ap.add_argument("--rounds", type=int, default=4, help="interleaved rounds (ABBA) the runs are split into")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--map", default="narrow-passage-1")
     ap.add_argument("--planner", default="{algorithm: trrt-path, guide_resolution: 0.15}", help="a sweep planner entry")
@@ -60,14 +62,13 @@ def main() -> None:
     text = f"maps: [{args.map}]\nplanners: [{args.planner}]\nseeds: {args.runs}\n"
     spec = parse_spec(text, "bench.yaml")
     runs = expand(spec)
-
-    # single process: every run in a row, here
+    size = -(-len(runs) // args.rounds)
+    chunks = [runs[i : i + size] for i in range(0, len(runs), size)]
     me = psutil.Process()
-    cpu0, wall0 = _cpu([me]), time.perf_counter()
-    rows = execute_batch(runs)
-    single_wall, single_cpu = time.perf_counter() - wall0, _cpu([me]) - cpu0
-    plan_ms = statistics.median(r["total_time"] for r in rows) * 1000
-    assert all(r["error"] is None for r in rows)
+    single = {"wall": 0.0, "cpu": 0.0}
+    cluster = {"wall": 0.0, "cpu": 0.0, "tasks_wall": 0.0, "tasks_cpu": 0.0, "batches": 0}
+    round_ratios = []
+    plan_times: list[float] = []
 
     with tempfile.TemporaryDirectory() as tmp:
         started = time.perf_counter()
@@ -75,58 +76,87 @@ def main() -> None:
             startup = time.perf_counter() - started
             pids = list(client.run(os.getpid).values())
             procs = [me, *[psutil.Process(p) for p in pids]]
-            cpu0 = _cpu(procs)
-            outcome = run_sweep(
-                spec,
-                Path(tmp) / "results.parquet",
-                EngineOptions(scheduler=client.scheduler.address, batch_size=args.batch_size, progress=False),
-            )
-            cluster_cpu = _cpu(procs) - cpu0
-    cluster_wall = outcome.run_time
+            # Same runs on both sides, in rounds A B B A ...: the machine's load drifts, and each side sees it alike.
+            for k, chunk in enumerate(chunks):
+                order = ("single", "cluster") if k % 2 == 0 else ("cluster", "single")
+                walls = {}
+                for side in order:
+                    if side == "single":
+                        cpu0, wall0 = _cpu([me]), time.perf_counter()
+                        rows = execute_batch(chunk)
+                        walls[side] = time.perf_counter() - wall0
+                        single["wall"] += walls[side]
+                        single["cpu"] += _cpu([me]) - cpu0
+                        assert all(r["error"] is None for r in rows)
+                        plan_times += [r["total_time"] for r in rows]
+                    else:
+                        cpu0 = _cpu(procs)
+                        outcome = run_jobs(
+                            chunk,
+                            execute_batch,
+                            columns(spec),
+                            Path(tmp) / f"round{k}.parquet",
+                            f"{spec.fingerprint}-{k}",
+                            EngineOptions(
+                                scheduler=client.scheduler.address, batch_size=args.batch_size, progress=False
+                            ),
+                            batch_size=lambda todo, workers: auto_batch_size(todo, workers, False),
+                        )
+                        walls[side] = outcome.run_time
+                        cluster["cpu"] += _cpu(procs) - cpu0
+                        cluster["wall"] += outcome.run_time
+                        cluster["tasks_wall"] += outcome.compute_time
+                        cluster["tasks_cpu"] += outcome.compute_cpu
+                        cluster["batches"] += outcome.batches
+                round_ratios.append(walls["single"] / walls["cluster"])
+    plan_ms = statistics.median(plan_times) * 1000
     result = {
-        "runs": args.runs,
+        "runs": len(runs),
+        "rounds": len(chunks),
         "map": args.map,
         "planner": spec.planners[0].label,
         "plan_median_ms": plan_ms,
+        "single_cpu_per_plan_ms": single["cpu"] / len(runs) * 1000,
         "workers": workers,
-        "batches": outcome.batches,
-        "single_wall_s": single_wall,
-        "single_cpu_s": single_cpu,
+        "batches": cluster["batches"],
+        "single_wall_s": single["wall"],
+        "single_cpu_s": single["cpu"],
         "cluster_startup_s": startup,
-        "cluster_wall_s": cluster_wall,
-        "cluster_wall_with_startup_s": cluster_wall + startup,
-        "ratio": single_wall / cluster_wall,
-        "ratio_with_startup": single_wall / (cluster_wall + startup),
-        "tasks_wall_s": outcome.compute_time,
-        "tasks_cpu_s": outcome.compute_cpu,
-        "overhead_wall": (workers * cluster_wall - outcome.compute_time) / outcome.compute_time,
-        "overhead_cpu": (cluster_cpu - single_cpu) / single_cpu,
-        "ratio_cpu": workers * single_cpu / cluster_cpu,
-        "cluster_cpu_s": cluster_cpu,
+        "cluster_wall_s": cluster["wall"],
+        "ratio": single["wall"] / cluster["wall"],
+        "ratio_with_startup": single["wall"] / (cluster["wall"] + startup),
+        "round_ratios": round_ratios,
+        "ratio_median_of_rounds": statistics.median(round_ratios),
+        "tasks_wall_s": cluster["tasks_wall"],
+        "tasks_cpu_s": cluster["tasks_cpu"],
+        "overhead_wall": (workers * cluster["wall"] - cluster["tasks_wall"]) / cluster["tasks_wall"],
+        "overhead_cpu": (cluster["cpu"] - single["cpu"]) / single["cpu"],
+        "ratio_cpu": workers * single["cpu"] / cluster["cpu"],
+        "cluster_cpu_s": cluster["cpu"],
         "load_average": os.getloadavg(),
         "cpus": os.cpu_count(),
     }
     if args.json:
         print(json.dumps(result, indent=2))
         return
-    print(f"{args.runs} plans of {result['planner']} on {args.map}: median plan {plan_ms:.1f} ms")
-    print(f"single process   {single_wall:7.2f} s wall, {single_cpu:7.2f} s CPU")
     print(
-        f"in the tasks     {outcome.compute_time:7.2f} s wall, {outcome.compute_cpu:7.2f} s CPU (summed over workers)"
+        f"{len(runs)} plans of {result['planner']} on {args.map} in {len(chunks)} interleaved rounds: median plan "
+        f"{plan_ms:.1f} ms ({result['single_cpu_per_plan_ms']:.1f} ms CPU)"
+    )
+    print(f"single process   {single['wall']:7.2f} s wall, {single['cpu']:7.2f} s CPU")
+    print(
+        f"in the tasks     {cluster['tasks_wall']:7.2f} s wall, {cluster['tasks_cpu']:7.2f} s CPU (summed over workers)"
     )
     print(
-        f"LocalCluster x{workers} {cluster_wall:7.2f} s wall ({outcome.batches} tasks), "
-        f"{cluster_cpu:7.2f} s CPU of all its processes; start {startup:.2f} s"
+        f"LocalCluster x{workers} {cluster['wall']:7.2f} s wall ({cluster['batches']} tasks), "
+        f"{cluster['cpu']:7.2f} s CPU of all its processes; start {startup:.2f} s"
     )
     print(
-        f"ratio            {result['ratio']:.2f}x wall ({result['ratio_with_startup']:.2f}x with the cluster's start), "
-        f"{result['ratio_cpu']:.2f}x CPU-time based"
+        f"ratio            {result['ratio']:.2f}x wall ({result['ratio_with_startup']:.2f}x with the cluster's start; "
+        f"rounds {' '.join(f'{r:.2f}' for r in round_ratios)}), {result['ratio_cpu']:.2f}x CPU-time based"
     )
     print(f"engine overhead  {result['overhead_wall']:.1%} per run (wall), {result['overhead_cpu']:.1%} (CPU)")
-    print(
-        f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs",
-        file=sys.stdout,
-    )
+    print(f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs")
 
 
 if __name__ == "__main__":

@@ -155,7 +155,7 @@ class PartStore:
             os.fsync(handle.fileno())
         os.replace(tmp, self.folder / name)
 
-    def compact(self, total: int, metadata: dict[str, str]) -> None:
+    def compact(self, expected: list[int], metadata: dict[str, str]) -> None:
         """All rows in run order into the results file, then the parts go."""
         import pyarrow as pa
         import pyarrow.compute as pc
@@ -165,8 +165,8 @@ class PartStore:
         table = pa.concat_tables(tables) if tables else self.schema.empty_table()
         table = table.take(pc.sort_indices(table, sort_keys=[("run", "ascending")]))
         runs = table.column("run").to_pylist()
-        if runs != list(range(total)):
-            missing = sorted(set(range(total)) - set(runs))
+        if runs != expected:
+            missing = sorted(set(expected) - set(runs))
             twice = len(runs) - len(set(runs))
             raise JobFailed(f"{self.output}: the sweep's rows are incomplete ({len(missing)} missing, {twice} twice)")
         table = table.replace_schema_metadata({**(self.schema.metadata or {}), **_encode(metadata)})
@@ -316,7 +316,7 @@ def run_jobs(
     outcome = Outcome(target, total, total - len(todo), 0, 0, 0, 0.0)
     if todo:
         _run(todo, execute, store, options, outcome, batch_size, label)
-    store.compact(total, meta)
+    store.compact(sorted(j.index for j in jobs), meta)
     outcome.wall_time = time.perf_counter() - started
     return outcome
 
