@@ -24,6 +24,9 @@ seeds: 5
 seed: 3
 """
 
+#: Plans of some 30 ms of CPU each: a sweep of 40 still runs when the test has seen its first parts and acts.
+SLOW = "maps: [narrow-passage-1]\nplanners: [{algorithm: rrt}]\nseeds: 40\n"
+
 
 def _rows(path):
     table = pq.read_table(path)
@@ -96,7 +99,7 @@ def _normalize(serial, rows):
 
 def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
     spec_file = tmp_path / "sweep.yaml"
-    spec_file.write_text(SMALL.replace("seeds: 5", "seeds: 10"))
+    spec_file.write_text(SLOW)
     out = tmp_path / "r.parquet"
     parts = tmp_path / ".r.parquet.parts"
     first_log, second_log = tmp_path / "runs1.log", tmp_path / "runs2.log"
@@ -104,7 +107,7 @@ def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
         spec_file, out, "--workers", 2, "--batch-size", 2, env={"DUALCARRY_SWEEP_RUN_LOG": str(first_log)}
     )
     try:
-        _wait_for_parts(parts, 3, proc)
+        _wait_for_parts(parts, 2, proc)
         family = _family(proc.pid)
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=30)
@@ -113,7 +116,7 @@ def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
     assert proc.returncode == 143, err
     assert not out.exists()  # no half-written results
     done = {r for p in parts.glob("part-*.parquet") for r in pq.read_table(p).column("run").to_pylist()}
-    assert 0 < len(done) < 60
+    assert 0 < len(done) < 40
     time.sleep(0.5)
     assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in family)  # cluster gone too
 
@@ -138,15 +141,15 @@ def test_a_killed_sweep_resumes_without_running_a_finished_run_again(tmp_path):
     assert proc.returncode == 0, err
     summary = json.loads(stdout)
     ran_third = [int(x) for x in third_log.read_text().split()]
-    assert summary["skipped"] == len(done2) and summary["computed"] == 60 - len(done2) == len(ran_third)
+    assert summary["skipped"] == len(done2) and summary["computed"] == 40 - len(done2) == len(ran_third)
     assert not done2 & set(ran_third)
-    assert [r["run"] for r in _rows(out)] == list(range(60))
+    assert [r["run"] for r in _rows(out)] == list(range(40))
     assert not parts.exists()
 
 
 def test_a_killed_worker_does_not_lose_runs_and_nothing_listens_beyond_loopback(tmp_path):
     spec_file = tmp_path / "sweep.yaml"
-    spec_file.write_text(SMALL.replace("seeds: 5", "seeds: 8"))
+    spec_file.write_text(SLOW)
     out = tmp_path / "r.parquet"
     proc = _sweep_cli(spec_file, out, "--workers", 2, "--batch-size", 1)
     killed = None
@@ -167,6 +170,7 @@ def test_a_killed_worker_does_not_lose_runs_and_nothing_listens_beyond_loopback(
         assert len(workers) >= 2, [p.cmdline() for p in family]
         killed = workers[0]
         killed.kill()
+        assert proc.poll() is None  # killed while the sweep had work left
         stdout, err = proc.communicate(timeout=120)
     finally:
         _reap(_family(proc.pid))
@@ -175,7 +179,7 @@ def test_a_killed_worker_does_not_lose_runs_and_nothing_listens_beyond_loopback(
     assert {addr.ip for addr in listening} <= {"127.0.0.1", "::1"}, listening
     assert proc.returncode == 0, err
     assert not killed.is_running() or killed.status() == psutil.STATUS_ZOMBIE
-    assert [r["run"] for r in _rows(out)] == list(range(48))
+    assert [r["run"] for r in _rows(out)] == list(range(40))
 
 
 def test_analyze_many_logs_into_a_table(tmp_path):
