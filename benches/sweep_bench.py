@@ -17,13 +17,18 @@ Figures:
   sweep − the single-process CPU seconds) / the single-process CPU seconds. It does not depend on what else the
   machine runs, so it is the figure to trust on a shared machine;
 - ratio, CPU: workers x single-process CPU seconds / the cluster's CPU seconds: the ratio the sweep reaches when
-  each worker has a core of its own and every process of the cluster shares them (a quiet machine).
+  each worker has a core of its own and every process of the cluster shares them (a quiet machine);
+- the machine's own ceiling: the same runs on a plain `ProcessPoolExecutor` of as many processes (no Dask, no
+  Parquet), in the same rounds; cluster rate / pool rate is the engine's efficiency on this machine, whatever it
+  can do in parallel at the time.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
+import multiprocessing
 import os
 import statistics
 import tempfile
@@ -67,8 +72,11 @@ def main() -> None:
     me = psutil.Process()
     single = {"wall": 0.0, "cpu": 0.0}
     cluster = {"wall": 0.0, "cpu": 0.0, "tasks_wall": 0.0, "tasks_cpu": 0.0, "batches": 0}
+    pool_wall = 0.0
     round_ratios = []
     plan_times: list[float] = []
+    pool = concurrent.futures.ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("forkserver"))
+    list(pool.map(execute_batch, [chunks[0][:2]] * args.workers))  # started and warm, as the cluster's workers
 
     with tempfile.TemporaryDirectory() as tmp:
         started = time.perf_counter()
@@ -78,7 +86,7 @@ def main() -> None:
             procs = [me, *[psutil.Process(p) for p in pids]]
             # Same runs on both sides, in rounds A B B A ...: the machine's load drifts, and each side sees it alike.
             for k, chunk in enumerate(chunks):
-                order = ("single", "cluster") if k % 2 == 0 else ("cluster", "single")
+                order = ("single", "cluster", "pool") if k % 2 == 0 else ("pool", "cluster", "single")
                 walls = {}
                 for side in order:
                     if side == "single":
@@ -89,6 +97,12 @@ def main() -> None:
                         single["cpu"] += _cpu([me]) - cpu0
                         assert all(r["error"] is None for r in rows)
                         plan_times += [r["total_time"] for r in rows]
+                    elif side == "pool":
+                        wall0 = time.perf_counter()
+                        step = auto_batch_size(len(chunk), args.workers, False)
+                        list(pool.map(execute_batch, [chunk[i : i + step] for i in range(0, len(chunk), step)]))
+                        walls[side] = time.perf_counter() - wall0
+                        pool_wall += walls[side]
                     else:
                         cpu0 = _cpu(procs)
                         outcome = run_jobs(
@@ -109,6 +123,7 @@ def main() -> None:
                         cluster["tasks_cpu"] += outcome.compute_cpu
                         cluster["batches"] += outcome.batches
                 round_ratios.append(walls["single"] / walls["cluster"])
+    pool.shutdown()
     plan_ms = statistics.median(plan_times) * 1000
     result = {
         "runs": len(runs),
@@ -132,6 +147,9 @@ def main() -> None:
         "overhead_wall": (workers * cluster["wall"] - cluster["tasks_wall"]) / cluster["tasks_wall"],
         "overhead_cpu": (cluster["cpu"] - single["cpu"]) / single["cpu"],
         "ratio_cpu": workers * single["cpu"] / cluster["cpu"],
+        "pool_wall_s": pool_wall,
+        "pool_ratio": single["wall"] / pool_wall,
+        "engine_efficiency": pool_wall / cluster["wall"],
         "cluster_cpu_s": cluster["cpu"],
         "load_average": os.getloadavg(),
         "cpus": os.cpu_count(),
@@ -154,6 +172,10 @@ def main() -> None:
     print(
         f"ratio            {result['ratio']:.2f}x wall ({result['ratio_with_startup']:.2f}x with the cluster's start; "
         f"rounds {' '.join(f'{r:.2f}' for r in round_ratios)}), {result['ratio_cpu']:.2f}x CPU-time based"
+    )
+    print(
+        f"plain pool x{args.workers}    {pool_wall:7.2f} s wall: ratio {result['pool_ratio']:.2f}x, the machine's "
+        f"ceiling now; the cluster reaches {result['engine_efficiency']:.1%} of the pool's rate"
     )
     print(f"engine overhead  {result['overhead_wall']:.1%} per run (wall), {result['overhead_cpu']:.1%} (CPU)")
     print(f"load average     {' '.join(f'{v:.2f}' for v in result['load_average'])} on {os.cpu_count()} CPUs")
