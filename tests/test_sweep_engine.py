@@ -82,7 +82,7 @@ def test_one_worker_and_four_workers_give_the_same_rows(tmp_path):
     assert any(r["success"] for r in rows) and all(r["error"] is None for r in rows)
     # ... and the same as running every run in this process, without Dask
     serial = execute_batch(expand(load_spec(spec_file)))
-    assert rows == [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} | {} for r in _normalize(serial, rows)]
+    assert rows == [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in _normalize(serial, rows)]
     table = pq.read_table(tmp_path / "four.parquet")
     assert {"map", "algorithm", "seed", "success", "path_cost", "total_time"} <= set(table.column_names)
     assert not (tmp_path / ".four.parquet.parts").exists()
