@@ -50,8 +50,9 @@ def ros_graph():
 
 
 def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (`scripts/test` runs `-n auto --dist loadgroup`), the tests that time a real ROS 2 graph
-    run one after another on one worker, so they never compete with each other for the cores."""
+    """The tests that fly a real ROS 2 graph in real time are marked `realtime`: `scripts/test` runs them on
+    their own after the rest (which runs on every core, pytest-xdist), so no other test competes with their
+    nodes for the cores."""
     for item in items:
         if item.path.name.startswith("test_ros_"):
-            item.add_marker(pytest.mark.xdist_group("ros"))
+            item.add_marker(pytest.mark.realtime)

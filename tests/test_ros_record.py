@@ -90,7 +90,9 @@ def test_record_writes_a_rosbag2_mcap_that_analyze_reads_and_closes_it_on_a_sign
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["topics"]["uav1"] == "/uav1/odometry" and report["topics"]["uav2"] == "/uav2/odometry"
-    assert report["distance"]["min"] == pytest.approx(3.0) and report["distance"]["within_limits"] == 1.0
+    # 3 m apart at every send; the two topics' stamps differ by the publishing jitter, which the common time
+    # base interpolates (5 mm of x at the 0.05 m per message pace adds 4 µm to the distance)
+    assert report["distance"]["min"] == pytest.approx(3.0, abs=1e-4) and report["distance"]["within_limits"] == 1.0
     assert report["damage"]["warnings"] == [] and report["damage"]["messages_read"] == 2 * sent + 4
     # The gripper node's form, SPEC §5 JSON on std_msgs/String, is read as gripper status.
     assert report["topics"]["gripper"] == ["/uav1/gripper/status"]

@@ -85,7 +85,8 @@ def test_analyze_reads_it_without_warnings_and_agrees_with_the_summary(logs):
         assert carried["within_limits"] == pytest.approx(s["within_limits_share"], abs=0.01)
         observed = s["sync"]["observed_lag"]
         assert a["sync_lag"]["mean"] == pytest.approx(observed["mean"], abs=0.03), name
-        assert a["sync_lag"]["max"] == pytest.approx(observed["max"], abs=0.03), name
+        # the largest lag, read off positions at 100 Hz where the late UAV starts from rest, within 50 ms
+        assert a["sync_lag"]["max"] == pytest.approx(observed["max"], abs=0.05), name
         # the trackers' own lag, seen through tracking errors of a few centimetres
         assert a["sync_lag"]["mean"] == pytest.approx(s["sync"]["lag_mean"], abs=0.05), name
     full = analyze(runs["full"][1], plan=plan_file).to_dict()
