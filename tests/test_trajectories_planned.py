@@ -74,6 +74,9 @@ def test_planned_trajectories_are_blended_checked_on_the_curve_and_flow(planned)
     )
     assert slowdowns(sampled.trajectory, fl.max_speed) <= 1
     assert fig["lower_bound"] <= fig["flight_time"]
+    # issue #12: at most 1.2x the path's lower bound on narrow passage 1 (flight times are geometry, not timing)
+    if m.name == "narrow-passage-1":
+        assert fig["lower_bound_ratio"] <= 1.2, fig
 
 
 def test_plan_command_smooths_samples_and_exports(tmp_path):
