@@ -56,24 +56,26 @@ def _config(x, y, yaw_deg, d):
     return np.array([x - d / 2 * np.cos(a), y - d / 2 * np.sin(a), x + d / 2 * np.cos(a), y + d / 2 * np.sin(a)])
 
 
-def jittered_path(m, poses, *, steps=40, jitter=0.25, seed=0) -> np.ndarray:
+def jittered_path(
+    m, poses, *, steps=40, jitter=0.25, seed=0, yaw_jitter=15.0, distance_jitter=0.5, max_turn=None
+) -> np.ndarray:
     """A wobbly but feasible path through ``poses`` (like a raw tree path): every node is moved at random
-    (centre, yaw and UAV distance) where the motion from the node before stays feasible."""
+    (centre by ``jitter``, yaw by ``jitter · yaw_jitter`` degrees, UAV distance by up to ``jitter ·
+    distance_jitter``) where the motion from the node before stays feasible. With ``max_turn`` (rad) each leg gets
+    enough nodes that the heading turns by at most that between them."""
     rng = np.random.default_rng(seed)
     l = m.formation.ideal_distance  # noqa: E741 (the thesis's symbol)
     pts = []
     for (x0, y0, a0), (x1, y1, a1) in zip(poses[:-1], poses[1:]):
-        for s in np.linspace(0, 1, steps, endpoint=False):
+        n = steps if max_turn is None else max(steps, int(np.ceil(abs(np.radians(a1 - a0)) / max_turn)))
+        for s in np.linspace(0, 1, n, endpoint=False):
             pts.append((x0 + (x1 - x0) * s, y0 + (y1 - y0) * s, a0 + (a1 - a0) * s))
     out = [_config(*poses[0], l)]
     for x, y, a in pts[1:]:
         for _ in range(5):
-            q = _config(
-                x + rng.normal() * jitter,
-                y + rng.normal() * jitter,
-                a + rng.normal() * jitter * 15,
-                l + rng.uniform(-1, 1) * jitter * 0.5,
-            )
+            cx, cy, ca = x + rng.normal() * jitter, y + rng.normal() * jitter, a + rng.normal() * jitter * yaw_jitter
+            d = l + rng.uniform(-1, 1) * jitter * distance_jitter if distance_jitter else l
+            q = _config(cx, cy, ca, d)
             if m.motion_feasible(out[-1][None], q[None])[0]:
                 break
         else:
@@ -145,26 +147,9 @@ def formation_path(m, poses, *, steps=40, jitter=0.15, seed=0) -> np.ndarray:
     """A wobbly feasible path through ``poses`` with every node at the ideal distance (what a formation-keeping
     planner makes): centre and heading moved at random where the straight motion from the node before stays
     feasible, the heading turning by at most about 0.1 rad per node."""
-    rng = np.random.default_rng(seed)
-    l = m.formation.ideal_distance  # noqa: E741 (the thesis's symbol)
-    pts = []
-    for (x0, y0, a0), (x1, y1, a1) in zip(poses[:-1], poses[1:]):
-        n = max(steps, int(np.ceil(abs(np.radians(a1 - a0)) / 0.08)))
-        for s in np.linspace(0, 1, n, endpoint=False):
-            pts.append((x0 + (x1 - x0) * s, y0 + (y1 - y0) * s, a0 + (a1 - a0) * s))
-    out = [_config(*poses[0], l)]
-    for x, y, a in pts[1:]:
-        for _ in range(5):
-            q = _config(x + rng.normal() * jitter, y + rng.normal() * jitter, a + rng.normal() * jitter * 10, l)
-            if m.motion_feasible(out[-1][None], q[None])[0]:
-                break
-        else:
-            q = _config(x, y, a, l)
-        out.append(q)
-    out.append(_config(*poses[-1], l))
-    path = np.array(out)
-    assert np.asarray(m.motion_feasible(path[:-1], path[1:])).all()
-    return path
+    return jittered_path(
+        m, poses, steps=steps, jitter=jitter, seed=seed, yaw_jitter=10.0, distance_jitter=0.0, max_turn=0.08
+    )
 
 
 def finite_differences(p: np.ndarray, dt: float):

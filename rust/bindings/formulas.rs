@@ -19,7 +19,9 @@ use crate::planning::{distance_cost as cost, path_statistics as statistics, segm
 use crate::world::body::{bodies_of_path, config_of, Body};
 use crate::world::{segment_min_distance, uav_distance, Config};
 
-fn cost_kind(kind: &Bound<'_, PyAny>) -> PyResult<CostKind> {
+/// The cost kind a Python caller named (a `CostKind` or its name); eq. 6.1 when it named none.
+fn cost_kind(kind: Option<&Bound<'_, PyAny>>) -> PyResult<CostKind> {
+    let Some(kind) = kind else { return Ok(CostKind::Thesis) };
     if let Ok(k) = kind.cast::<PyCostKind>() {
         return Ok(k.get().0);
     }
@@ -40,7 +42,7 @@ fn distance_cost<'py>(
     ideal_distance: f64,
     kind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let kind = kind.map(cost_kind).transpose()?.unwrap_or(CostKind::Thesis);
+    let kind = cost_kind(kind)?;
     let shape = d.shape().to_vec();
     let values: Vec<f64> = d.as_array().iter().copied().collect();
     let out: Vec<f64> = py.detach(move || values.iter().map(|&x| cost(x, ideal_distance, kind)).collect());
@@ -59,7 +61,7 @@ fn path_statistics<'py>(
     ideal_distance: f64,
     kind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let kind = kind.map(cost_kind).transpose()?.unwrap_or(CostKind::Thesis);
+    let kind = cost_kind(kind)?;
     let nodes: Vec<Config> = rows(&path, "path")?;
     let s = py.detach(move || statistics(&nodes, ideal_distance, kind))?;
     let d = PyDict::new(py);
@@ -83,7 +85,7 @@ fn segment_integrated_costs<'py>(
     ideal_distance: f64,
     kind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let kind = kind.map(cost_kind).transpose()?.unwrap_or(CostKind::Thesis);
+    let kind = cost_kind(kind)?;
     let starts: Vec<Config> = rows(&a, "a")?;
     let ends: Vec<Config> = rows(&b, "b")?;
     if starts.len() != ends.len() {

@@ -213,6 +213,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     tree.track_target(problem.goal);
 
     let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
+    let goal_distance = uav_distance(&problem.goal);
     let start_yaw = (problem.start[3] - problem.start[1]).atan2(problem.start[2] - problem.start[0]);
     let yaws = if guide.is_empty() { Vec::new() } else { guide_yaws(&guide, start_yaw, goal_yaw, l) };
     let mut guide_index = 0usize;
@@ -280,7 +281,7 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             let q_near = *tree.node(near);
             // The goal sample aims at the goal's own UAV distance (a load put down closed up, say: the goal is
             // reached only within `goal_tolerance` of each UAV's position); every other sample at l.
-            let aim = if matches!(sample, Sample::Goal) { uav_distance(&problem.goal) } else { l };
+            let aim = if matches!(sample, Sample::Goal) { goal_distance } else { l };
             let mut expansion = Expansion::NoMotion;
             for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
                 let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
