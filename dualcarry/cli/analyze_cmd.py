@@ -113,6 +113,19 @@ def analyze_cmd(
     from ..errors import InputError
 
     engine_given = scheduler or workers or batch_size or tls_ca_file or tls_cert or tls_key
+    # how every log is read, alone or as a row of the --table
+    reading: dict[str, Any] = dict(
+        plan=plan,
+        map=map_file,
+        limits=limits or None,
+        ideal=ideal,
+        max_gap=max_gap,
+        uav1_topic=uav1_topic,
+        uav2_topic=uav2_topic,
+        gripper_topics=list(gripper_topics) or None,
+        time=time_source,
+        force=force,
+    )
     if table is None:
         if len(logs) > 1:
             raise InputError(f"{len(logs)} logs: analysing several needs --table FILE (one row per log)")
@@ -131,23 +144,7 @@ def analyze_cmd(
         from .sweep_cmd import build_engine
 
         engine = build_engine(scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key, no_progress)
-        _fleet(
-            logs,
-            table,
-            as_json,
-            quiet,
-            engine,
-            plan=plan,
-            map=map_file,
-            limits=limits or None,
-            ideal=ideal,
-            max_gap=max_gap,
-            uav1_topic=uav1_topic,
-            uav2_topic=uav2_topic,
-            gripper_topics=list(gripper_topics) or None,
-            time=time_source,
-            force=force,
-        )
+        _fleet(logs, table, as_json, quiet, engine, **reading)
         return
     log = logs[0]
 
@@ -169,21 +166,7 @@ def analyze_cmd(
         progress = show
 
     try:
-        result = analyze(
-            log,
-            plan=plan,
-            map=map_file,
-            limits=limits or None,
-            ideal=ideal,
-            plan_offset=plan_offset,
-            max_gap=max_gap,
-            uav1_topic=uav1_topic,
-            uav2_topic=uav2_topic,
-            gripper_topics=list(gripper_topics) or None,
-            time=time_source,
-            progress=progress,
-            force=force,
-        )
+        result = analyze(log, plan_offset=plan_offset, progress=progress, **reading)
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
