@@ -11,7 +11,7 @@ same run:
   interval between samples on the curve, and this bench verifies the dt samples once more;
 - toppra 0.6 (TOPP-RA, seidel solver) on the very same blended path, evaluated exactly (a
   `toppra.interpolator.AbstractGeometricPath` over the pieces in body coordinates, the UAV positions and their
-  derivatives from `BlendedPath.derivatives`, as our timing takes them), on the same grid points, with the same
+  derivatives from `_core.BodyCurve.derivatives`, as our timing takes them), on the same grid points, with the same
   limits: each UAV's speed and acceleration norms as a 32-gon circumscribing the disc (16 projection axes per
   UAV as joints, box limits on them), so toppra's limits are at most 0.5 % looser than ours. Its time is the
   continuous duration of its profile, ours the sampled flight (goal on a sample, after the margin and the
@@ -20,7 +20,7 @@ same run:
 Columns: flight time, its lower bound (longer UAV path / v_max + v_max / a_max) and the ratio, toppra's
 duration and our time over it, slow-downs of the faster UAV below 0.3 v_max between start and goal, max |d − l|
 of the planner's path (its straight 4-D edges, exact), of the smoothed path as flown (straight body motions)
-and of the samples, the smallest clearance of the pair along the samples, the
+and flown (the samples and the lines between them), the flown smallest clearance of the pair, the
 stop-at-every-corner flight without blends (same profile code) for reference, and the median compute times of
 blending, of our timing (grid, core profile, sampling, check-and-stretch), of the whole `plan_trajectory` (the
 path's segments checked, blending, timing, every sample and every interval between samples checked on the
@@ -69,7 +69,7 @@ def toppra_duration(blended, max_speed: float, max_acceleration: float) -> float
 
     theta = np.pi * np.arange(AXES) / AXES
     axes = np.column_stack([np.cos(theta), np.sin(theta)])  # (AXES, 2)
-    length = blended.length
+    length = blended.spans
     offset = np.concatenate([[0.0], np.cumsum(length)])
 
     class BlendedGeometricPath(toppra.interpolator.AbstractGeometricPath):
@@ -77,7 +77,7 @@ def toppra_duration(blended, max_speed: float, max_acceleration: float) -> float
             ss = np.atleast_1d(np.asarray(path_positions, dtype=np.float64))
             k = np.clip(np.searchsorted(offset, ss, side="right") - 1, 0, len(length) - 1)
             lam = np.clip((ss - offset[k]) / length[k], 0.0, 1.0)
-            q = blended.derivatives(k, lam)[min(order, 2)]  # the exact curve (body coordinates mapped by the core)
+            q = blended.derivatives(k, lam)[:, min(order, 2)]  # the exact curve (body coordinates mapped by the core)
             joints = np.hstack([q[:, 0:2] @ axes.T, q[:, 2:4] @ axes.T])
             return joints[0] if np.ndim(path_positions) == 0 else joints
 

@@ -1,6 +1,11 @@
 """Numbers in the CSV files dualcarry writes, one style for all: fixed-point decimals chosen per kind of column
 (times to the precision of their sampling step, lengths to 1 µm, angles to 1 µrad), no exponent, no ``-0``, and an
-empty field for a missing value. The MRS trajectory files and the plan JSON keep every bit instead (exports.py)."""
+empty field for a missing value. The MRS trajectory files and the plan JSON keep every bit instead (exports.py).
+
+Figures for people (`figure`): a path's deviation, cost, length and clearance as every summary, table and plot
+title prints them. The core reports a figure that is zero up to rounding as exactly 0 (its one rule,
+`planning::quality::ROUNDING`, applied where the figure is computed), and `figure` prints that as ``0``, any other
+value with four significant digits: never ``0.0000`` for a small cost, never ``7.08e-54`` for rounding."""
 
 from __future__ import annotations
 
@@ -30,3 +35,19 @@ def fixed(value: float, decimals: int) -> str:
     if text.startswith("-") and not text.strip("-0."):
         text = text[1:]
     return text
+
+
+#: Significant digits of a printed figure.
+FIGURE_DIGITS = 4
+
+
+def figure(value: float | None, unit: str = "", digits: int = FIGURE_DIGITS) -> str:
+    """``value`` for people: ``-`` for None, ``0`` for 0, else ``digits`` significant digits (``0.002673``,
+    ``2.53e+04``, ``1.2e-06``), then `` unit`` when given."""
+    if value is None:
+        return "-"
+    v = float(value)
+    if not math.isfinite(v):
+        return str(v)
+    text = "0" if v == 0 else f"{v:.{digits}g}"
+    return f"{text} {unit}" if unit else text

@@ -28,6 +28,23 @@ DISTANCE_COLOR = "black"
 PLANNED_COLOR = "#56B4E9"
 IDEAL_COLOR = "#009E73"
 LIMIT_COLOR = "#D55E00"
+#: The planned distance, the ideal one and the limits are drawn and named the same in every distance plot
+#: (`export --plot`, `simulate --plot`, `analyze --plot`): planned dash-dotted sky blue, ideal dashed green,
+#: limits dotted vermillion, so each is told apart by its line as well as its colour.
+PLANNED_STYLE: dict[str, Any] = {"color": PLANNED_COLOR, "ls": "-.", "lw": 1.2}
+IDEAL_STYLE: dict[str, Any] = {"color": IDEAL_COLOR, "ls": "--", "lw": 1.0}
+LIMIT_STYLE: dict[str, Any] = {"color": LIMIT_COLOR, "ls": ":", "lw": 1.2}
+PLANNED_LABEL = "planned distance"
+
+
+def ideal_label(ideal: float) -> str:
+    return f"ideal distance {ideal:g} m"
+
+
+def limits_label(low: float, high: float) -> str:
+    return f"limits {low:g}–{high:g} m"
+
+
 #: Flight-log panels: carrying phases and gripper events.
 CARRYING_COLOR = "#009E73"
 EVENT_COLORS = {"attach": "#009E73", "detach": "#D55E00", "on": "0.4", "off": "0.4"}

@@ -7,6 +7,10 @@ pub enum CoreError {
     /// Input geometry or parameters that the core cannot work with (the message says which and why).
     #[error("invalid input: {0}")]
     InvalidInput(String),
+    /// A job that ran and cannot succeed on its input (a path segment the pair cannot fly); the bindings make it
+    /// a `CoreJobFailed`, the command's exit status 1.
+    #[error("{0}")]
+    Infeasible(String),
     /// Array shapes that do not fit together.
     #[error("shape mismatch: {0}")]
     Shape(String),

@@ -845,6 +845,7 @@ fn unit_quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
 }
 
 pub mod body;
+pub mod curve;
 pub mod grid;
 #[cfg(test)]
 mod tests;

@@ -1,6 +1,8 @@
 """Issue #10: the asymmetric cost (thesis §6.3) and the path's formation figures beside Table 6.1's node sum
 (max and mean |d − l| over the nodes, the cost integrated along the path per metre), in the API, the plan file,
-`plan --json` and `bench`. Contract values are computed by hand from the documented definitions."""
+`plan --json` and `bench`. Contract values are computed by hand from the documented definitions. The planner's
+edges as straight 4-D motions (`_core.path_statistics`) here; the raw path as flown (body motions) and the other
+figures of issue #25 in tests/test_figures.py."""
 
 import json
 
@@ -12,7 +14,6 @@ import dualcarry as dc
 from dualcarry import _core
 from dualcarry.planfile import load_plan
 from dualcarry.planning import bench
-from dualcarry.trajectories import integrated_cost
 
 
 def translation(d, nodes=9, step=0.25):
@@ -73,8 +74,9 @@ def test_cost_per_metre_does_not_depend_on_the_node_count():
         assert sf["integrated_cost"] == pytest.approx(sc["integrated_cost"], rel=1e-9)
         assert sf["cost_per_metre"] == pytest.approx(sc["cost_per_metre"], rel=1e-9)
         assert sf["path_cost"] > 1.5 * sc["path_cost"]  # the node sum grows with the nodes
-        # The smoothing integrates with the same core function.
-        assert integrated_cost(coarse, 3.0, kind) == pytest.approx(sc["integrated_cost"], rel=1e-12)
+        # The edge integrals, one by one, are the same core function.
+        edges = _core.segment_integrated_costs(coarse[:-1], coarse[1:], 3.0, kind)
+        assert edges.sum() == pytest.approx(sc["integrated_cost"], rel=1e-12)
 
 
 def test_statistics_reject_bad_paths():
@@ -96,9 +98,12 @@ def test_plan_reports_the_figures_of_its_path_in_its_cost(cost):
     assert r.stats["path_cost"] == pytest.approx(float(np.sum((e * scale) ** 4)), rel=1e-9)
     assert r.stats["max_deviation"] == pytest.approx(float(np.abs(e).max()), rel=1e-12)
     assert r.stats["mean_deviation"] == pytest.approx(float(np.abs(e).mean()), rel=1e-12)
+    # the raw path as flown: each edge a straight body motion, whose UAVs fly arcs a little longer than the chords
     steps = np.diff(r.path, axis=0)
-    length = float((np.hypot(steps[:, 0], steps[:, 1]) + np.hypot(steps[:, 2], steps[:, 3])).sum() / 2)
-    assert r.stats["path_length"] == pytest.approx(length, rel=1e-12)
+    chords = float((np.hypot(steps[:, 0], steps[:, 1]) + np.hypot(steps[:, 2], steps[:, 3])).sum() / 2)
+    length = r.stats["path_length"]
+    assert r.stats["figures"]["raw"]["path_length"] == length
+    assert chords <= length <= chords * (1 + 1e-4)
     assert r.stats["cost_per_metre"] == pytest.approx(r.stats["integrated_cost"] / length, rel=1e-12)
     # The trapezoid rule over the nodes comes near the integral (each edge is short).
     c = (e * scale) ** 4
@@ -127,6 +132,7 @@ def test_failed_run_has_no_figures():
     r = dc.plan(m, algorithm="rrt", max_nodes=20)
     assert not r.success
     assert all(r.stats[k] is None for k in ("max_deviation", "mean_deviation", "cost_per_metre", "integrated_cost"))
+    assert r.stats["figures"] == {"raw": None, "smoothed": None, "flown": None}
 
 
 def test_plan_cli_cost_option_json_and_plan_file(tmp_path):
@@ -139,9 +145,9 @@ def test_plan_cli_cost_option_json_and_plan_file(tmp_path):
     for key in ("max_deviation", "mean_deviation", "path_length", "integrated_cost", "cost_per_metre"):
         assert isinstance(shown[key], float) and shown[key] == doc.stats[key]
     s = _core.path_statistics(doc.path, 3.0, "asymmetric")
-    assert doc.stats["cost_per_metre"] == s["cost_per_metre"] and doc.stats["path_cost"] == pytest.approx(
-        s["path_cost"]
-    )
+    raw = doc.stats["figures"]["raw"]
+    assert doc.stats["integrated_cost"] == raw["integrated_cost"] and doc.stats["path_length"] == raw["path_length"]
+    assert doc.stats["path_cost"] == pytest.approx(s["path_cost"])
     # --cost is the parameter: the same as --param cost=asymmetric; a bad name is a usage error (exit 2).
     r2 = run_cli("plan", "without-obstacles", "--param", "cost=asymmetric", "-o", tmp_path / "q.plan.json", "--json")
     assert json.loads(r2.stdout)["path_cost"] == shown["path_cost"]
@@ -162,7 +168,10 @@ def test_bench_quality_table_against_table_6_1():
     assert tp["max_deviation"] >= tp["mean_deviation"] >= 0
     assert by[("narrow-passage-2", "trrt")]["cost_ratio"] is None  # the thesis's T-RRT did not finish there
     table = bench.format_quality_table(summary)
-    assert "11.65" in table and "failed" in table and "max |d-l|" in table
+    assert "11.65" in table and "failed" in table
+    figures = bench.format_figures_table(summary)
+    assert "max |d - l| (m)" in figures and "raw (planner's)" in figures and "flown" not in figures
+    assert tp["figures"]["raw"]["max_deviation"] == tp["max_deviation"]
     json.dumps(summary, allow_nan=False)
     # Another cost kind: no ratio against eq. 6.1's figures, and the table says which cost the thesis's is.
     asym = dc.PlanParams(algorithm="trrt-path", cost="asymmetric")

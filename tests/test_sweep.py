@@ -12,7 +12,7 @@ import dualcarry as dc
 from dualcarry.cli import main
 from dualcarry.sweep import engine, expand, parse_spec
 from dualcarry.sweep.report import read_results, summarize, wilson_interval
-from dualcarry.sweep.runs import TIMING_COLUMNS, columns, execute_batch, max_distance_error, run_seed
+from dualcarry.sweep.runs import FIGURE_COLUMNS, TIMING_COLUMNS, columns, execute_batch, run_seed
 
 ISSUE_FORM = """\
 maps: [narrow-passage-1, two-corners]        # shipped names or paths
@@ -138,11 +138,29 @@ def test_one_run_gives_the_plan_of_dualcarry_plan():
     r = dc.plan(dc.load_map("two-corners"), algorithm="rrt-path", guide="astar", seed=5)
     assert row["success"] == r.success and row["path_cost"] == r.stats["path_cost"]
     assert row["iterations"] == r.stats["iterations"] and row["guide"] == "astar"
-    assert row["max_distance_error"] == max_distance_error(r.map, r.path)
-    # max |d - l| is at least the largest error at a node (the exact range between nodes can only add to it)
+    # the path figures, named <path>_<figure>: the raw path's as the plan reports them, no trajectory made
+    for name in ("max_deviation", "integrated_cost", "path_length", "min_clearance"):
+        assert row[f"raw_{name}"] == r.stats["figures"]["raw"][name]
+        assert row[f"smoothed_{name}"] is None and row[f"flown_{name}"] is None
+    # max |d - l| is the largest error at a node: each edge is flown as a straight body motion, d linear along it
     d = np.hypot(r.path[:, 2] - r.path[:, 0], r.path[:, 3] - r.path[:, 1])
-    assert row["max_distance_error"] >= np.max(np.abs(d - r.map.formation.ideal_distance)) - 1e-12
-    assert set(row) <= {name for name, _ in columns(spec)}
+    assert row["raw_max_deviation"] == pytest.approx(np.max(np.abs(d - r.map.formation.ideal_distance)), abs=1e-12)
+    assert set(row) <= {name for name, _ in columns(spec)} and "max_distance_error" not in row
+    assert row["plan"] == row["run"] == 0
+
+
+def test_a_run_with_trajectories_gives_the_figures_of_dualcarry_plan():
+    spec = parse_spec(
+        "maps: [two-corners]\nplanners: [{algorithm: trrt-path}]\nseeds: [3]\ntrajectories: true\n", "s.yaml"
+    )
+    (row,) = execute_batch(expand(spec))
+    figures = dc.plan(dc.load_map("two-corners"), seed=3).document().stats["figures"]
+    assert {name for name, _ in FIGURE_COLUMNS} <= set(row)
+    for name, _ in FIGURE_COLUMNS:
+        stage, _, figure = name.partition("_")
+        assert row[name] == figures[stage][figure], name
+    with pytest.raises(dc.InputError, match="trajectories: must be true or false"):
+        parse_spec("maps: [two-corners]\nplanners: [{algorithm: rrt}]\nseeds: 1\ntrajectories: 1\n", "s.yaml")
 
 
 def test_wilson_interval_matches_the_textbook_values():
@@ -160,49 +178,92 @@ def _results(tmp_path, rows, spec):
     return path
 
 
-def test_report_groups_quantiles_and_the_probability_of_leaving_the_limits(tmp_path):
+def test_report_counts_plans_and_flights_apart(tmp_path):
+    # 2 configurations x 2 plans x 2 flights; one trrt plan fails (its flights are not simulated), 3 of rrt's 4
+    # flights leave the limits. The plan columns repeat on each flight row of a plan.
     spec = parse_spec(
         "maps: [two-corners]\nplanners: [{algorithm: rrt}, {algorithm: trrt}]\nseeds: 2\nsimulate: {flights: 2}\n",
         "s.yaml",
     )
     rows = []
-    for i, r in enumerate(expand(spec)):
-        left = i in (0, 1, 2)  # rrt: 3 of 4 flights leave the limits; trrt: none
+    for r in expand(spec):
+        i = r.index
+        ok = r.plan != 6  # the second trrt plan fails
         rows.append(
             {
                 "run": i,
+                "plan": r.plan,
                 "map": "two-corners",
                 "config": r.planner.label,
                 "algorithm": r.planner.algorithm,
                 "seed": r.seed,
-                "success": i != 7,
-                "path_cost": float(i),
-                "total_time": 0.01 * (i + 1),
-                "max_distance_error": 0.1,
-                "left_limits": None if i == 7 else left,
-                "sim_max_deviation": 0.2,
+                "flight": r.flight.number,
+                "success": ok,
+                "path_cost": float(r.plan),
+                "total_time": 0.01 * (r.plan + 1),
+                "raw_max_deviation": 0.1 * (r.plan + 1) if ok else None,
+                "mission_state": ("done" if ok else None),
+                "mission_ok": ok and i != 3,
+                "left_limits": (i in (0, 1, 2)) if ok else None,
+                "sim_max_deviation": 0.2 + 0.01 * i if ok else None,
             }
         )
     path = _results(tmp_path, rows, spec)
     groups = summarize(read_results(path))
     rrt, trrt = groups
-    assert rrt["group"] == {"map": "two-corners", "config": "rrt"} and rrt["successes"] == 4
-    assert rrt["path_cost"]["p50"] == pytest.approx(1.5)
-    assert rrt["flights"] == 4 and rrt["left_limits"] == 3 and rrt["p_leave_limits"] == 0.75
-    assert rrt["p_leave_limits_ci95"] == wilson_interval(3, 4)
-    assert trrt["successes"] == 3 and trrt["flights"] == 3 and trrt["p_leave_limits"] == 0.0
+    assert rrt["group"] == {"map": "two-corners", "config": "rrt"} and rrt["runs"] == 4
+    # plans: each counted once, its interval from the plan count
+    assert (rrt["plans"]["count"], rrt["plans"]["successes"]) == (2, 2)
+    assert (trrt["plans"]["count"], trrt["plans"]["successes"]) == (2, 1)
+    assert trrt["plans"]["ci95"] == wilson_interval(1, 2) and rrt["plans"]["ci95"] == wilson_interval(2, 2)
+    # quantiles over the plans (0 and 2), not over the rows (0, 0, 2, 2 would weigh each plan by its flights)
+    assert rrt["plans"]["path_cost"]["p10"] == pytest.approx(0.2) and rrt["plans"]["path_cost"]["p50"] == 1.0
+    assert rrt["plans"]["raw_max_deviation"]["p50"] == pytest.approx(0.2)
+    # flights: the simulated ones, each counted once
+    f = rrt["flights"]
+    assert f["count"] == 4 and f["left_limits"]["successes"] == 3 and f["left_limits"]["rate"] == 0.75
+    assert f["left_limits"]["ci95"] == wilson_interval(3, 4)
+    assert f["missions_ok"]["successes"] == 3 and f["missions_ok"]["ci95"] == wilson_interval(3, 4)
+    assert trrt["flights"]["count"] == 2 and trrt["flights"]["left_limits"]["rate"] == 0.0
+    assert f["sim_max_deviation"]["p50"] == pytest.approx(0.215)
     out = CliRunner().invoke(
         main,
         ["sweep", "report", str(path), "--plot", str(tmp_path / "p.png"), "--json", "-o", str(tmp_path / "r.json")],
     )
     assert out.exit_code == 0, out.output
     doc = json.loads(out.stdout)
-    assert doc["groups"][0]["left_limits"] == 3
+    assert doc["groups"][0]["flights"]["left_limits"]["successes"] == 3
     assert json.loads((tmp_path / "r.json").read_text())["groups"] == doc["groups"]
     png = (tmp_path / "p.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     text = CliRunner().invoke(main, ["sweep", "report", str(path)]).output
-    assert "left the limits  3/4 flights: p = 0.750" in text and "3/4 succeeded" in text
+    assert "plans: 2/2 (100%, 95% CI 34%-100%) found a path" in text
+    assert "plans: 1/2 (50%" in text and "flights: 4 simulated" in text
+    assert "left the limits 3/4: p = 0.750" in text and "missions completed 3/4" in text
+
+
+def test_report_of_a_sweep_with_flights(tmp_path):
+    # a real sweep: 3 plans x 2 flights; the report's plan figures are those of the 3 plans, its flights the 6
+    spec = parse_spec(
+        "maps: [without-obstacles]\nplanners: [{algorithm: rrt-path}]\nseeds: 3\n"
+        "simulate: {flights: 2, grippers: false, start_offset: {uav2: {uniform: [0, 0.5]}}}\n",
+        "mc.yaml",
+    )
+    rows = execute_batch(expand(spec))
+    path = _results(tmp_path, rows, spec)
+    (group,) = summarize(read_results(path))
+    assert group["runs"] == 6 and group["plans"]["count"] == 3 and group["flights"]["count"] == 6
+    plans = [r for r in rows if r["flight"] == 0]
+    assert group["plans"]["successes"] == sum(r["success"] for r in plans) == 3
+    assert group["plans"]["ci95"] == wilson_interval(3, 3)
+    costs = [r["flown_integrated_cost"] for r in plans]
+    assert group["plans"]["flown_integrated_cost"]["p50"] == pytest.approx(float(np.median(costs)))
+    assert all(r["flown_max_deviation"] is not None for r in rows)  # a flight's plan has its trajectory figures
+    left = sum(bool(r["left_limits"]) for r in rows)
+    assert group["flights"]["left_limits"]["ci95"] == wilson_interval(left, 6)
+    assert group["flights"]["sim_max_deviation"]["p50"] == pytest.approx(
+        np.median([r["sim_max_deviation"] for r in rows])
+    )
 
 
 def test_report_of_a_file_that_is_not_results(tmp_path):

@@ -20,7 +20,6 @@ from dualcarry.trajectories import (
     time_optimal,
     trajectory_figures,
 )
-from dualcarry.trajectories.blending import bezier_at
 from dualcarry.trajectories.smoothing import max_deviation
 from dualcarry.trajectories.timing import interval_pieces
 
@@ -48,12 +47,18 @@ def body_to_config(b):
     return np.concatenate([b[..., :2] - b[..., 3:4] / 2 * u, b[..., :2] + b[..., 3:4] / 2 * u], axis=-1)
 
 
-def curve_configs(sampled_path, n=64):
-    """Dense configurations (P, n + 1, 4) along every piece of a blended path, evaluated independently."""
-    c = sampled_path.control
+def bezier_at(c, t):
+    """Quadratic Béziers c (N, 3, 4) at parameters t (N,), in the Bernstein form (independent of the core)."""
+    t = t[:, None]
+    return (1 - t) ** 2 * c[:, 0] + 2 * t * (1 - t) * c[:, 1] + t**2 * c[:, 2]
+
+
+def curve_configs(curve, n=64):
+    """Dense configurations (P, n + 1, 4) along every piece of a body curve, evaluated independently."""
+    c = curve.control
     t = np.linspace(0, 1, n + 1)[None, :, None]
     pts = (1 - t) ** 2 * c[:, None, 0] + 2 * t * (1 - t) * c[:, None, 1] + t**2 * c[:, None, 2]
-    return body_to_config(pts) if sampled_path.geometry == "body" else pts
+    return body_to_config(pts)
 
 
 def assert_checked(m, sampled, raw_path):
@@ -63,8 +68,7 @@ def assert_checked(m, sampled, raw_path):
     traj = sampled.trajectory
     q = configs(traj)
     assert np.asarray(m.feasible(q)).all()
-    body = sampled.path.geometry == "body"
-    as_config = body_to_config if body else (lambda x: x)
+    as_config = body_to_config
     pieces, owner = interval_pieces(sampled)
     assert set(owner) == set(range(len(q) - 1)), "every interval between samples has its piece of curve"
     # the pieces join the samples: each interval starts at its sample and ends at the next one
@@ -79,8 +83,7 @@ def assert_checked(m, sampled, raw_path):
     middle = sampled.path.at(sampled.piece[i], (sampled.lam[i] + sampled.lam[i + 1]) / 2)
     assert len(single) > len(q) // 2
     assert np.allclose(as_config(bezier_at(pieces[single], np.full(len(single), 0.5))), middle, atol=1e-9)
-    check = m.body_motion_feasible if body else m.bezier_motion_feasible
-    assert np.asarray(check(pieces[:, 0], pieces[:, 1], pieces[:, 2])).all()
+    assert np.asarray(m.body_motion_feasible(pieces[:, 0], pieces[:, 1], pieces[:, 2])).all()
     fl = m.flight
     for uav in (traj.uav1, traj.uav2):
         speed, accel = finite_differences(uav[:, :2], traj.dt)
@@ -99,7 +102,7 @@ def test_open_corners_are_blended_and_flown_without_stopping():
     m = open_room()
     raw = along((6, 10), (20, 10), (20, 16), (34, 16), (34, 10))
     sampled = plan_trajectory(m, raw)
-    assert sampled.path.stats["blended"] == sampled.path.stats["corners"] == 3
+    assert sampled.path.blending["blended"] == sampled.path.blending["corners"] == 3
     assert_checked(m, sampled, raw)
     stops = time_optimal(polyline(raw), m.flight).trajectory
     assert slowdowns(stops, 1.0) == 3 and slowdowns(sampled.trajectory, 1.0) == 0
@@ -109,7 +112,7 @@ def test_open_corners_are_blended_and_flown_without_stopping():
 def test_blended_path_is_c1_in_the_path_parameter():
     raw = along((6, 10), (20, 10), (24, 13), (34, 13))
     blended = blend_corners(open_room(), raw)
-    c, length = blended.control, blended.length
+    c, length = blended.control, blended.spans
     start_tangent = 2 * (c[1:, 1] - c[1:, 0]) / length[1:, None]
     end_tangent = 2 * (c[:-1, 2] - c[:-1, 1]) / length[:-1, None]
     assert np.allclose(start_tangent, end_tangent, atol=1e-12)
@@ -123,12 +126,12 @@ def test_a_pole_inside_the_corner_shrinks_the_blend_and_the_curve_stays_feasible
     m = open_room("  - circle: {center: [17.3, 12.0], radius: 0.2}\n")
     assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
     sampled = plan_trajectory(m, raw)
-    assert sampled.path.stats["shrunk"] == 1 and sampled.path.stats["raw"] == 0
+    assert sampled.path.blending["shrunk"] == 1 and sampled.path.blending["raw"] == 0
     assert_checked(m, sampled, raw)
-    assert blend_corners(open_room(), raw).stats["shrunk"] == 0
+    assert blend_corners(open_room(), raw).blending["shrunk"] == 0
     # with a single try the refused blend leaves the raw corner, which the pair passes at rest
     fallback = blend_corners(m, raw, tries=1)
-    assert fallback.stats["raw"] == 1 and fallback.stop.sum() == 1
+    assert fallback.blending["raw"] == 1 and fallback.stop.sum() == 1
     stopped = time_optimal(fallback, m.flight)
     assert slowdowns(stopped.trajectory, 1.0) == 1 and slowdowns(sampled.trajectory, 1.0) == 0
     assert np.asarray(m.feasible(configs(stopped.trajectory))).all()
@@ -145,7 +148,7 @@ def test_a_turning_pair_at_the_ideal_distance_stays_at_it():
     assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
     assert 0.1 < max_deviation(raw, 3.0) < 0.11
     blended = blend_corners(m, raw, max_deviation=0.0)
-    assert blended.stats["corners"] == 3 and blended.stats["blended"] == 3 and blended.stats["raw"] == 0
+    assert blended.blending["corners"] == 3 and blended.blending["blended"] == 3 and blended.blending["raw"] == 0
     dense = curve_configs(blended)
     assert np.abs(np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1]) - 3.0).max() < 1e-12
     sampled = plan_trajectory(m, raw)
@@ -158,7 +161,7 @@ def test_a_turning_pair_at_the_ideal_distance_stays_at_it():
         [20 - 1.5 * np.cos(yaw), 10 - 1.5 * np.sin(yaw), 20 + 1.5 * np.cos(yaw), 10 + 1.5 * np.sin(yaw)]
     )
     turn = blend_corners(m, rot)
-    assert turn.stats["corners"] == 0 and slowdowns(time_optimal(turn, m.flight).trajectory, 1.0) == 0
+    assert turn.blending["corners"] == 0 and slowdowns(time_optimal(turn, m.flight).trajectory, 1.0) == 0
     assert_checked(m, plan_trajectory(m, rot), rot)
 
 
@@ -183,12 +186,18 @@ def test_a_segment_grazing_an_obstacle_is_split_on_its_straight_motion():
     raw = np.array([a, b, b + [6, 0, 6, 0]])
     assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
     assert not m.body_motion_feasible(*bd.straight(bd.bodies(raw[:2])[:1], bd.bodies(raw[:2])[1:])[0][:, None, :])[0]
-    nodes, _ = bd.body_path(m, raw)
+    curve = bd.curve_of_path(m, raw)
+    nodes = curve.nodes
     assert len(nodes) > len(raw) and np.array_equal(nodes[[0, -1]], raw[[0, -1]])
+    assert curve.segments_split == len(nodes) - len(raw)
+    # the added nodes lie on the straight 4-D motion of the split segment
+    added = nodes[1:-2]
+    lam = (added[:, 0] - a[0]) / (b[0] - a[0])
+    assert np.allclose(added, a + lam[:, None] * (b - a), atol=1e-12) and ((lam > 0) & (lam < 1)).all()
     sampled = plan_trajectory(m, raw)
-    assert sampled.path.stats["segments_split"] > 0
+    assert sampled.path.blending["segments_split"] > 0
     assert_checked(m, sampled, raw)
-    assert blend_corners(m0, raw).stats["segments_split"] == 0
+    assert blend_corners(m0, raw).blending["segments_split"] == 0
 
 
 @pytest.mark.parametrize("name", ["narrow-passage-1", "passage-two-corners"])
@@ -204,7 +213,7 @@ def test_a_wobbly_formation_path_is_smoothed_blended_and_flown_at_the_ideal_dist
     assert smooth.stats["max_deviation_after"] < 1e-12 and smooth.stats["nodes_after"] < len(raw) / 4
     sampled = plan_trajectory(m, smooth.path)
     assert_checked(m, sampled, raw)
-    stats = sampled.path.stats
+    stats = sampled.path.blending
     assert stats["corners"] > 0 and stats["raw"] == 0, stats
     dense = curve_configs(sampled.path)
     assert np.abs(np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1]) - ideal).max() < 1e-12
@@ -218,7 +227,13 @@ def test_a_wobbly_formation_path_is_smoothed_blended_and_flown_at_the_ideal_dist
         raw_path=raw,
     )
     assert fig["slowdowns"] <= 1 and fig["lower_bound_ratio"] <= 1.2, fig
-    assert fig["max_deviation"]["samples"] <= fig["max_deviation"]["raw_path"] + 1e-12
+    # the samples themselves keep d = l; the flown figure counts the straight lines between them too, whose
+    # chords of the pair's turn dip below l (by l(1 − cos(Δθ/2)) for a turn of Δθ between two samples)
+    q = configs(sampled.trajectory)
+    assert np.abs(np.hypot(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]) - ideal).max() < 1e-12
+    turn = np.abs(np.diff(np.arctan2(q[:, 3] - q[:, 1], q[:, 2] - q[:, 0]))).max()
+    assert 0 < fig["max_deviation"]["samples"] <= ideal * (1 - np.cos(turn / 2)) + 1e-12
+    assert fig["max_deviation"]["raw_path"] < 1e-12
     print(f"{name}: {fig['flight_time']:.1f} s, {fig['lower_bound_ratio']:.3f}x the bound, {stats}")
 
 
@@ -250,7 +265,7 @@ def test_generated_maps_blended_trajectories_are_checked(generated):
     assert_checked(m, sampled, path)
     fig = trajectory_figures(m, sampled.trajectory, max_speed=1.0, max_acceleration=1.0, blended=sampled.path)
     assert fig["lower_bound"] <= fig["flight_time"]
-    print(f"{m.name}: {fig['flight_time']:.1f} s, {fig['lower_bound_ratio']:.3f}x the bound, {sampled.path.stats}")
+    print(f"{m.name}: {fig['flight_time']:.1f} s, {fig['lower_bound_ratio']:.3f}x the bound, {sampled.path.blending}")
 
 
 def test_random_map_is_deterministic():

@@ -84,7 +84,7 @@ def test_a_deviating_path_keeps_its_deviation_bound(case):
         sampled = plan_trajectory(m, path)
         assert_checked(m, sampled, path)
         node_dev = np.abs(np.hypot(path[:, 2] - path[:, 0], path[:, 3] - path[:, 1]) - ideal).max()
-        if sampled.path.stats["segments_split"] == 0:
+        if sampled.path.blending["segments_split"] == 0:
             dense = curve_configs(sampled.path)
             d = np.hypot(dense[..., 2] - dense[..., 0], dense[..., 3] - dense[..., 1])
             assert np.abs(d - ideal).max() <= node_dev + 1e-9

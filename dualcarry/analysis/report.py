@@ -139,12 +139,15 @@ def write_plot(a: Analysis, path: str | Path) -> None:
         CARRYING_COLOR,
         DISTANCE_COLOR,
         EVENT_COLORS,
-        IDEAL_COLOR,
-        LIMIT_COLOR,
-        PLANNED_COLOR,
+        IDEAL_STYLE,
+        LIMIT_STYLE,
+        PLANNED_LABEL,
+        PLANNED_STYLE,
         UAV1_COLOR,
         UAV2_COLOR,
+        ideal_label,
         legend_outside,
+        limits_label,
     )
 
     al = a.aligned
@@ -157,21 +160,25 @@ def write_plot(a: Analysis, path: str | Path) -> None:
     )
     ax = axes[0] if with_map else axes
     d = np.where(al.valid, al.distance, np.nan)
-    ax.plot(al.t, d, color=DISTANCE_COLOR, lw=1.2, label="distance")
+    ax.plot(al.t, d, color=DISTANCE_COLOR, lw=1.2, label="measured distance")
     if a.plan is not None:
         ax.plot(
             al.t,
             np.where(a.plan.in_window, a.plan.planned_distance, np.nan),
-            color=PLANNED_COLOR,
-            lw=1,
-            label="planned distance",
+            **PLANNED_STYLE,
+            label=PLANNED_LABEL,
         )
     lim = a.limits
     if lim.ideal is not None:
-        ax.axhline(lim.ideal, color=IDEAL_COLOR, ls="--", lw=1, label=f"expected {lim.ideal:.2f} m")
-    for v, name in ((lim.min, "min"), (lim.max, "max")):
+        ax.axhline(lim.ideal, **IDEAL_STYLE, label=ideal_label(lim.ideal))
+    for v in (lim.min, lim.max):
         if v is not None:
-            ax.axhline(v, color=LIMIT_COLOR, ls=":", lw=1.2, label=f"{name} {v:.2f} m")
+            ax.axhline(v, **LIMIT_STYLE)
+    if lim.min is not None and lim.max is not None:
+        ax.plot([], [], **LIMIT_STYLE, label=limits_label(lim.min, lim.max))
+    elif lim.min is not None or lim.max is not None:
+        (name, v) = ("min", lim.min) if lim.min is not None else ("max", lim.max)
+        ax.plot([], [], **LIMIT_STYLE, label=f"{name} limit {v:g} m")
     for begin, end in a.carrying:
         ax.axvspan(
             begin, end, color=CARRYING_COLOR, alpha=0.12, label="carrying" if begin == a.carrying[0][0] else None

@@ -30,9 +30,6 @@ _STAT_ORDER = (
     "tree_nodes",
     "path_nodes",
     "path_cost",
-    "max_deviation",
-    "mean_deviation",
-    "cost_per_metre",
     "iterations",
     "rejected_samples",
     "seed",
@@ -59,14 +56,20 @@ def _written(write: Callable[[], Path], path: Path, what: str) -> Path:
 
 
 def _stats_lines(stats: dict[str, Any]) -> list[str]:
+    """The run's counters and times, Table 6.1's path cost, then the figures of each path (raw, smoothed, flown)."""
+    from ..numfmt import figure
+    from ..planning.figures import figures_table
+
     out = []
     for k in _STAT_ORDER:
         v = stats.get(k)
-        if isinstance(v, float):
-            v = f"{v * 1e3:.3f} ms" if k.endswith("_time") else f"{v:.4f}" + (" m" if k.endswith("_deviation") else "")
-        label = "max |d - l|" if k == "max_deviation" else "mean |d - l|" if k == "mean_deviation" else k
-        out.append(f"  {label.replace('_', ' ')}: {'-' if v is None else v}")
-    return out
+        if k.endswith("_time") and isinstance(v, float):
+            v = f"{v * 1e3:.3f} ms"
+        elif k == "path_cost":
+            v = figure(v)
+        label = "path cost (Table 6.1: sum over the nodes)" if k == "path_cost" else k.replace("_", " ")
+        out.append(f"  {label}: {'-' if v is None else v}")
+    return out + figures_table(stats.get("figures"))
 
 
 def _list_params(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
@@ -154,10 +157,11 @@ def plan_command(
     assert output is not None
     check_file(plot_file, "plot")
     result = plan(m, params)
-    from ..planning.plot import plot_plan
 
     if not result.success:
         if plot_file is not None:  # the tree shows where the search got stuck
+            from ..planning.plot import plot_plan
+
             _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
         if as_json:
             emit_json(
@@ -180,7 +184,9 @@ def plan_command(
     assert traj is not None  # a plan that found a path is always sampled
     duration = float(traj.t[-1])
     if plot_file is not None:
-        _written(lambda: plot_plan(result, plot_file, smoothed=doc.smoothed_path, duration=duration), plot_file, "plot")
+        from ..planning.plot import plot_plan
+
+        _written(lambda: plot_plan(result, plot_file, document=doc), plot_file, "plot")
     written = _written(lambda: save_plan(doc, output), output, "plan")
     exported = export(doc, formats, written.parent, plan_stem(written), m=m) if formats else []
     smoothing = doc.extra.get("smoothing")
@@ -190,7 +196,7 @@ def plan_command(
                 "success": True,
                 "reason": result.reason,
                 "plan": written,
-                **result.stats,
+                **doc.stats,
                 "smoothing": smoothing,
                 "duration": duration,
                 "trajectory": doc.extra.get("trajectory"),
@@ -199,7 +205,7 @@ def plan_command(
             }
         )
     else:
-        say("\n".join([f"{m.name}: {algorithm}: path found"] + _stats_lines(result.stats)))
+        say("\n".join([f"{m.name}: {algorithm}: path found"] + _stats_lines(doc.stats)))
         if smoothing:
             say(
                 f"  smoothed: {smoothing['nodes_before']} -> {smoothing['nodes_after']} nodes, summed UAV "
@@ -228,6 +234,12 @@ def plan_command(
 @_cost_option
 @param_options
 @click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: cores, max 2).")
+@click.option(
+    "--flown",
+    is_flag=True,
+    help="Also smooth and time every path as `dualcarry plan` does, for the smoothed and flown figures "
+    "(seconds per run; the planner's times are unchanged).",
+)
 @json_option("Print the summary as JSON on stdout.")
 def bench_command(
     maps: tuple[Path, ...],
@@ -240,12 +252,14 @@ def bench_command(
     param_words: tuple[str, ...],
     params_file: Path | None,
     jobs: int | None,
+    flown: bool,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
     success rates over RUNS seeds, the thesis's figures beside ours, the speed-ups and their geometric mean;
-    then the quality table: our median path cost against the thesis's with the ratio, median max and mean
-    |d - l|, the cost per metre and the success rate.
+    then the quality table: our median path cost against the thesis's with the ratio and the success rate; then
+    the medians of the path figures (max |d - l|, integrated cost, path length, min clearance) of the raw path
+    and, with --flown, of the smoothed path and the flown trajectory.
 
     Seeds --seed .. --seed + RUNS - 1; each planner with its documented defaults changed by --params, --param,
     --guide, --max-nodes and --cost (which cannot set the algorithm or the seed). With --cost asymmetric the
@@ -260,7 +274,7 @@ def bench_command(
     import sys
 
     from ..errors import InputError
-    from ..planning.bench import THESIS_MAPS, format_quality_table, format_table, run_bench
+    from ..planning.bench import THESIS_MAPS, format_figures_table, format_quality_table, format_table, run_bench
 
     if any(word.partition("=")[0].strip() in ("algorithm", "seed") for word in param_words):
         raise InputError("bench sets the algorithm and the seed itself: use -a/--algorithm and --seed")
@@ -271,10 +285,12 @@ def bench_command(
     total = len(chosen) * len(params) * runs
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
         with click.progressbar(length=total, label="planning", file=sys.stderr) as bar:
-            summary = run_bench(chosen, params, runs=runs, jobs=jobs, progress=bar.update, first_seed=first_seed)
+            summary = run_bench(
+                chosen, params, runs=runs, jobs=jobs, progress=bar.update, first_seed=first_seed, flown=flown
+            )
     else:
-        summary = run_bench(chosen, params, runs=runs, jobs=jobs, first_seed=first_seed)
+        summary = run_bench(chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=flown)
     if as_json:
         emit_json(summary, indent=1)
     else:
-        say(format_table(summary) + "\n\n" + format_quality_table(summary))
+        say("\n\n".join([format_table(summary), format_quality_table(summary), format_figures_table(summary)]))

@@ -17,7 +17,9 @@ from .._core import PlanParams
 from ..errors import InputError
 from ..maps import load_map
 from ..maps.shipped import resolve_map_path
+from ..numfmt import figure
 from .core import ALGORITHMS, make_params, plan
+from .figures import FIGURE_LABELS, FIGURES, STAGE_LABELS, STAGES
 
 THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two-corners")
 METRICS = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost")
@@ -68,15 +70,17 @@ def _single_threaded() -> None:
     os.environ["RAYON_NUM_THREADS"] = "1"
 
 
-def _run(task: tuple[str, PlanParams]) -> tuple[tuple[str, str, int], dict[str, Any]]:
-    """One benchmark run (in a worker process: the planner itself is single-threaded)."""
-    path, params = task
+def _run(task: tuple[str, PlanParams, bool]) -> tuple[tuple[str, str, int], dict[str, Any]]:
+    """One benchmark run (in a worker process: the planner itself is single-threaded); with ``flown`` its path is
+    smoothed and timed as `dualcarry plan` does, for the smoothed and flown figures (not part of the times)."""
+    path, params, flown = task
     m = _MAPS.get(path)
     if m is None:
         m = _MAPS[path] = load_map(path)
     r = plan(m, params)
     stats = {k: r.stats[k] for k in (*METRICS, *QUALITY)}
     stats["success"] = r.success
+    stats["figures"] = r.document().stats["figures"] if flown and r.success else r.stats["figures"]
     return (m.name, params.algorithm.value, params.seed), stats
 
 
@@ -92,6 +96,7 @@ def run_bench(
     progress: Callable[[int], None] | None = None,
     *,
     first_seed: int = 1,
+    flown: bool = False,
 ) -> dict[str, Any]:
     """Run every (map, planner, seed first_seed .. first_seed + runs - 1) and summarise it as Table 6.1 with the
     thesis beside it.
@@ -99,7 +104,8 @@ def run_bench(
     ``params``: one entry per planner, a `PlanParams` or an algorithm's name (its documented defaults); each
     run is its entry with the run's seed. Runs are spread over ``jobs`` processes (default: the machine's cores,
     at most 2 here); each run's timing is that of one single-threaded planner. ``progress(n)`` is called after
-    every n finished runs.
+    every n finished runs. Every run reports its raw path's figures; with ``flown`` each path is also smoothed and
+    timed as `dualcarry plan` does (seconds per run), for the smoothed and flown figures.
     """
     base = [p if isinstance(p, PlanParams) else make_params(algorithm=p) for p in params]
     algorithms = [p.algorithm.value for p in base]
@@ -111,7 +117,7 @@ def run_bench(
     paths = [str(resolve_map(m)) for m in maps]
     for p in paths:  # bad files fail here, with their one-line error, before any worker starts
         _MAPS[p] = load_map(p)
-    tasks = [(p, b.replace(seed=seed)) for p in paths for b in base for seed in seeds]
+    tasks = [(p, b.replace(seed=seed), flown) for p in paths for b in base for seed in seeds]
     jobs = jobs or min(2, os.cpu_count() or 1)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
     if jobs <= 1:
@@ -164,6 +170,11 @@ def summarise(
                 cell[k] = _median([r[k] for r in rs])
             for k in ("path_nodes", "path_cost", *QUALITY):
                 cell[k] = _median([r[k] for r in ok])
+            # each path's figures: medians over the successful runs that have them (smoothed and flown: --flown)
+            cell["figures"] = {}
+            for stage in STAGES:
+                have = [r["figures"][stage] for r in ok if r["figures"].get(stage)]
+                cell["figures"][stage] = {k: _median([f[k] for f in have]) for k in FIGURES} if have else None
             thesis = THESIS_TABLE.get(a, {}).get(name)
             cell["thesis"] = dict(zip(METRICS, thesis)) if thesis else None
             cell["speedup"] = thesis[1] / cell["total_time"] if thesis and cell["total_time"] else None
@@ -185,7 +196,7 @@ def summarise(
     by = {(c["map"], c["algorithm"]): c for c in cells}
     for name in names:
         rp, tp = by.get((name, "rrt-path")), by.get((name, "trrt-path"))
-        if rp and tp and rp["path_cost"] and tp["path_cost"] is not None:
+        if rp and tp and rp["path_cost"] is not None and tp["path_cost"] is not None:
             summary["checks"].append(
                 {
                     "map": name,
@@ -267,8 +278,8 @@ def format_table(summary: dict[str, Any]) -> str:
         )
     for chk in summary["checks"]:
         lines.append(
-            f"{chk['map']}: T-RRT-Path's median path cost {chk['trrt_path_cost']:.3g} against RRT-Path's "
-            f"{chk['rrt_path_cost']:.3g}, its median tree {chk['tree_ratio']:.2f}x RRT-Path's"
+            f"{chk['map']}: T-RRT-Path's median path cost {figure(chk['trrt_path_cost'], digits=3)} against "
+            f"RRT-Path's {figure(chk['rrt_path_cost'], digits=3)}, its median tree {chk['tree_ratio']:.2f}x RRT-Path's"
         )
     return "\n".join(lines).rstrip()
 
@@ -280,20 +291,9 @@ def _ratio(v: float | None) -> str:
 
 
 def format_quality_table(summary: dict[str, Any]) -> str:
-    """One row per (planner, map): our median path cost, Table 6.1's, their ratio (ours / thesis), the medians
-    of max |d − l|, mean |d − l| and the cost per metre over the successful runs, the success rate."""
-    header = (
-        "planner",
-        "map",
-        "cost",
-        "path cost",
-        "thesis",
-        "ours/thesis",
-        "max |d-l|",
-        "mean |d-l|",
-        "cost/m",
-        "success",
-    )
+    """One row per (planner, map): our median path cost (Table 6.1's node sum), Table 6.1's, their ratio (ours /
+    thesis), the success rate. The path figures are `format_figures_table`'s."""
+    header = ("planner", "map", "cost", "path cost", "thesis", "ours/thesis", "success")
     rows = []
     for c in summary["cells"]:
         reference = thesis_cost(c["algorithm"], c["map"])
@@ -311,9 +311,6 @@ def format_quality_table(summary: dict[str, Any]) -> str:
                 _fmt(c["path_cost"], "cost"),
                 thesis,
                 _ratio(c["cost_ratio"]),
-                "-" if c["max_deviation"] is None else f"{c['max_deviation']:.3f} m",
-                "-" if c["mean_deviation"] is None else f"{c['mean_deviation']:.3f} m",
-                _fmt(c["cost_per_metre"], "cost"),
                 f"{c['success_rate'] * 100:.0f}%",
             )
         )
@@ -327,3 +324,29 @@ def format_quality_table(summary: dict[str, Any]) -> str:
     lines = [f"path quality: medians over the successful runs of {summary['runs']} seeds (thesis: Table 6.1)"]
     lines += [line(header)] + [line(r) for r in rows]
     return "\n".join(lines)
+
+
+def format_figures_table(summary: dict[str, Any]) -> str:
+    """One row per (planner, map, path): the medians of the path figures (docs/planning.md, "Path figures") over
+    the successful runs; the raw path always, the smoothed and flown ones when the bench made trajectories."""
+    header = (
+        "planner",
+        "map",
+        "path",
+        *(label + (f" ({unit})" if unit else "") for label, unit in FIGURE_LABELS.values()),
+    )
+    rows = []
+    for c in summary["cells"]:
+        for stage in STAGES:
+            f = c.get("figures", {}).get(stage)
+            if f:
+                rows.append((c["algorithm"], c["map"], STAGE_LABELS[stage], *(figure(f[k]) for k in FIGURES)))
+    if not rows:
+        return ""
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+
+    def line(cells: tuple[str, ...]) -> str:
+        return "  ".join(f"{v:<{w}}" if i < 3 else f"{v:>{w}}" for i, (v, w) in enumerate(zip(cells, widths))).rstrip()
+
+    title = f"path figures: medians over the successful runs of {summary['runs']} seeds"
+    return "\n".join([title, line(header), *(line(r) for r in rows)])

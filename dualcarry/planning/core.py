@@ -16,26 +16,12 @@ from ..errors import InputError, JobFailed
 from ..grid import GuideSearch, guide_search, narrowest_place, narrowest_way
 from ..maps import Map
 from ..planfile import PlanDocument, Trajectory
+from .figures import PATH_FIGURES, STAGES, path_figures
 
 #: The planners' and guide searches' names, from the core's declarations.
 ALGORITHMS = tuple(a.value for a in Algorithm.members())
 GUIDES = tuple(g.value for g in GuideMethod.members())
 COSTS = tuple(c.value for c in CostKind.members())
-
-
-#: The path's formation figures in `PlanResult.stats` (docs/planning.md, "Path quality"), as
-#: `_core.path_statistics` names them ("length" becomes "path_length").
-PATH_FIGURES = ("max_deviation", "mean_deviation", "path_length", "integrated_cost", "cost_per_metre")
-
-
-def path_figures(path: np.ndarray | None, ideal_distance: float, cost: Any = None) -> dict[str, float | None]:
-    """`PATH_FIGURES` of ``path`` ((K, 4); None or empty: all None) under cost ``cost`` (default eq. 6.1), by the
-    core (`planning::path_statistics`)."""
-    if path is None or len(path) == 0:
-        return dict.fromkeys(PATH_FIGURES)
-    s = _core.path_statistics(np.ascontiguousarray(path, dtype=np.float64), float(ideal_distance), cost)
-    s["path_length"] = s.pop("length")
-    return {k: float(s[k]) for k in PATH_FIGURES}
 
 
 def make_params(params: PlanParams | None = None, /, **fields: Any) -> PlanParams:
@@ -57,9 +43,9 @@ class PlanResult:
     ``tree_parents`` (N,) (-1 for the root) the whole search tree; ``guide_path`` (G, 2) the guiding path the
     run followed (None for RRT and T-RRT); ``stats`` as Table 6.1 names them plus the run's counters
     (``path_cost``: Table 6.1's sum of the configuration cost, ``parameters.cost``, eq. 6.1 by default, over the
-    path's nodes) and the path's formation figures (`PATH_FIGURES`: ``max_deviation`` and ``mean_deviation``
-    |d − l| over the nodes, ``path_length``, ``integrated_cost``, ``cost_per_metre``; None without a path);
-    ``parameters`` everything the run used."""
+    path's nodes), the raw path's figures (`PATH_FIGURES`, and ``figures["raw"]``: `FIGURES` of the path with
+    each edge flown as a straight body motion; None without a path; `document` adds the smoothed and flown ones
+    to its own stats) and ``parameters`` everything the run used."""
 
     map: Map
     algorithm: Algorithm
@@ -195,14 +181,15 @@ def plan(
             reason = f"iteration limit ({p.max_iterations} iterations)"
         diagnosis = _diagnose(m, narrowest_point, given_guide=guide_path is not None and guided)
     path = out["path"]
+    figures = path_figures(m, path if out["success"] else None, p.cost)
     stats = {
         "prepare_time": prepare_time,
         "plan_time": out["plan_time"],
         "total_time": prepare_time + out["plan_time"],
         "tree_nodes": int(len(out["tree_nodes"])),
         "path_nodes": int(len(path)),
-        "path_cost": float(out["path_cost"]) if out["success"] else None,
-        **path_figures(path if out["success"] else None, m.formation.ideal_distance, p.cost),
+        "path_cost": figures.pop("path_cost"),
+        **{k: figures[k] for k in PATH_FIGURES},
         "iterations": int(out["iterations"]),
         "rejected_samples": int(out["rejected_infeasible"] + out["rejected_transition"] + out["rejected_no_motion"]),
         "rejected_infeasible": int(out["rejected_infeasible"]),
@@ -213,6 +200,7 @@ def plan(
         "guide_index": int(out["guide_index"]) if guided else None,
         "stop": out["stop"],
         "seed": p.seed,
+        "figures": figures["figures"],
     }
     stats.update({f"guide_{k}": v for k, v in guide_info.items()})
     parents = out["tree_parents"].astype(np.int64)
@@ -255,12 +243,12 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
         "total_time": prepare_time,
         "tree_nodes": 0,
         "path_nodes": 0,
-        "path_cost": None,
-        **path_figures(None, m.formation.ideal_distance),
+        **{k: v for k, v in path_figures(m, None).items() if k != "figures"},
         "iterations": 0,
         "rejected_samples": 0,
         "stop": "no guiding path",
         "seed": p.seed,
+        "figures": dict.fromkeys(STAGES),
     }
     return PlanResult(
         map=m,

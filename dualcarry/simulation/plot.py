@@ -33,14 +33,12 @@ def plot_distance(runs: Sequence[tuple[str, SimResult]], path: str | Path, title
     flight = first.in_state("carry")
     if traj is not None and flight.any():
         start = float(first.t[np.argmax(flight)])
-        ax.plot(start + traj.t, traj.distance(), color=ps.PLANNED_COLOR, lw=0.9, ls="--", label="planned")
+        ax.plot(start + traj.t, traj.distance(), **ps.PLANNED_STYLE, label=ps.PLANNED_LABEL)
     ideal = limits["ideal_distance"]
-    ax.axhline(ideal, color=ps.IDEAL_COLOR, ls="--", lw=0.8, label=f"ideal {ideal:g} m")
+    ax.axhline(ideal, **ps.IDEAL_STYLE, label=ps.ideal_label(ideal))
     for key in ("min_distance", "max_distance"):
-        ax.axhline(limits[key], color=ps.LIMIT_COLOR, ls=":", lw=1.2)
-    ax.plot(
-        [], [], color=ps.LIMIT_COLOR, ls=":", label=f"limits {limits['min_distance']:g}–{limits['max_distance']:g} m"
-    )
+        ax.axhline(limits[key], **ps.LIMIT_STYLE)
+    ax.plot([], [], **ps.LIMIT_STYLE, label=ps.limits_label(limits["min_distance"], limits["max_distance"]))
     carrying = first.carrying
     if carrying.any() and not carrying.all():
         edges = np.flatnonzero(np.diff(np.concatenate([[0], carrying.astype(int), [0]])))

@@ -1,6 +1,9 @@
-"""`dualcarry sweep report`: a sweep's results per group (by default map and planner configuration): success rates,
-quantiles of path cost, planning time and max |d − l|, and for simulated flights the Monte-Carlo probability of
-leaving the distance limits with its Wilson score interval; plots of the same."""
+"""`dualcarry sweep report`: a sweep's results per group (by default map and planner configuration), per plan and
+per flight, never mixed: a plan's rate, interval and quantiles count each plan once however many flights it had
+(its flights repeat its plan columns), a flight's count each simulated flight. For plans: the success rate with
+its Wilson score interval and the quantiles of path cost, planning time and the path figures; for flights: the
+mission's success rate and the Monte-Carlo probability of leaving the distance limits, each with its Wilson
+interval, and the quantiles of the simulated figures; plots of the same."""
 
 from __future__ import annotations
 
@@ -12,10 +15,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..planning.figures import FIGURE_LABELS, FIGURES, STAGE_LABELS, STAGES
 
 #: The two-sided 95% normal quantile of the confidence intervals.
 Z95 = 1.959963984540054
 QUANTILES = (0.1, 0.5, 0.9)
+#: Quantities of a plan (one value per plan) and of a flight (one per simulated flight) the report gives quantiles of.
+PLAN_QUANTITIES = ("path_cost", "total_time", *(f"{s}_{f}" for s in STAGES for f in FIGURES))
+FLIGHT_QUANTITIES = ("sim_max_deviation", "sim_min_distance", "sim_duration", "within_limits_share")
 
 
 def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float] | None:
@@ -56,8 +63,43 @@ def read_results(path: str | os.PathLike[str]) -> dict[str, list[Any]]:
     return {name: table.column(name).to_pylist() for name in table.column_names}
 
 
+def _rate(successes: int, trials: int) -> dict[str, Any]:
+    return {
+        "count": trials,
+        "successes": successes,
+        "rate": successes / trials if trials else None,
+        "ci95": wilson_interval(successes, trials),
+    }
+
+
+def plan_rows(columns: dict[str, list[Any]], rows: list[int]) -> list[int]:
+    """One row per plan among ``rows``: the first row of each plan number (``plan``; results written before the
+    column existed: each map, configuration and seed)."""
+    if "plan" in columns:
+        keys = [columns["plan"][i] for i in rows]
+    else:
+        keys = [tuple(columns[c][i] for c in ("map", "config", "seed") if c in columns) for i in rows]
+    seen: set[Any] = set()
+    out = []
+    for i, key in zip(rows, keys):
+        if key not in seen:
+            seen.add(key)
+            out.append(i)
+    return out
+
+
+def flight_rows(columns: dict[str, list[Any]], rows: list[int]) -> list[int]:
+    """The rows among ``rows`` whose flight was simulated (a failed plan's flights were not)."""
+    if "mission_state" not in columns:
+        return []
+    return [i for i in rows if columns["mission_state"][i] is not None]
+
+
 def summarize(columns: dict[str, list[Any]], by: tuple[str, ...] = ("map", "config")) -> list[dict[str, Any]]:
-    """One entry per group (in order of first appearance)."""
+    """One entry per group (in order of first appearance): ``runs`` (result rows), ``plans`` (count, successes,
+    rate, ci95, errors and the quantiles of `PLAN_QUANTITIES`, one value per plan) and, when the sweep simulated
+    flights, ``flights`` (count of simulated flights, ``missions_ok`` and ``left_limits`` each as count,
+    successes, rate, ci95, and the quantiles of `FLIGHT_QUANTITIES`)."""
     for name in by:
         if name not in columns:
             raise InputError(f"cannot group by {name!r}: the results have {', '.join(columns)}")
@@ -67,80 +109,115 @@ def summarize(columns: dict[str, list[Any]], by: tuple[str, ...] = ("map", "conf
         groups.setdefault(tuple(columns[k][i] for k in by), []).append(i)
     out = []
     for key, rows in groups.items():
-        success = [bool(columns["success"][i]) for i in rows]
-        ok = [i for i, s in zip(rows, success) if s]
-
-        def col(name: str, picked: list[int] = ok) -> list[Any]:
-            return [columns[name][i] for i in picked] if name in columns else []
-
-        entry: dict[str, Any] = {"group": dict(zip(by, key)), "runs": len(rows), "successes": len(ok)}
-        entry["success_rate"] = len(ok) / len(rows)
-        entry["success_ci95"] = wilson_interval(len(ok), len(rows))
-        for name in ("path_cost", "total_time", "max_distance_error", "duration", "sync_lag_max", "rms_deviation"):
+        plans = plan_rows(columns, rows)
+        ok = [i for i in plans if columns["success"][i]]
+        entry: dict[str, Any] = {"group": dict(zip(by, key)), "runs": len(rows)}
+        plan: dict[str, Any] = _rate(len(ok), len(plans))
+        plan["errors"] = sum(1 for i in plans if columns.get("error") and columns["error"][i])
+        for name in PLAN_QUANTITIES:
             if name in columns:
-                entry[name] = _quantiles(col(name))
-        errors = [columns["error"][i] for i in rows if columns.get("error") and columns["error"][i]]
-        entry["errors"] = len(errors)
-        if "left_limits" in columns:
-            flown = [i for i in rows if columns["left_limits"][i] is not None]
-            left = sum(1 for i in flown if columns["left_limits"][i])
-            entry["flights"] = len(flown)
-            entry["left_limits"] = left
-            entry["p_leave_limits"] = left / len(flown) if flown else None
-            entry["p_leave_limits_ci95"] = wilson_interval(left, len(flown))
-            if "sim_max_deviation" in columns:
-                entry["sim_max_deviation"] = _quantiles(col("sim_max_deviation", flown))
+                plan[name] = _quantiles([columns[name][i] for i in ok])
+        entry["plans"] = plan
+        entry["flights"] = None
+        if "flight" in columns:
+            flown = flight_rows(columns, rows)
+            flights: dict[str, Any] = {"count": len(flown)}
             if "mission_ok" in columns:
-                entry["missions_ok"] = sum(1 for i in flown if columns["mission_ok"][i])
+                flights["missions_ok"] = _rate(sum(1 for i in flown if columns["mission_ok"][i]), len(flown))
+            judged = [i for i in flown if columns.get("left_limits") and columns["left_limits"][i] is not None]
+            flights["left_limits"] = _rate(sum(1 for i in judged if columns["left_limits"][i]), len(judged))
+            for name in FLIGHT_QUANTITIES:
+                if name in columns:
+                    flights[name] = _quantiles([columns[name][i] for i in flown])
+            entry["flights"] = flights
         out.append(entry)
     return out
 
 
-def _f(value: float | None, digits: int = 3) -> str:
-    return "-" if value is None else f"{value:.{digits}g}"
+def _f(value: float | None) -> str:
+    from ..numfmt import figure
+
+    return figure(value, digits=3)
+
+
+def _percent(r: dict[str, Any]) -> str:
+    if not r["count"]:
+        return "0/0"
+    lo, hi = r["ci95"]
+    return f"{r['successes']}/{r['count']} ({r['rate']:.0%}, 95% CI {lo:.0%}-{hi:.0%})"
+
+
+#: Labels of the quantities in the text report.
+_LABELS = {
+    "path_cost": ("path cost (node sum)", ""),
+    "total_time": ("planning time", " s"),
+    **{f"{s}_{f}": (f"{s} {FIGURE_LABELS[f][0]}", f" {FIGURE_LABELS[f][1]}".rstrip()) for s in STAGES for f in FIGURES},
+    "sim_max_deviation": ("simulated max |d - l|", " m"),
+    "sim_min_distance": ("simulated min d", " m"),
+    "sim_duration": ("simulated duration", " s"),
+    "within_limits_share": ("within limits", ""),
+}
+
+
+def _quantile_lines(block: dict[str, Any], names: tuple[str, ...]) -> list[str]:
+    lines = []
+    width = max(len(_LABELS[n][0]) for n in names)
+    for name in names:
+        q = block.get(name)
+        if q and q["p50"] is not None:
+            label, unit = _LABELS[name]
+            lines.append(f"    {label:<{width}}  p10 {_f(q['p10'])}  p50 {_f(q['p50'])}  p90 {_f(q['p90'])}{unit}")
+    return lines
 
 
 def text(groups: list[dict[str, Any]]) -> str:
-    """The terminal table."""
+    """The terminal report: per group its plans, then its flights."""
     lines = []
     for g in groups:
         name = " / ".join(str(v) for v in g["group"].values()) or "all"
-        ci = g["success_ci95"]
-        head = (
-            f"{name}: {g['successes']}/{g['runs']} succeeded ({g['success_rate']:.0%}, 95% CI {ci[0]:.0%}-{ci[1]:.0%})"
-        )
-        if g.get("errors"):
-            head += f", {g['errors']} errors"
+        p = g["plans"]
+        head = f"{name}: {g['runs']} runs"
         lines.append(head)
-        for key, label, unit in (
-            ("path_cost", "path cost", ""),
-            ("total_time", "time", " s"),
-            ("max_distance_error", "max |d-l|", " m"),
-            ("sim_max_deviation", "flown max |d-l|", " m"),
-            ("sync_lag_max", "sync lag max", " s"),
-        ):
-            q = g.get(key)
-            if q and q["p50"] is not None:
-                lines.append(f"  {label:<16} p10 {_f(q['p10'])}  p50 {_f(q['p50'])}  p90 {_f(q['p90'])}{unit}")
-        if g.get("flights"):
-            lo, hi = g["p_leave_limits_ci95"]
-            lines.append(
-                f"  left the limits  {g['left_limits']}/{g['flights']} flights: p = {g['p_leave_limits']:.3f} "
-                f"(95% CI {lo:.3f}-{hi:.3f})"
-            )
+        plans = f"  plans: {_percent(p)} found a path"
+        if p.get("errors"):
+            plans += f", {p['errors']} errors"
+        lines.append(plans)
+        lines += _quantile_lines(p, PLAN_QUANTITIES)
+        f = g.get("flights")
+        if f is not None:
+            parts = [f"  flights: {f['count']} simulated"]
+            if "missions_ok" in f:
+                parts.append(f"missions completed {_percent(f['missions_ok'])}")
+            left = f["left_limits"]
+            if left["count"]:
+                lo, hi = left["ci95"]
+                parts.append(
+                    f"left the limits {left['successes']}/{left['count']}: p = {left['rate']:.3f} "
+                    f"(95% CI {lo:.3f}-{hi:.3f})"
+                )
+            lines.append("; ".join(parts))
+            lines += _quantile_lines(f, FLIGHT_QUANTITIES)
     return "\n".join(lines)
 
 
+def _symlog(ax: Any, values: list[float]) -> None:
+    """A symmetric-log axis whose linear part reaches the smallest nonzero value: zeros stay visible at 0."""
+    positive = [abs(v) for v in values if v]
+    ax.set_yscale("symlog", linthresh=min(positive) if positive else 1.0)
+
+
 def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: tuple[str, ...], path: Path) -> Path:
-    """Success rate (with its interval), box plots of planning time, path cost and max |d − l| per group, and with
-    flights the probability of leaving the limits."""
+    """Per group: the plans' success rate (with its interval), box plots over the plans of planning time (log: it is
+    never 0), path cost and integrated cost (symlog, so zeros show), max |d − l| and the smallest clearance (linear)
+    of each path figured, and with flights the probability of leaving the limits (with its interval)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
     from ..fileio import save_figure
-    from ..plotstyle import LIMIT_COLOR, UAV1_COLOR
+    from ..plotstyle import LIMIT_COLOR, UAV1_COLOR, UAV2_COLOR
 
     names = ["\n".join(str(v) for v in g["group"].values()) or "all" for g in groups]
     keys = [tuple(g["group"].values()) for g in groups]
@@ -150,26 +227,30 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
         k = tuple(columns[c][i] for c in by)
         if k in keys:
             members[keys.index(k)].append(i)
-    panels: list[tuple[str, str]] = [("success", "success rate (whiskers: 95% Wilson interval)")]
-    for name, title in (
-        ("total_time", "planning time (s)"),
-        ("path_cost", "path cost"),
-        ("max_distance_error", "max |d − l| of the path (m)"),
-    ):
+    successful = [[i for i in plan_rows(columns, rows) if columns["success"][i]] for rows in members]
+    stages = [s for s in STAGES if any(columns.get(f"{s}_max_deviation", [None] * n)[i] is not None for i in range(n))]
+    stage_colors = {"raw": "0.55", "smoothed": UAV1_COLOR, "flown": UAV2_COLOR}
+    panels: list[tuple[str, str]] = [("success", "plans: success rate (whiskers: 95% Wilson interval)")]
+    for name, title in (("total_time", "planning time (s), log"), ("path_cost", "path cost (node sum), symlog")):
         if name in columns:
             panels.append((name, title))
-    if any(g.get("flights") for g in groups):
-        panels.append(("left_limits", "P(leaving the distance limits) (whiskers: 95% Wilson interval)"))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(max(6.0, 1.2 * len(groups) + 2), 2.6 * len(panels)))
+    for figure, title in (
+        ("max_deviation", "max |d − l| (m)"),
+        ("integrated_cost", "integrated cost, symlog"),
+        ("min_clearance", "smallest clearance (m)"),
+    ):
+        if stages:
+            panels.append((figure, title))
+    if any(g.get("flights") and g["flights"]["left_limits"]["count"] for g in groups):
+        panels.append(("left_limits", "flights: P(leaving the distance limits) (whiskers: 95% Wilson interval)"))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(max(6.0, 1.4 * len(groups) + 2), 2.6 * len(panels)))
     axes = np.atleast_1d(axes)
     x = np.arange(len(groups))
     for ax, (name, title) in zip(axes, panels):
         if name in ("success", "left_limits"):
-            rate_key, ci_key = (
-                ("success_rate", "success_ci95") if name == "success" else ("p_leave_limits", "p_leave_limits_ci95")
-            )
-            rates = np.array([g.get(rate_key) if g.get(rate_key) is not None else np.nan for g in groups])
-            cis = [g.get(ci_key) or (np.nan, np.nan) for g in groups]
+            rates_of = [g["plans"] if name == "success" else g["flights"]["left_limits"] for g in groups]
+            rates = np.array([r["rate"] if r and r["rate"] is not None else np.nan for r in rates_of])
+            cis = [r["ci95"] if r and r["ci95"] else (np.nan, np.nan) for r in rates_of]
             # clipped at 0: the interval always holds the rate, but its ends are rounded
             err = np.maximum(
                 np.array([[r - c[0] for r, c in zip(rates, cis)], [c[1] - r for r, c in zip(rates, cis)]]), 0.0
@@ -178,15 +259,44 @@ def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: 
             ax.bar(x, rates, color=color, alpha=0.7)
             ax.errorbar(x, rates, yerr=err, fmt="none", ecolor="black", capsize=4)
             ax.set_ylim(0, 1.05)
+        elif name in FIGURES:
+            width = 0.8 / len(stages)
+            shown: list[float] = []
+            for j, stage in enumerate(stages):
+                column = columns[f"{stage}_{name}"]
+                data = []
+                for rows in successful:
+                    values = [column[i] for i in rows if column[i] is not None]
+                    shown += values
+                    data.append(values if values else [np.nan])
+                box = ax.boxplot(
+                    data, positions=x + (j - (len(stages) - 1) / 2) * width, widths=width * 0.8, patch_artist=True
+                )
+                for patch in box["boxes"]:
+                    patch.set_facecolor(stage_colors[stage])
+                    patch.set_alpha(0.6)
+            if name == "integrated_cost":
+                _symlog(ax, shown)
+            ax.legend(
+                handles=[Patch(facecolor=stage_colors[s], alpha=0.6, label=STAGE_LABELS[s]) for s in stages],
+                fontsize="x-small",
+                loc="upper left",
+                bbox_to_anchor=(1.0, 1.0),
+            )
         else:
             data = []
-            for rows in members:
-                values = [columns[name][i] for i in rows if columns["success"][i] and columns[name][i] is not None]
+            shown = []
+            for rows in successful:
+                values = [columns[name][i] for i in rows if columns[name][i] is not None]
+                shown += values
                 data.append(values if values else [np.nan])
             ax.boxplot(data, positions=x, widths=0.5)
-            if name in ("total_time", "path_cost"):  # both span orders of magnitude between planners
+            if name == "total_time":
                 ax.set_yscale("log")
+            else:
+                _symlog(ax, shown)
         ax.set_title(title, fontsize="medium")
         ax.set_xticks(x)
         ax.set_xticklabels(names, fontsize="small")
+    fig.tight_layout()
     return save_figure(fig, path)

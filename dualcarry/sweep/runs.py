@@ -14,14 +14,20 @@ from typing import Any
 
 import numpy as np
 
+from ..planning.figures import FIGURES, STAGES
 from .spec import MapEntry, PlannerConfig, SweepSpec
 
 #: Columns that are measurements of this machine's speed: the only ones that differ between two runs of a sweep.
 TIMING_COLUMNS = ("total_time", "plan_time", "prepare_time", "sim_wall_time")
 
+#: The path figures of each run, ``<path>_<figure>`` (docs/planning.md, "Path figures"): the raw path's always, the
+#: smoothed and flown ones when the sweep makes trajectories (``trajectories: true``, or flights).
+FIGURE_COLUMNS = tuple((f"{stage}_{name}", "float64") for stage in STAGES for name in FIGURES)
+
 #: The results' columns and their Arrow types, in order (the flight columns only in sweeps that simulate).
 PLAN_COLUMNS = (
     ("run", "int64"),
+    ("plan", "int64"),
     ("map", "string"),
     ("config", "string"),
     ("algorithm", "string"),
@@ -32,7 +38,7 @@ PLAN_COLUMNS = (
     ("reason", "string"),
     ("error", "string"),
     ("path_cost", "float64"),
-    ("max_distance_error", "float64"),
+    *FIGURE_COLUMNS,
     ("iterations", "int64"),
     ("tree_nodes", "int64"),
     ("path_nodes", "int64"),
@@ -105,6 +111,13 @@ class PlanRun:
     planner: PlannerConfig
     seed: int
     flight: Flight | None = None
+    #: Smooth and time the path for the smoothed and flown figures (`SweepSpec.trajectories`).
+    trajectories: bool = False
+
+    @property
+    def plan(self) -> int:
+        """The plan's number: the index of its first run (its flights follow it)."""
+        return self.index - (self.flight.number if self.flight is not None else 0)
 
 
 def _draw_flight(spec: SweepSpec, index: int, number: int) -> Flight:
@@ -140,7 +153,7 @@ def expand(spec: SweepSpec) -> list[PlanRun]:
                     index = len(runs)
                     seed = seed_list[k] if seed_list is not None else run_seed(spec.seed, index - number)
                     flight = _draw_flight(spec, index, number) if flights else None
-                    runs.append(PlanRun(index, m, planner, seed, flight))
+                    runs.append(PlanRun(index, m, planner, seed, flight, spec.trajectories))
     return runs
 
 
@@ -165,20 +178,6 @@ def _load(entry: MapEntry) -> Any:
     return _maps[entry.label]
 
 
-def max_distance_error(m: Any, path: np.ndarray) -> float | None:
-    """max |d − l| along a path, exact between its nodes (the core's distance range of each straight motion)."""
-    from .. import _core
-
-    if len(path) == 0:
-        return None
-    ideal = float(m.formation.ideal_distance)
-    if len(path) == 1:
-        d = float(np.hypot(path[0, 2] - path[0, 0], path[0, 3] - path[0, 1]))
-        return abs(d - ideal)
-    lo, hi = _core.segment_distance_range(np.ascontiguousarray(path[:-1]), np.ascontiguousarray(path[1:]))
-    return float(max(np.max(hi) - ideal, ideal - np.min(lo)))
-
-
 def _plan(run: PlanRun) -> Any:
     global _last_plan
     from .._core import PlanParams
@@ -194,8 +193,19 @@ def _plan(run: PlanRun) -> Any:
     return result
 
 
+def _figure_columns(stats: dict[str, Any]) -> dict[str, Any]:
+    figures = stats.get("figures") or {}
+    return {
+        f"{stage}_{name}": None if not figures.get(stage) else figures[stage][name]
+        for stage in STAGES
+        for name in FIGURES
+    }
+
+
 def _plan_columns(run: PlanRun, result: Any) -> dict[str, Any]:
     stats = result.stats
+    if run.trajectories and result.success:  # the plan as `dualcarry plan` makes it (cached for its flights)
+        stats = result.document().stats
     fields = dict(run.planner.fields)
     return {
         "success": bool(result.success),
@@ -207,7 +217,7 @@ def _plan_columns(run: PlanRun, result: Any) -> dict[str, Any]:
         "iterations": int(stats["iterations"]),
         "tree_nodes": int(stats["tree_nodes"]),
         "path_nodes": int(stats["path_nodes"]),
-        "max_distance_error": max_distance_error(result.map, result.path) if result.success else None,
+        **_figure_columns(stats),
         "guide": None if result.guide is None else str(result.guide.value),
         "parameters": json.dumps({k: v for k, v in fields.items() if k != "algorithm"}, sort_keys=True),
     }
@@ -266,6 +276,7 @@ def execute_run(run: PlanRun) -> dict[str, Any]:
     """One row: the run's inputs and its results. A run that raises is a row with ``error`` (never a lost run)."""
     row: dict[str, Any] = {
         "run": run.index,
+        "plan": run.plan,
         "map": run.map.label,
         "config": run.planner.label,
         "algorithm": run.planner.algorithm,

@@ -23,7 +23,7 @@ from ..simulation.params import MISSIONS, parse_uav
 #: The map generators a sweep may name (`dualcarry.maps.generate`).
 GENERATORS = ("random",)
 ALGORITHMS = tuple(a.value for a in Algorithm.members())
-_TOP_KEYS = ("name", "seed", "maps", "planners", "seeds", "simulate", "batch_size")
+_TOP_KEYS = ("name", "seed", "maps", "planners", "seeds", "trajectories", "simulate", "batch_size")
 _SIM_KEYS = ("flights", "mission", "sync", "grippers", "start_offset", "stall", "wind", "max_time")
 _STALL_KEYS = ("uav", "start", "duration", "probability")
 _WIND_KEYS = ("mean_x", "mean_y", "gust")
@@ -94,6 +94,8 @@ class SweepSpec:
     simulate: SimulateSpec | None
     batch_size: int | None
     fingerprint: str = field(default="", compare=False)
+    #: Smooth and time every path (for the smoothed and flown figures); always so when flights are simulated.
+    trajectories: bool = False
 
     @property
     def seed_count(self) -> int:
@@ -386,7 +388,12 @@ def parse_spec(text: str, file: str = "<sweep>", base: Path | None = None) -> Sw
     simulate = _simulate(lines, data.get("simulate"))
     batch = data.get("batch_size")
     batch_size = None if batch is None else _int(lines, batch, "batch_size", 1)
-    spec = SweepSpec(file, name, seed, maps, planners, seeds, simulate, batch_size)
+    trajectories = data.get("trajectories", False)
+    if not isinstance(trajectories, bool):
+        raise lines.fail("trajectories", "must be true or false")
+    spec = SweepSpec(
+        file, name, seed, maps, planners, seeds, simulate, batch_size, trajectories=trajectories or simulate is not None
+    )
     return _with_fingerprint(spec, data)
 
 

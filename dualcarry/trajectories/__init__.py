@@ -8,16 +8,18 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .. import _core
 from ..errors import InputError, JobFailed
 from ..planfile import PlanDocument, load_plan
 
 if TYPE_CHECKING:
     from ..maps import Flight, Map
-from .blending import BlendedPath, blend_corners, polyline
+from .blending import Polyline, blend_corners, polyline
+from .body import curve_of_path
 from .exports import FORMATS, export, parse_formats, read_mrs, write_csv, write_mcap, write_mrs
 from .plot import plot_trajectory
-from .report import format_figures, slowdowns, trajectory_figures
-from .smoothing import SmoothResult, integrated_cost, max_deviation, smooth_path, summed_length, uav_lengths
+from .report import flown_figures, format_figures, slowdowns, trajectory_figures
+from .smoothing import SmoothResult, max_deviation, smooth_path, summed_length, uav_lengths
 from .timing import (
     Sampled,
     configs,
@@ -31,15 +33,17 @@ from .timing import (
 
 __all__ = [
     "FORMATS",
-    "BlendedPath",
     "Exported",
+    "Polyline",
     "Sampled",
     "SmoothResult",
     "blend_corners",
     "configs",
+    "curve_of_path",
     "export",
     "export_plan",
     "finish_plan",
+    "flown_figures",
     "format_figures",
     "limit_violations",
     "plan_trajectory",
@@ -49,7 +53,6 @@ __all__ = [
     "trajectory_figures",
     "max_deviation",
     "parse_formats",
-    "integrated_cost",
     "plan_stem",
     "plot_trajectory",
     "stored_limits",
@@ -73,8 +76,9 @@ def finish_plan(
     """Smooth (unless ``smooth`` is False), blend and time ``doc``'s path on map ``m``, in place; returns ``doc``.
 
     Sets ``doc.smoothed_path`` (None without smoothing), ``doc.trajectory``, ``doc.extra["smoothing"]`` (the
-    `smooth_path` figures) and ``doc.extra["trajectory"]`` (`trajectory_figures`, with the blending counts).
-    ``seed`` defaults to the plan's seed. A failed plan is left as it is.
+    `smooth_path` figures), ``doc.extra["trajectory"]`` (`trajectory_figures`, with the blending counts) and the
+    smoothed and flown figures in ``doc.stats["figures"]`` (docs/planning.md, "Path figures"). ``seed`` defaults
+    to the plan's seed. A failed plan is left as it is.
     """
     if not doc.success or len(doc.path) == 0:
         return doc
@@ -89,16 +93,31 @@ def finish_plan(
 
 
 def _sample_into(m: Map, doc: PlanDocument, flight: Flight) -> None:
+    from ..planning.figures import path_figures
+
     sampled = plan_trajectory(m, doc.flown_path(), flight=flight)
+    curve = sampled.path
+    assert isinstance(curve, _core.BodyCurve)  # a map's trajectory follows a body curve
     doc.trajectory = sampled.trajectory
-    doc.extra["trajectory"] = trajectory_figures(
+    cost = doc.parameters.cost
+    figures = trajectory_figures(
         m,
         sampled.trajectory,
         max_speed=flight.max_speed,
         max_acceleration=flight.max_acceleration,
         raw_path=doc.flown_path(),
         blended=sampled.path,
+        cost=cost,
     )
+    doc.extra["trajectory"] = figures
+    stored = doc.stats.get("figures")
+    raw = stored.get("raw") if isinstance(stored, dict) else None
+    ideal = float(m.formation.ideal_distance)
+    doc.stats["figures"] = {
+        "raw": raw if raw is not None else path_figures(m, doc.path, cost)["figures"]["raw"],
+        "smoothed": None if doc.smoothed_path is None else dict(curve.figures(m.world, ideal, cost)),
+        "flown": figures["flown"],
+    }
 
 
 def resolve_map(doc: PlanDocument, plan_file: str | Path | None = None, map_file: str | Path | None = None) -> Map:

@@ -46,30 +46,28 @@ def plot_trajectory(
     from matplotlib.lines import Line2D
 
     from ..plotstyle import (
-        DISTANCE_COLOR,
-        IDEAL_COLOR,
-        LIMIT_COLOR,
+        IDEAL_STYLE,
+        LIMIT_STYLE,
         PAIR_COLOR,
+        PLANNED_LABEL,
+        PLANNED_STYLE,
         UAV1_COLOR,
         UAV2_COLOR,
+        ideal_label,
         legend_outside,
+        limits_label,
     )
 
     png = Path(png)
     fig, (ax_d, ax_xy) = plt.subplots(1, 2, figsize=(15, 5.4), gridspec_kw={"width_ratios": [1, 1.2]})
     try:
         dist = traj.distance()
-        ax_d.plot(traj.t, dist, color=DISTANCE_COLOR, label="planned distance")
+        ax_d.plot(traj.t, dist, **PLANNED_STYLE, label=PLANNED_LABEL)
         if m is not None:
             f = m.formation
-            ax_d.axhline(f.ideal_distance, color=IDEAL_COLOR, linestyle="--", label=f"ideal {f.ideal_distance:g} m")
-            ax_d.axhline(
-                f.min_distance,
-                color=LIMIT_COLOR,
-                linestyle=":",
-                label=f"limits {f.min_distance:g}–{f.max_distance:g} m",
-            )
-            ax_d.axhline(f.max_distance, color=LIMIT_COLOR, linestyle=":")
+            ax_d.axhline(f.ideal_distance, **IDEAL_STYLE, label=ideal_label(f.ideal_distance))
+            ax_d.axhline(f.min_distance, **LIMIT_STYLE, label=limits_label(f.min_distance, f.max_distance))
+            ax_d.axhline(f.max_distance, **LIMIT_STYLE)
             span = f.max_distance - f.min_distance
             ax_d.set_ylim(f.min_distance - 0.15 * span, f.max_distance + 0.15 * span)
         ax_d.set_xlabel("time [s]")

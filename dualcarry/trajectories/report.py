@@ -5,9 +5,13 @@ All speeds and accelerations are the finite differences of the samples (UAVs at 
 way the trackers see them. The lower bound is the time no timing of the same path can beat: the longer UAV
 path over ``max_speed``, plus ``max_speed / max_acceleration`` to start from and come back to rest. A slow-down
 is a run of samples, between the first and the last sample where the faster UAV moves at ``SLOW`` × max_speed
-or more, in which it moves slower than that. The raw path's max |d − l| is that of the path as flown, straight
-motions in body coordinates (`body`): the blended path's exact figure (``max_deviation_path``, which counts the
-nodes of split segments), else the largest deviation at the path's nodes.
+or more, in which it moves slower than that.
+
+The flown figures (`flown_figures`: max |d − l|, integrated cost, path length, smallest clearance) are those of the
+samples and the straight lines between them, what a tracker interpolates (the core's
+`planning::quality::polyline_figures`); ``max_deviation.samples`` and ``min_clearance`` are the same two numbers.
+``max_deviation.raw_path`` is that of the path the trajectory was made from (the smoothed one when there is
+one) flown as straight body motions (`body`), before blending.
 """
 
 from __future__ import annotations
@@ -16,10 +20,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .. import _core
 from ..planfile import Trajectory
-from .blending import BlendedPath
-from .body import bodies
-from .body import max_deviation as body_max_deviation
+from .blending import TimedPath
+from .body import CostLike
 from .timing import configs, limit_violations
 
 if TYPE_CHECKING:
@@ -40,6 +44,13 @@ def slowdowns(traj: Trajectory, max_speed: float) -> int:
     return int(np.sum(slow[1:] & ~slow[:-1]))
 
 
+def flown_figures(m: Map, traj: Trajectory, cost: CostLike = None) -> dict[str, float]:
+    """The flown figures of ``traj`` on map ``m`` under the configuration cost ``cost`` (default eq. 6.1): its
+    samples and the straight lines between them (`_core.polyline_figures`; docs/planning.md, "Path figures")."""
+    q = np.ascontiguousarray(configs(traj))
+    return dict(_core.polyline_figures(m.world, q, float(m.formation.ideal_distance), cost))
+
+
 def trajectory_figures(
     m: Map | None,
     traj: Trajectory,
@@ -47,11 +58,13 @@ def trajectory_figures(
     max_speed: float,
     max_acceleration: float,
     raw_path: np.ndarray | None = None,
-    blended: BlendedPath | None = None,
+    blended: TimedPath | None = None,
     path_length: tuple[float, float] | None = None,
+    cost: CostLike = None,
 ) -> dict[str, Any]:
-    """The figures of ``traj`` on map ``m`` (None: no clearance). The UAV path lengths come from ``blended``
-    (along its curves), else ``path_length``, else the polyline through the samples (a little shorter)."""
+    """The figures of ``traj`` on map ``m`` (None: no clearance, no flown figures) under the plan's cost kind
+    ``cost``. The UAV path lengths come from ``blended`` (along its curves), else ``path_length``, else the
+    polyline through the samples (a little shorter)."""
     q = configs(traj)
     dt = traj.dt
     per_uav: dict[str, dict[str, float]] = {"max_speed": {}, "max_acceleration": {}}
@@ -69,7 +82,6 @@ def trajectory_figures(
         length_source = "samples"
     flight = float(traj.t[-1]) if len(traj.t) else 0.0
     lower = max(lengths) / max_speed + (max_speed / max_acceleration if max(lengths) > 0 else 0.0)
-    d = traj.distance()
     out: dict[str, Any] = {
         "flight_time": flight,
         "samples": len(traj.t),
@@ -83,16 +95,20 @@ def trajectory_figures(
         "max_deviation": {"samples": None, "raw_path": None},
         "min_clearance": None,
     }
+    blending = dict(blended.blending) if isinstance(blended, _core.BodyCurve) else None
     if m is not None:
         ideal = float(m.formation.ideal_distance)
-        out["max_deviation"]["samples"] = float(np.abs(d - ideal).max())
-        if blended is not None and "max_deviation_path" in blended.stats:
-            out["max_deviation"]["raw_path"] = float(blended.stats["max_deviation_path"])
+        flown = flown_figures(m, traj, cost)
+        out["max_deviation"]["samples"] = flown["max_deviation"]
+        if blending is not None and "max_deviation_path" in blending:
+            out["max_deviation"]["raw_path"] = float(blending["max_deviation_path"])
         elif raw_path is not None:
-            out["max_deviation"]["raw_path"] = body_max_deviation(bodies(np.asarray(raw_path)), ideal)
-        out["min_clearance"] = float(np.asarray(m.pair_distance(q)).min())
-    if blended is not None:
-        out["blending"] = dict(blended.stats)
+            lo, hi = _core.BodyCurve.straight(np.ascontiguousarray(raw_path, dtype=np.float64)).distance_range()
+            out["max_deviation"]["raw_path"] = float(max(hi - ideal, ideal - lo))
+        out["min_clearance"] = flown["min_clearance"]
+        out["flown"] = flown
+    if blending is not None:
+        out["blending"] = blending
     return out
 
 

@@ -1,29 +1,29 @@
 """Shortcutting of the pair's path in body coordinates (cx, cy, θ, d; see `body`).
 
-The path's segments are flown as straight body motions (`body.body_path` checks each, splitting on the straight
-4-D motion the few that graze an obstacle). A shortcut replaces the piece of the path between two points of it
-(anywhere on its segments, or at its nodes) by the straight body motion between them: centre, heading and UAV
-distance interpolated linearly, so a pair at the ideal distance at both ends stays exactly at it while it
+The path's segments are flown as straight body motions (`body.curve_of_path` checks each, splitting on the
+straight 4-D motion the few that graze an obstacle). A shortcut replaces the piece of the path between two points
+of it (anywhere on its segments, or at its nodes) by the straight body motion between them: centre, heading and
+UAV distance interpolated linearly, so a pair at the ideal distance at both ends stays exactly at it while it
 turns. It is kept only when
 
 - the motion is feasible (``m.body_motion_feasible``, checked continuously; its ends lie on segments already
   checked, so they are feasible configurations), batched over many candidates at once;
 - it turns by at most `body.MAX_TURN` (headings are unwrapped along the path, each turn taken the short way);
 - it shortens the summed UAV path length (along the curves, Gauss–Legendre);
-- it does not raise the path's integrated cost (see `body.segment_integrals`) and does not raise the path's
-  largest deviation from the ideal distance above the planner's path's: d is linear along a body motion, so
-  its deviation is its ends', which lie on the path.
+- it does not raise the path's integrated cost and does not raise the path's largest deviation from the ideal
+  distance above the planner's path's: d is linear along a body motion, so its deviation is its ends', which lie
+  on the path.
 
 Cost of a path whose node count changes: the sum of node costs (the planner's ``path_cost``, Table 6.1) is not
 comparable between paths with different node counts, so the path's cost here is the plan's configuration cost
 (``PlanParams.cost``: eq. 6.1 by default) integrated along the path, ``∫ c(q(σ)) dσ``, with σ the mean of the two
-UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). The functions of this
-module (`integrated_cost`, `max_deviation`, `summed_length`, `uav_lengths`) measure a path the way the
-planner made it, straight motions in (x1, y1, x2, y2) (the "before" figures; the integral is the core's
-`planning::quality::segment_integrated_cost`, that of the plan's ``cost_per_metre`` statistic too); `body`'s
-measure the body path (the "after" figures). The largest deviation ``max |d − l|`` along a straight 4-D segment
-is exact: d is the norm of an affine function of the segment parameter, convex, so its maximum sits at an end
-and its minimum has a closed form (the core's).
+UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D), along each straight body
+motion by the core's `planning::quality::straight_body_integrals` (`body.straight_integrals`), the integral of
+the plan's raw and smoothed figures too. Before and after are the same measure: the planner's path as the
+trajectory layer flies it (its segments as straight body motions) and the shortcut path.
+
+`uav_lengths`, `summed_length` and `max_deviation` measure a polyline of straight motions in (x1, y1, x2, y2)
+(a tracker's straight lines between two samples, a map-less path).
 """
 
 from __future__ import annotations
@@ -43,12 +43,6 @@ if TYPE_CHECKING:
     from ..maps import Map
 
 
-def config_cost(d: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
-    """The configuration cost ``cost`` (default eq. 6.1) of UAV distances ``d`` (any shape), by the core
-    (`planning::distance_cost`)."""
-    return np.asarray(_core.distance_cost(np.asarray(d, dtype=np.float64), float(ideal), cost))
-
-
 def uav_lengths(path: ArrayLike) -> tuple[float, float]:
     """Path lengths (m) of UAV1 and UAV2 along the piecewise-linear 4-D path."""
     path = as_path(path)
@@ -57,45 +51,33 @@ def uav_lengths(path: ArrayLike) -> tuple[float, float]:
 
 
 def summed_length(path: ArrayLike) -> float:
-    """Summed UAV path length (m): what smoothing shortens."""
+    """Summed UAV path length (m) along the piecewise-linear 4-D path."""
     return sum(uav_lengths(path))
 
 
-def segment_costs(a: np.ndarray, b: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
-    """Integrated cost of each straight 4-D segment a[i] -> b[i] (see module docstring)."""
-    a = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
-    b = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
-    return np.asarray(_core.segment_integrated_costs(a, b, float(ideal), cost))
-
-
-def segment_max_deviation(a: np.ndarray, b: np.ndarray, ideal: float) -> np.ndarray:
-    """Exact max |d − l| along each straight segment a[i] -> b[i] (the core's exact distance range)."""
-    a = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
-    b = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
-    dmin, dmax = _core.segment_distance_range(a, b)
-    return np.maximum(dmax - ideal, ideal - dmin)
-
-
-def integrated_cost(path: ArrayLike, ideal: float, cost: CostLike = None) -> float:
-    """The configuration cost ``cost`` (default eq. 6.1) integrated along the path (see module docstring); not
-    Table 6.1's ``path_cost``, the node sum."""
-    path = as_path(path)
-    if len(path) < 2:
-        return 0.0
-    return float(segment_costs(path[:-1], path[1:], ideal, cost).sum())
-
-
 def max_deviation(path: ArrayLike, ideal: float) -> float:
-    """Largest |d − l| anywhere on the path (exact, not only at its nodes)."""
+    """Largest |d − l| anywhere on the piecewise-linear 4-D path (exact, not only at its nodes: the core's
+    distance range of each straight motion)."""
     path = as_path(path)
     if len(path) < 2:
         return float(abs(np.hypot(path[0, 2] - path[0, 0], path[0, 3] - path[0, 1]) - ideal))
-    return float(segment_max_deviation(path[:-1], path[1:], ideal).max())
+    a = np.ascontiguousarray(path[:-1])
+    b = np.ascontiguousarray(path[1:])
+    dmin, dmax = _core.segment_distance_range(a, b)
+    return float(max(np.max(dmax) - ideal, ideal - np.min(dmin)))
+
+
+def _body_deviation(b: np.ndarray, ideal: float) -> float:
+    """Largest |d − l| along the straight body motions between body nodes ``b`` (the core's exact range)."""
+    motions = bd.straight(b[:-1], b[1:]) if len(b) > 1 else bd.straight(b, b)
+    d = bd.distance_range(motions)
+    return float(max(d[:, 1].max() - ideal, ideal - d[:, 0].min()))
 
 
 @dataclass
 class SmoothResult:
-    """The shortcut path and figures before and after (lengths in m, summed over both UAVs)."""
+    """The shortcut path and figures before (the planner's path flown as straight body motions) and after (lengths
+    in m, summed over both UAVs; costs along the path, each zero up to rounding as 0)."""
 
     path: np.ndarray
     stats: dict[str, Any] = field(default_factory=dict)
@@ -118,11 +100,12 @@ def smooth_path(
     raw = drop_repeats(as_path(path).copy())
     ideal = float(m.formation.ideal_distance)
     rng = np.random.default_rng(seed)
-    cost0, dev0, len0 = integrated_cost(raw, ideal, cost), max_deviation(raw, ideal), summed_length(raw)
-    q, b = bd.body_path(m, raw)  # the nodes (K, 4) and their body coordinates, every body motion feasible
-    splits = len(q) - len(raw)
+    curve = bd.curve_of_path(m, raw)  # every body motion feasible
+    q, b = np.asarray(curve.nodes), np.asarray(curve.bodies)  # the nodes (K, 4) and their body coordinates
+    splits = int(curve.segments_split)
+    dev0 = _body_deviation(b, ideal)
     # per segment: both UAVs' lengths and the integrated cost; a shortcut only recomputes its new segments
-    seg_len, seg_cost = bd.segment_integrals(b[:-1], b[1:], ideal, cost)
+    seg_len, seg_cost = bd.straight_integrals(b[:-1], b[1:], ideal, cost)
     body_cost0 = best = float(seg_cost.sum())
     length = body_len0 = float(seg_len.sum())
     accepted, idle, done = 0, 0, 0
@@ -146,7 +129,7 @@ def smooth_path(
         # an end at a node's position belongs to the segment after the node for qa, before it for qb
         kb = np.where((lam[:, 1] == 0.0) & (kb > 0), kb - 1, kb)
         lam_b = np.where((lam[:, 1] == 0.0) & (k[:, 1] > 0), 1.0, lam[:, 1])
-        new_w = bd.piece_uav_lengths(bd.straight(p[:, 0], p[:, 1])).mean(axis=1)
+        new_w = bd.motion_lengths(bd.straight(p[:, 0], p[:, 1])).mean(axis=1)
         gain = (u[:, 1] - u[:, 0]) - new_w
         cand = np.flatnonzero((kb > ka) & (gain > 1e-9 * max(1.0, total)))
         # the cheap tests first (d is linear along a body motion: its deviation is its ends'), then the world
@@ -168,20 +151,21 @@ def smooth_path(
             keep = _moves(trial_q)
             if keep.all():
                 n = len(mid_b) + 1  # the new segments, from node ka to the first node of the tail
-                new_len, new_cost = bd.segment_integrals(
+                new_len, new_cost = bd.straight_integrals(
                     trial_b[ka[i] : ka[i] + n], trial_b[ka[i] + 1 : ka[i] + n + 1], ideal, cost
                 )
                 t_len = np.concatenate([seg_len[: ka[i]], new_len, seg_len[kb[i] + 1 :]])
                 t_cost = np.concatenate([seg_cost[: ka[i]], new_cost, seg_cost[kb[i] + 1 :]])
             else:  # a repeated node was dropped: recompute every segment
                 trial_b, trial_q = trial_b[keep], trial_q[keep]
-                t_len, t_cost = bd.segment_integrals(trial_b[:-1], trial_b[1:], ideal, cost)
+                t_len, t_cost = bd.straight_integrals(trial_b[:-1], trial_b[1:], ideal, cost)
             trial_cost, trial_len = float(t_cost.sum()), float(t_len.sum())
             if trial_cost <= best and trial_len < length:
                 b, q, best, length, gained = trial_b, trial_q, trial_cost, trial_len, True
                 seg_len, seg_cost = t_len, t_cost
                 accepted += 1
         idle = 0 if gained else idle + 1
+    zero_length, zero_cost = _core.rounding_limits(ideal, np.ascontiguousarray(q), cost)
     stats = {
         "seed": seed,
         "rounds": done,
@@ -189,15 +173,16 @@ def smooth_path(
         "nodes_before": len(raw),
         "nodes_after": len(q),
         "segments_split": splits,
-        "length_before": len0,
+        "length_before": body_len0,
         "length_after": length,
-        "length_reduction": len0 - length,
-        "integrated_cost_before": cost0,
-        "integrated_cost_after": best,
-        "integrated_cost_body_before": body_cost0,
+        "length_reduction": body_len0 - length,
+        "integrated_cost_before": _core.zero_if_rounding(body_cost0, zero_cost * body_len0 / 2),
+        "integrated_cost_after": _core.zero_if_rounding(best, zero_cost * length / 2),
+        # the same measure as the *_before figures (kept for readers of earlier plan files)
+        "integrated_cost_body_before": _core.zero_if_rounding(body_cost0, zero_cost * body_len0 / 2),
         "length_body_before": body_len0,
-        "max_deviation_before": dev0,
-        "max_deviation_after": bd.max_deviation(b, ideal),
+        "max_deviation_before": _core.zero_if_rounding(dev0, zero_length),
+        "max_deviation_after": _core.zero_if_rounding(_body_deviation(b, ideal), zero_length),
     }
     return SmoothResult(path=q, stats=stats)
 

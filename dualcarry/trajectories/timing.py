@@ -3,10 +3,10 @@ UAV's speed and acceleration limits.
 
 Both UAVs follow the same path parameter s, so sample i of UAV1 and sample i of UAV2 are the same
 configuration of the path, which the trackers' synchronization (thesis §5.2.2) relies on. The path is a
-`BlendedPath` (straight pieces and the corner blends of `blending`, in body coordinates; straight 4-D pieces for
-the map-less `time_parameterize`); ``s`` grows on each piece by its ``length`` (the longer UAV path on a
-straight piece), and the derivatives ``dp_i/ds``, ``d²p_i/ds²`` of both UAVs (`BlendedPath.derivatives`, the
-core's formulas for body pieces) are continuous across every blended junction.
+`_core.BodyCurve` (straight pieces and the corner blends of `blending`, in body coordinates) or, for the map-less
+`time_parameterize`, a `blending.Polyline` of straight 4-D pieces; ``s`` grows on each piece by its span (the
+longer UAV path on a straight piece), and the derivatives ``dp_i/ds``, ``d²p_i/ds²`` of both UAVs
+(``derivatives``, the core's formulas for body pieces) are continuous across every blended junction.
 
 **Path-velocity decomposition.** The time law ``s(t)`` is the time-optimal one of the discretized problem
 (TOPP-RA's discretization: grid points every ``GRID_STEP`` of s, at least 16 per blend, ``s̈`` constant
@@ -52,7 +52,7 @@ from ..errors import InputError, JobFailed
 from ..maps.model import Flight
 from ..planfile import Trajectory
 from . import body as bd
-from .blending import BlendedPath, bezier_pieces, blend_corners, body_polyline, polyline
+from .blending import Polyline, TimedPath, blend_corners, polyline
 from .paths import as_path, drop_repeats, start_heading
 
 if TYPE_CHECKING:
@@ -86,7 +86,7 @@ class Sampled:
     """A sampled trajectory and where each sample lies on the path: piece index and parameter in [0, 1]."""
 
     trajectory: Trajectory
-    path: BlendedPath
+    path: TimedPath
     piece: np.ndarray
     lam: np.ndarray
     profile_time: float  # s: the time-optimal profile's own duration, before any stretching
@@ -120,20 +120,22 @@ def _check_positive(**values: float | None) -> None:
             raise InputError(f"{name} must be a positive number, got {value!r}")
 
 
-def _grid(path: BlendedPath, step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _grid(path: TimedPath, step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Grid points of the profile: (piece, lam, sigma) and the (N, 10) rows `_core.time_optimal` takes."""
     c = path.control
+    spans = path.spans
     curved = np.any(np.abs(c[:, 0] - 2 * c[:, 1] + c[:, 2]) > 1e-12, axis=1)
-    if path.geometry == "body":  # a straight body motion that turns is a curve of both UAVs
+    if not isinstance(path, Polyline):  # a straight body motion that turns is a curve of both UAVs
         curved |= np.abs(c[:, 2, 2] - c[:, 0, 2]) > 1e-12
-    n = np.maximum(np.where(curved, BLEND_POINTS, 2), np.ceil(path.length / step)).astype(np.int64)
+    n = np.maximum(np.where(curved, BLEND_POINTS, 2), np.ceil(spans / step)).astype(np.int64)
     first = np.concatenate([[0], np.cumsum(n)[:-1]])
     piece = np.concatenate([np.repeat(np.arange(len(n)), n), [len(n) - 1]])
     lam = np.concatenate([(np.arange(n.sum()) - np.repeat(first, n)) / np.repeat(n, n), [1.0]])
-    offset = np.concatenate([[0.0], np.cumsum(path.length)[:-1]])
-    sigma = offset[piece] + lam * path.length[piece]
-    sigma[-1] = offset[-1] + path.length[-1]
-    _, tangent, curvature = path.derivatives(piece, lam)
+    offset = np.concatenate([[0.0], np.cumsum(spans)[:-1]])
+    sigma = offset[piece] + lam * spans[piece]
+    sigma[-1] = offset[-1] + spans[-1]
+    frames = path.derivatives(piece, lam)
+    tangent, curvature = frames[:, 1], frames[:, 2]
     cap = np.full(len(piece), np.inf)
     cap[first[1:][path.stop[:-1]]] = 0.0  # the first grid point of the piece after a raw corner
     steps = np.concatenate([np.diff(sigma), [0.0]])
@@ -142,7 +144,7 @@ def _grid(path: BlendedPath, step: float) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 def time_optimal(
-    path: BlendedPath, flight: Flight, *, heading: float | None = None, max_jerk: float | None = None
+    path: TimedPath, flight: Flight, *, heading: float | None = None, max_jerk: float | None = None
 ) -> Sampled:
     """Sample ``path`` every ``flight.dt`` s along its time-optimal profile (module docstring), starting and
     ending at rest, with neither UAV exceeding ``flight.max_speed`` (m/s), ``flight.max_acceleration`` (m/s²)
@@ -151,10 +153,11 @@ def time_optimal(
     _check_positive(max_speed=flight.max_speed, max_acceleration=flight.max_acceleration, dt=dt, max_jerk=max_jerk)
     if not math.isfinite(altitude):
         raise InputError(f"altitude must be a finite number, got {altitude!r}")
-    start = path.start
+    start, goal = np.asarray(path.ends[0]), np.asarray(path.ends[1])
+    spans = path.spans
     heading = start_heading(start[None]) if heading is None else float(heading)
     vmax, amax = float(flight.max_speed), float(flight.max_acceleration)
-    if path.length.sum() <= 0:
+    if spans.sum() <= 0:
         traj = _trajectory(dt, np.zeros(1), start[None], altitude, heading)
         return Sampled(traj, path, np.zeros(1, dtype=np.int64), np.zeros(1), 0.0)
     piece, lam, sigma, rows = _grid(path, GRID_STEP)
@@ -179,12 +182,12 @@ def time_optimal(
         w = tau - t_grid[j]
         ds = np.clip(rate[j] * w + 0.5 * u[j] * w**2, 0.0, h[j])
         k = piece[j]
-        lam_s = np.clip(lam[j] + ds / path.length[k], 0.0, 1.0)
+        lam_s = np.clip(lam[j] + ds / spans[k], 0.0, 1.0)
         lam_s = np.minimum(lam_s, np.where(piece[j + 1] == k, lam[j + 1], 1.0))  # within the grid interval
-        k[-1], lam_s[-1] = len(path.length) - 1, 1.0
+        k[-1], lam_s[-1] = len(spans) - 1, 1.0
         lam_s[0], k[0] = 0.0, 0
-        q = path.at(k, lam_s)
-        q[0], q[-1] = path.start, path.end  # the exact start and goal (a body curve's ends agree to rounding)
+        q = np.asarray(path.at(k, lam_s))
+        q[0], q[-1] = start, goal  # the exact start and goal (a body curve's ends agree to rounding)
         return np.arange(n + 1) * dt, q, k, lam_s
 
     scale = 1.0
@@ -239,24 +242,12 @@ def configs(traj: Trajectory) -> np.ndarray:
 
 
 def interval_pieces(sampled: Sampled) -> tuple[np.ndarray, np.ndarray]:
-    """The path between consecutive samples as quadratic Bézier pieces (M, 3, 4) in the path's geometry, and
-    the interval each belongs to (M,): an interval that crosses junctions is one piece per path piece it
-    touches."""
-    k, lam = sampled.piece, sampled.lam
-    parts: list[tuple[int, float, float]] = []
-    owner: list[int] = []
-    for i in range(len(k) - 1):
-        for p in range(int(k[i]), int(k[i + 1]) + 1):
-            t0 = lam[i] if p == k[i] else 0.0
-            t1 = lam[i + 1] if p == k[i + 1] else 1.0
-            if t1 > t0:
-                parts.append((p, t0, t1))
-                owner.append(i)
-    if not parts:
-        return np.zeros((0, 3, 4)), np.zeros(0, dtype=np.int64)
-    index = np.array([part[0] for part in parts], dtype=np.int64)
-    t0, t1 = (np.array([part[j] for part in parts]) for j in (1, 2))
-    return bezier_pieces(sampled.path.control[index], t0, t1), np.array(owner, dtype=np.int64)
+    """The body curve between consecutive samples as quadratic Bézier pieces (M, 3, 4) in body coordinates, and
+    the interval each belongs to (M,): an interval that crosses junctions is one piece per path piece it touches
+    (`_core.BodyCurve.intervals`)."""
+    assert isinstance(sampled.path, _core.BodyCurve), "intervals of a body curve"
+    pieces, owner = sampled.path.intervals(sampled.piece, sampled.lam)
+    return np.asarray(pieces), np.asarray(owner)
 
 
 def plan_trajectory(
@@ -271,30 +262,24 @@ def plan_trajectory(
     """Blend ``path``'s corners on map ``m`` in body coordinates (`blend_corners`; ``blend=False`` keeps the raw
     corners, the pair at rest there) and time it with ``flight`` (a `dualcarry.maps.Flight`: dt, limits and
     altitude; the map's by default). Every segment of ``path`` is flown as its straight body motion, checked
-    first (`body.body_path`); at the end every sample is checked as a feasible configuration and every piece of
+    first (`body.curve_of_path`); at the end every sample is checked as a feasible configuration and every piece of
     the path between two samples as a feasible motion (the curve itself, checked continuously). Raises
     `JobFailed` when one is not."""
     path = drop_repeats(as_path(path))
     fl = m.flight if flight is None else flight
-    if blend:
-        blended = blend_corners(m, path)
-    else:
-        _, b = bd.body_path(m, path)
-        blended = body_polyline(b, path[[0, -1]].copy())
+    curve = bd.curve_of_path(m, path)
+    blended = blend_corners(m, curve) if blend else curve
     sampled = time_optimal(blended, fl, heading=start_heading(path) if heading is None else heading, max_jerk=max_jerk)
     traj = sampled.trajectory
     ok = np.asarray(m.feasible(configs(traj)), dtype=bool)
     if not ok.all():
         j = int(np.flatnonzero(~ok)[0])
         raise JobFailed(f"trajectory sample {j} (t = {traj.t[j]:.3f} s) is not a feasible configuration")
-    pieces, owner = interval_pieces(sampled)
-    if len(pieces):
-        ok = blended.feasible(m, pieces)
-        if not ok.all():
-            j = int(owner[np.flatnonzero(~ok)[0]])
-            raise JobFailed(
-                f"trajectory between samples {j} and {j + 1} (t = {traj.t[j]:.3f} s) is not a feasible motion"
-            )
+    bad = blended.first_infeasible_interval(m.world, sampled.piece, sampled.lam)
+    if bad is not None:
+        raise JobFailed(
+            f"trajectory between samples {bad} and {bad + 1} (t = {traj.t[bad]:.3f} s) is not a feasible motion"
+        )
     return sampled
 
 

@@ -20,7 +20,7 @@ use crate::world::body::{bodies_of_path, config_of, Body};
 use crate::world::{segment_min_distance, uav_distance, Config};
 
 /// The cost kind a Python caller named (a `CostKind` or its name); eq. 6.1 when it named none.
-fn cost_kind(kind: Option<&Bound<'_, PyAny>>) -> PyResult<CostKind> {
+pub(crate) fn cost_kind(kind: Option<&Bound<'_, PyAny>>) -> PyResult<CostKind> {
     let Some(kind) = kind else { return Ok(CostKind::Thesis) };
     if let Ok(k) = kind.cast::<PyCostKind>() {
         return Ok(k.get().0);
@@ -52,7 +52,7 @@ fn distance_cost<'py>(
 
 /// The formation figures of `path` ((K, 4), K ≥ 1, start to goal) under cost `kind` (default thesis):
 /// `planning::path_statistics` as a dict of `path_cost`, `max_deviation`, `mean_deviation`, `length`,
-/// `integrated_cost`, `cost_per_metre`.
+/// `integrated_cost`, `cost_per_metre`, each zero up to rounding as 0 (`planning::quality::ROUNDING`).
 #[pyfunction]
 #[pyo3(signature = (path, ideal_distance, kind=None))]
 fn path_statistics<'py>(
@@ -63,7 +63,9 @@ fn path_statistics<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let kind = cost_kind(kind)?;
     let nodes: Vec<Config> = rows(&path, "path")?;
-    let s = py.detach(move || statistics(&nodes, ideal_distance, kind))?;
+    let s = py.detach(move || {
+        statistics(&nodes, ideal_distance, kind).map(|s| s.without_rounding(&nodes, ideal_distance, kind))
+    })?;
     let d = PyDict::new(py);
     d.set_item("path_cost", s.path_cost)?;
     d.set_item("max_deviation", s.max_deviation)?;

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
+mod curve;
 mod flightlog;
 mod formulas;
 mod grid;
@@ -15,15 +16,18 @@ mod trajectory;
 pub mod world;
 
 pyo3::create_exception!(_core, CoreInputError, pyo3::exceptions::PyValueError);
+pyo3::create_exception!(_core, CoreJobFailed, pyo3::exceptions::PyRuntimeError);
 
 impl From<CoreError> for PyErr {
     /// An unknown parameter or a value of the wrong type is a TypeError, as for a Python function's keyword
-    /// arguments; everything else is a `CoreInputError` (a ValueError).
+    /// arguments; a job that cannot succeed on its input (`CoreError::Infeasible`) is a `CoreJobFailed` (a
+    /// RuntimeError, exit status 1 in the CLI); everything else is a `CoreInputError` (a ValueError).
     fn from(err: CoreError) -> PyErr {
         match err {
             CoreError::UnknownParameter { .. } | CoreError::ParameterType { .. } => {
                 pyo3::exceptions::PyTypeError::new_err(err.to_string())
             }
+            CoreError::Infeasible(_) => CoreJobFailed::new_err(err.to_string()),
             _ => CoreInputError::new_err(err.to_string()),
         }
     }
@@ -33,11 +37,13 @@ impl From<CoreError> for PyErr {
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CoreInputError", m.py().get_type::<CoreInputError>())?;
+    m.add("CoreJobFailed", m.py().get_type::<CoreJobFailed>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     flightlog::register(m)?;
     world::register(m)?;
     params::register(m)?;
     formulas::register(m)?;
+    curve::register(m)?;
     planning::register(m)?;
     grid::register(m)?;
     simulation::register(m)?;

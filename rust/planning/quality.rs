@@ -13,6 +13,9 @@
 use super::params::CostKind;
 use super::transition::{config_cost, distance_cost, uav_distance};
 use super::Config;
+use crate::world::body::{Body, BodyMotion};
+use crate::world::curve::{pairwise_sum, uav_speeds, BodyCurve, CLEARANCE_TOLERANCE, GL16_W, GL16_X};
+use crate::world::{segment_min_distance, BezierMotion, World};
 use crate::CoreError;
 
 /// Gauss–Legendre nodes on [0, 1] (from ±0.18343…, ±0.52553…, ±0.79666…, ±0.96028… on [−1, 1]) and weights
@@ -142,6 +145,244 @@ pub fn path_statistics(path: &[Config], ideal_distance: f64, kind: CostKind) -> 
     Ok(PathStatistics { path_cost, max_deviation, mean_deviation, length, integrated_cost, cost_per_metre })
 }
 
+/// Radians or metres of change of θ and d per quadrature piece of a body motion's integrals, and the most pieces.
+const BODY_PIECE: f64 = 0.5;
+
+fn body_pieces(change: f64) -> usize {
+    (change / BODY_PIECE).ceil().clamp(1.0, MAX_PIECES as f64) as usize
+}
+
+/// Both UAVs' path lengths and the cost integral over one body motion whose control polygon changes d and θ by
+/// `change`, `d(t)` given: 16-point Gauss–Legendre on pieces of at most 0.5 of that change. An asymmetric cost has a
+/// kink where d = l (its fourth derivative jumps), so its integral is split at `kinks` (parameters where d crosses
+/// l); eq. 6.1 is a polynomial in d and is not (the unsplit sums keep the order of the numpy code this replaced).
+fn body_integrals(
+    motion: &BodyMotion,
+    change: f64,
+    d: impl Fn(f64) -> f64,
+    kinks: &[f64],
+    ideal_distance: f64,
+    kind: CostKind,
+) -> ([f64; 2], f64) {
+    let (mut lengths, mut cost) = ([0.0; 2], 0.0);
+    let mut piece_sums = |pieces: usize, t_of: &dyn Fn(usize, f64) -> f64, weight: f64| {
+        for p in 0..pieces {
+            let mut piece = [0.0; 2];
+            let mut terms = [0.0; 16];
+            for (j, (x, w)) in GL16_X.iter().zip(GL16_W).enumerate() {
+                let t = t_of(p, *x);
+                let s = uav_speeds(motion, t);
+                let w = w / weight;
+                for i in 0..2 {
+                    piece[i] = if j == 0 { s[i] * w } else { piece[i] + s[i] * w };
+                }
+                terms[j] = distance_cost(d(t), ideal_distance, kind) * ((s[0] + s[1]) / 2.0) * w;
+            }
+            lengths[0] += piece[0];
+            lengths[1] += piece[1];
+            cost += pairwise_sum(&terms);
+        }
+    };
+    let split: Vec<f64> = if kind == CostKind::Thesis { vec![] } else { kinks.to_vec() };
+    if split.is_empty() {
+        let pieces = body_pieces(change);
+        let per = pieces as f64;
+        piece_sums(pieces, &|p, x| (p as f64 + x) / per, per);
+    } else {
+        let mut breaks = vec![0.0];
+        breaks.extend(split);
+        breaks.push(1.0);
+        for span in breaks.windows(2) {
+            let (lo, hi) = (span[0], span[1]);
+            let pieces = body_pieces(change * (hi - lo));
+            let h = (hi - lo) / pieces as f64;
+            piece_sums(pieces, &|p, x| lo + (p as f64 + x) * h, 1.0 / h);
+        }
+    }
+    (lengths, cost)
+}
+
+/// The parameters in (0, 1) where the quadratic Bézier `d0, d1, d2` crosses `ideal_distance`, in order.
+fn crossings(d0: f64, d1: f64, d2: f64, ideal_distance: f64) -> Vec<f64> {
+    let (a, b, c) = (d0 - 2.0 * d1 + d2, 2.0 * (d1 - d0), d0 - ideal_distance);
+    let mut roots = vec![];
+    if a.abs() < 1e-15 * (d0.abs() + d1.abs() + d2.abs()) {
+        if b != 0.0 {
+            roots.push(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc > 0.0 {
+            let q = -0.5 * (b + b.signum() * disc.sqrt());
+            roots.push(q / a);
+            if q != 0.0 {
+                roots.push(c / q);
+            }
+        }
+    }
+    roots.retain(|t| *t > 0.0 && *t < 1.0);
+    roots.sort_by(f64::total_cmp);
+    roots
+}
+
+/// Along the straight body motion `a -> b` (centre, heading and UAV distance interpolated linearly): both UAVs'
+/// path lengths (m) and the configuration cost under `kind` integrated over σ, the mean of the two UAVs' travel
+/// (cost · m). 16-point Gauss–Legendre on pieces of at most 0.5 m of change of d and 0.5 rad of change of θ (d
+/// is linear along the motion, the UAV speeds smooth in t).
+pub fn straight_body_integrals(a: &Body, b: &Body, ideal_distance: f64, kind: CostKind) -> ([f64; 2], f64) {
+    let change = (b[3] - a[3]).abs().max((b[2] - a[2]).abs());
+    let motion = BodyMotion::straight(a, b);
+    let kinks: Vec<f64> = if (a[3] - ideal_distance) * (b[3] - ideal_distance) < 0.0 {
+        vec![(ideal_distance - a[3]) / (b[3] - a[3])]
+    } else {
+        vec![]
+    };
+    body_integrals(&motion, change, |t| a[3] + t * (b[3] - a[3]), &kinks, ideal_distance, kind)
+}
+
+/// [`straight_body_integrals`] for any body motion (a corner blend): pieces by the control polygon's change of d
+/// and θ, d along the curve.
+pub fn body_motion_integrals(motion: &BodyMotion, ideal_distance: f64, kind: CostKind) -> ([f64; 2], f64) {
+    let (s, c, e) = (&motion.start, &motion.control, &motion.end);
+    let change = ((c[3] - s[3]).abs() + (e[3] - c[3]).abs()).max((c[2] - s[2]).abs() + (e[2] - c[2]).abs());
+    let kinks = crossings(s[3], c[3], e[3], ideal_distance);
+    body_integrals(motion, change, |t| motion.body_at(t)[3], &kinks, ideal_distance, kind)
+}
+
+/// ∫ c dσ along a body curve: each straight piece by [`straight_body_integrals`], each blend by
+/// [`body_motion_integrals`], summed in numpy's pairwise order.
+pub fn curve_integrated_cost(curve: &BodyCurve, ideal_distance: f64, kind: CostKind) -> f64 {
+    let costs: Vec<f64> = curve
+        .pieces
+        .iter()
+        .zip(&curve.blends)
+        .map(|(m, &blend)| {
+            if blend {
+                body_motion_integrals(m, ideal_distance, kind).1
+            } else {
+                straight_body_integrals(&m.start, &m.end, ideal_distance, kind).1
+            }
+        })
+        .collect();
+    pairwise_sum(&costs)
+}
+
+/// The relative size of a rounding error: a figure no larger than what a deviation of `ROUNDING` times the
+/// problem's scale (the ideal distance, or the largest coordinate when that is larger) would give is zero up to
+/// rounding and is reported as 0. Floating-point positions of a 1 km map carry errors of ~1e-13 m; a deviation a
+/// user could measure is a micrometre (1e-6 m, a cost of 1e-20 per metre under eq. 6.1, against ~1e-40 here).
+pub const ROUNDING: f64 = 1e-12;
+
+/// What is zero up to rounding for one problem ([`ROUNDING`]): lengths up to `length`, costs up to `cost` per
+/// metre (or per node).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoundingLimits {
+    pub length: f64,
+    pub cost: f64,
+}
+
+/// The rounding limits of a problem with ideal distance `ideal_distance` and coordinates up to `scale` metres.
+pub fn rounding_limits(ideal_distance: f64, scale: f64, kind: CostKind) -> RoundingLimits {
+    let length = ROUNDING * ideal_distance.max(scale);
+    let cost = distance_cost(ideal_distance + length, ideal_distance, kind).max(distance_cost(
+        ideal_distance - length,
+        ideal_distance,
+        kind,
+    ));
+    RoundingLimits { length, cost }
+}
+
+/// `value`, or 0 when it is no larger than `limit` in magnitude (zero up to rounding).
+#[inline]
+pub fn zero_if_rounding(value: f64, limit: f64) -> f64 {
+    if value.abs() <= limit {
+        0.0
+    } else {
+        value
+    }
+}
+
+/// The largest coordinate magnitude of `configs` (the scale of their rounding errors).
+pub fn coordinate_scale(configs: &[Config]) -> f64 {
+    configs.iter().flatten().fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
+/// The figures of one path the pair flies (docs/planning.md, "Path figures"), each zero up to rounding reported
+/// as 0: the largest |d − l| anywhere on it (m), the configuration cost integrated over σ along it (cost · m),
+/// its arc length σ (the mean of the two UAVs' path lengths, m) and the smallest pair distance to the obstacles
+/// along it (m, to within `curve::CLEARANCE_TOLERANCE`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figures {
+    pub max_deviation: f64,
+    pub integrated_cost: f64,
+    pub path_length: f64,
+    pub min_clearance: f64,
+}
+
+impl Figures {
+    fn without_rounding(self, limits: RoundingLimits) -> Figures {
+        Figures {
+            max_deviation: zero_if_rounding(self.max_deviation, limits.length),
+            integrated_cost: zero_if_rounding(self.integrated_cost, limits.cost * self.path_length),
+            path_length: zero_if_rounding(self.path_length, limits.length),
+            min_clearance: zero_if_rounding(self.min_clearance, limits.length),
+        }
+    }
+}
+
+/// The figures of a body curve: the raw path (`BodyCurve::of_path`, each planner edge as its straight body motion)
+/// or the smoothed, blended one.
+pub fn curve_figures(world: &World, curve: &BodyCurve, ideal_distance: f64, kind: CostKind) -> Figures {
+    let raw = Figures {
+        max_deviation: curve.max_deviation(ideal_distance),
+        integrated_cost: curve_integrated_cost(curve, ideal_distance, kind),
+        path_length: curve.length(),
+        min_clearance: world.min_pair_distance(&curve.pieces, CLEARANCE_TOLERANCE),
+    };
+    raw.without_rounding(rounding_limits(ideal_distance, coordinate_scale(&curve.nodes), kind))
+}
+
+/// The figures of sampled configurations `samples` (at least one) and the straight motions between them, what a
+/// tracker interpolates: the flown trajectory. Along each straight motion d is exact (`segment_min_distance`), the
+/// cost is [`segment_integrated_cost`] and σ [`edge_length`].
+pub fn polyline_figures(world: &World, samples: &[Config], ideal_distance: f64, kind: CostKind) -> Figures {
+    let motions: Vec<BezierMotion> = if samples.len() < 2 {
+        vec![BezierMotion::straight(&samples[0], &samples[0])]
+    } else {
+        samples.windows(2).map(|w| BezierMotion::straight(&w[0], &w[1])).collect()
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut length, mut cost) = (0.0, 0.0);
+    for m in &motions {
+        lo = lo.min(segment_min_distance(&m.start, &m.end));
+        hi = hi.max(uav_distance(&m.start)).max(uav_distance(&m.end));
+        length += edge_length(&m.start, &m.end);
+        cost += segment_integrated_cost(&m.start, &m.end, ideal_distance, kind);
+    }
+    let raw = Figures {
+        max_deviation: (hi - ideal_distance).max(ideal_distance - lo),
+        integrated_cost: cost,
+        path_length: length,
+        min_clearance: world.min_pair_distance(&motions, CLEARANCE_TOLERANCE),
+    };
+    raw.without_rounding(rounding_limits(ideal_distance, coordinate_scale(samples), kind))
+}
+
+impl PathStatistics {
+    /// These statistics of `path` with every figure that is zero up to rounding ([`ROUNDING`]) as 0.
+    pub fn without_rounding(self, path: &[Config], ideal_distance: f64, kind: CostKind) -> PathStatistics {
+        let limits = rounding_limits(ideal_distance, coordinate_scale(path), kind);
+        PathStatistics {
+            path_cost: zero_if_rounding(self.path_cost, limits.cost * path.len() as f64),
+            max_deviation: zero_if_rounding(self.max_deviation, limits.length),
+            mean_deviation: zero_if_rounding(self.mean_deviation, limits.length),
+            length: zero_if_rounding(self.length, limits.length),
+            integrated_cost: zero_if_rounding(self.integrated_cost, limits.cost * self.length),
+            cost_per_metre: zero_if_rounding(self.cost_per_metre, limits.cost),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -257,5 +498,124 @@ mod tests {
         assert!(path_statistics(&[], 3.0, T).is_err());
         assert!(path_statistics(&[[0.0, f64::NAN, 3.0, 0.0]], 3.0, T).unwrap_err().to_string().contains("node 0"));
         assert!(path_statistics(&[[0.0, 0.0, 3.0, 0.0]], 0.0, T).is_err());
+    }
+
+    mod along_the_body {
+        use super::*;
+        use crate::world::body::config_of;
+        use crate::world::curve::{BlendOptions, SPLITS};
+        use crate::world::{Formation, Obstacle, WorldSpec};
+
+        fn world() -> World {
+            let formation = Formation {
+                ideal_distance: 3.0,
+                min_distance: 2.2,
+                max_distance: 3.4,
+                uav_radius: 0.5,
+                object_width: 0.4,
+            };
+            let border = vec![[0.0, 0.0], [40.0, 0.0], [40.0, 20.0], [0.0, 20.0]];
+            let obstacles = vec![Obstacle::Polygon(vec![[18.0, 0.0], [22.0, 0.0], [22.0, 6.0], [18.0, 6.0]])];
+            World::new(WorldSpec { border, obstacles, formation }).unwrap()
+        }
+
+        #[test]
+        fn a_translation_at_constant_deviation_gives_the_formula() {
+            // d = 3.1 for l = 3 over 10 m: c = 1 per metre (thesis), 0.0625 closed up by 0.1 (asymmetric)
+            let (lengths, cost) = straight_body_integrals(&[5.0, 10.0, 0.2, 3.1], &[13.0, 16.0, 0.2, 3.1], 3.0, T);
+            assert!(close(lengths[0], 10.0, 1e-12) && close(lengths[1], 10.0, 1e-12));
+            assert!(close(cost, 10.0, 1e-12), "{cost}");
+            let (_, cost) = straight_body_integrals(&[5.0, 10.0, 0.2, 2.9], &[13.0, 16.0, 0.2, 2.9], 3.0, A);
+            assert!(close(cost, 0.625, 1e-12), "{cost}");
+        }
+
+        #[test]
+        fn a_turn_at_the_ideal_distance_costs_nothing_where_its_chord_does() {
+            let (a, b) = ([10.0, 10.0, 0.0, 3.0], [11.0, 10.0, 0.8, 3.0]);
+            let (_, body) = straight_body_integrals(&a, &b, 3.0, T);
+            assert_eq!(body, 0.0, "d = l all along the body motion");
+            let chord = segment_integrated_cost(&config_of(&a), &config_of(&b), 3.0, T);
+            assert!(chord > 1e-6, "the straight 4-D chord of the same turn closes the pair up: {chord}");
+        }
+
+        #[test]
+        fn integrals_of_a_stretching_turn_match_a_fine_midpoint_rule() {
+            let motions = [
+                BodyMotion::straight(&[10.0, 10.0, 0.0, 2.9], &[14.0, 11.0, 1.4, 3.2]),
+                BodyMotion {
+                    start: [10.0, 10.0, 0.0, 2.9],
+                    control: [12.0, 13.0, 0.9, 3.3],
+                    end: [16.0, 12.0, 1.6, 2.7],
+                },
+            ];
+            for kind in [T, A] {
+                for m in &motions {
+                    let (lengths, cost) = body_motion_integrals(m, 3.0, kind);
+                    let n = 200_000;
+                    let (mut l1, mut l2, mut c) = (0.0, 0.0, 0.0);
+                    for i in 0..n {
+                        let t = (i as f64 + 0.5) / n as f64;
+                        let [s1, s2] = uav_speeds(m, t);
+                        l1 += s1 / n as f64;
+                        l2 += s2 / n as f64;
+                        c += distance_cost(m.body_at(t)[3], 3.0, kind) * (s1 + s2) / 2.0 / n as f64;
+                    }
+                    assert!(close(lengths[0], l1, 1e-9) && close(lengths[1], l2, 1e-9), "{lengths:?} {l1} {l2}");
+                    assert!(close(cost, c, 1e-8), "{kind:?}: {cost} vs {c}");
+                }
+                // the straight one by both formulas
+                let s = &motions[0];
+                let (a, b) =
+                    (straight_body_integrals(&s.start, &s.end, 3.0, kind), body_motion_integrals(s, 3.0, kind));
+                assert!(close(a.1, b.1, 1e-12) && close(a.0[0], b.0[0], 1e-12));
+            }
+        }
+
+        #[test]
+        fn figures_of_a_path_at_the_ideal_distance_are_zero_and_its_samples_chords_are_not() {
+            let w = world();
+            let nodes: Vec<Config> =
+                [[5.0, 10.0, 0.0, 3.0], [15.0, 10.0, 0.5, 3.0], [30.0, 12.0, 1.2, 3.0]].iter().map(config_of).collect();
+            let raw = BodyCurve::of_path(&w, &nodes, SPLITS).unwrap();
+            let f = curve_figures(&w, &raw, 3.0, T);
+            assert_eq!((f.max_deviation, f.integrated_cost), (0.0, 0.0), "zero up to rounding is 0: {f:?}");
+            assert!(close(f.path_length, raw.length(), 1e-15));
+            // the pair's distance to the box (its top at y = 6) along the path, by dense sampling
+            let sampled = raw
+                .pieces
+                .iter()
+                .flat_map(|m| (0..=2000).map(move |i| m.at(i as f64 / 2000.0)))
+                .map(|q| w.pair_distance(&q))
+                .fold(f64::INFINITY, f64::min);
+            assert!(f.min_clearance <= sampled + 1e-12 && f.min_clearance >= sampled - 1e-3, "{f:?} {sampled}");
+            let blended = raw.blended(&w, 3.0, &BlendOptions::default());
+            assert_eq!(curve_figures(&w, &blended, 3.0, T).max_deviation, 0.0);
+            // samples along the curve every 0.2 m of path parameter: the chords between them dip below l
+            let samples: Vec<Config> =
+                (0..=(blended.span() / 0.2) as usize).map(|i| blended.sample(i as f64 * 0.2)).collect();
+            let flown = polyline_figures(&w, &samples, 3.0, T);
+            assert!(flown.max_deviation > 1e-6 && flown.max_deviation < 1e-3, "{flown:?}");
+            assert!(flown.integrated_cost > 0.0);
+            let chord_dip = samples.windows(2).map(|s| 3.0 - segment_min_distance(&s[0], &s[1])).fold(0.0, f64::max);
+            assert!(close(flown.max_deviation, chord_dip, 1e-9));
+        }
+
+        #[test]
+        fn zero_up_to_rounding() {
+            let limits = rounding_limits(3.0, 40.0, T);
+            assert_eq!(limits.length, 4e-11);
+            assert!(limits.cost < 1e-35 && limits.cost > 0.0);
+            assert_eq!(zero_if_rounding(3e-11, limits.length), 0.0);
+            assert_eq!(zero_if_rounding(1e-9, limits.length), 1e-9);
+            assert_eq!(zero_if_rounding(-3e-11, limits.length), 0.0);
+            // a micrometre's deviation is a figure, not rounding
+            assert!(distance_cost(3.0 + 1e-6, 3.0, T) > 1e6 * limits.cost);
+            let path = [[0.0, 0.0, 3.0 + 1e-15, 0.0], [0.0, 1.0, 3.0, 1.0]];
+            let s = path_statistics(&path, 3.0, T).unwrap();
+            assert!(s.max_deviation > 0.0 && s.path_cost > 0.0);
+            let r = s.without_rounding(&path, 3.0, T);
+            assert_eq!((r.max_deviation, r.mean_deviation, r.path_cost, r.integrated_cost), (0.0, 0.0, 0.0, 0.0));
+            assert_eq!(r.length, s.length);
+        }
     }
 }

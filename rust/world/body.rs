@@ -58,9 +58,9 @@ pub struct BodyMotion {
 }
 
 impl BodyMotion {
-    /// The straight motion `a -> b` in body coordinates as a curve.
+    /// The straight motion `a -> b` in body coordinates as a curve: the midpoint `(a + b) / 2` as control point.
     pub fn straight(a: &Body, b: &Body) -> BodyMotion {
-        BodyMotion { start: *a, control: lerp(a, b, 0.5), end: *b }
+        BodyMotion { start: *a, control: std::array::from_fn(|i| (a[i] + b[i]) / 2.0), end: *b }
     }
 
     /// Body coordinates at parameter `t` (de Casteljau; exactly the ends at 0 and 1).
