@@ -29,11 +29,12 @@ PLANNED_COLOR = "#56B4E9"
 IDEAL_COLOR = "#009E73"
 LIMIT_COLOR = "#D55E00"
 #: The planned distance, the ideal one and the limits are drawn and named the same in every distance plot
-#: (`export --plot`, `simulate --plot`, `analyze --plot`): planned dash-dotted sky blue, ideal dashed green,
-#: limits dotted vermillion, so each is told apart by its line as well as its colour.
-PLANNED_STYLE: dict[str, Any] = {"color": PLANNED_COLOR, "ls": "-.", "lw": 1.2}
-IDEAL_STYLE: dict[str, Any] = {"color": IDEAL_COLOR, "ls": "--", "lw": 1.0}
-LIMIT_STYLE: dict[str, Any] = {"color": LIMIT_COLOR, "ls": ":", "lw": 1.2}
+#: (`export --plot`, `simulate --plot`, `analyze --plot`): the planned distance a wide pale sky-blue band under
+#: the other lines, the ideal one a thin dashed green line on top, the limits dotted vermillion. A plan at the
+#: ideal distance puts the two on the same height, and both stay visible: the dashes over the band.
+PLANNED_STYLE: dict[str, Any] = {"color": PLANNED_COLOR, "ls": "-", "lw": 4.0, "alpha": 0.5, "zorder": 1.5}
+IDEAL_STYLE: dict[str, Any] = {"color": IDEAL_COLOR, "ls": "--", "lw": 1.0, "zorder": 3}
+LIMIT_STYLE: dict[str, Any] = {"color": LIMIT_COLOR, "ls": ":", "lw": 1.2, "zorder": 3}
 PLANNED_LABEL = "planned distance"
 
 

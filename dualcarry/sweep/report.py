@@ -201,9 +201,19 @@ def text(groups: list[dict[str, Any]]) -> str:
 
 
 def _symlog(ax: Any, values: list[float]) -> None:
-    """A symmetric-log axis whose linear part reaches the smallest nonzero value: zeros stay visible at 0."""
+    """A symmetric-log axis whose linear part reaches the smallest nonzero value: zeros stay visible at 0. Ticks at
+    0 and at most some 6 decades (every k-th one) from the smallest value up."""
+    from matplotlib.ticker import FixedLocator, NullLocator
+
     positive = [abs(v) for v in values if v]
-    ax.set_yscale("symlog", linthresh=min(positive) if positive else 1.0)
+    low = min(positive) if positive else 1.0
+    high = max(positive) if positive else 1.0
+    first, last = math.ceil(math.log10(low)), math.ceil(math.log10(high))
+    step = max(1, math.ceil((last - first) / 6))
+    # the linear part (0 .. the smallest value) as tall as one labelled step, so 0 and its neighbour never overlap
+    ax.set_yscale("symlog", linthresh=low, linscale=step)
+    ax.yaxis.set_major_locator(FixedLocator([0.0, *(10.0**k for k in range(first, last + 1, step))]))
+    ax.yaxis.set_minor_locator(NullLocator())
 
 
 def write_plot(columns: dict[str, list[Any]], groups: list[dict[str, Any]], by: tuple[str, ...], path: Path) -> Path:

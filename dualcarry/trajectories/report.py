@@ -129,12 +129,15 @@ def format_figures(fig: dict[str, Any]) -> str:
         f"max acceleration {pair('max_acceleration', 'm/s²')} (limit {lim['max_acceleration']:g})",
         f"slow-downs below {SLOW:g} x max speed between start and goal: {fig['slowdowns']}",
     ]
-    dev = fig["max_deviation"]
-    if dev["samples"] is not None:
-        raw = "" if dev["raw_path"] is None else f" (raw path {dev['raw_path']:.4f} m)"
-        lines.append(f"max |d - l| along the samples {dev['samples']:.4f} m{raw}")
-    if fig["min_clearance"] is not None:
-        lines.append(f"smallest clearance of the pair along the samples {fig['min_clearance']:.3f} m")
+    flown = fig.get("flown")
+    if flown:
+        from ..numfmt import figure
+        from ..planning.figures import figures_sentence
+
+        lines.append(f"flown (the samples and the lines between them): {figures_sentence(flown)}")
+        dev = fig["max_deviation"]["raw_path"]
+        if dev is not None:
+            lines.append(f"max |d - l| of the path before blending {figure(dev, 'm')}")
     blend = fig.get("blending")
     if blend:
         lines.append(

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -37,6 +37,32 @@ pub(crate) fn figures_dict<'py>(py: Python<'py>, f: &Figures) -> PyResult<Bound<
     d.set_item("min_clearance", f.min_clearance)?;
     Ok(d)
 }
+
+/// `BlendOptions` from keywords; an unknown one is a TypeError, as for a Python function.
+fn blend_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<BlendOptions> {
+    let mut options = BlendOptions::default();
+    let Some(given) = given else { return Ok(options) };
+    for (key, value) in given.iter() {
+        let name: String = key.extract()?;
+        match name.as_str() {
+            "max_deviation" => options.max_deviation = value.extract()?,
+            "shrink" => options.shrink = value.extract()?,
+            "tries" => options.tries = value.extract()?,
+            "short" => options.short = value.extract()?,
+            _ => {
+                return Err(PyTypeError::new_err(format!(
+                    "blended() got an unexpected keyword argument {name:?} (max_deviation, shrink, tries, short)"
+                )))
+            }
+        }
+    }
+    Ok(options)
+}
+
+/// Quadratic Bézier parts (M, 3, 4) and the interval each belongs to (M,).
+type Parts<'py> = (Bound<'py, PyArray3<f64>>, Bound<'py, PyArray1<i64>>);
+/// Both UAVs' lengths (N, 2) and the cost integrals (N,) of N motions.
+type Integrals<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A piece index and parameter per row, checked against the curve.
 fn positions(
@@ -94,23 +120,21 @@ impl PyBodyCurve {
         Ok(wrap(BodyCurve::straight(&nodes)?))
     }
 
-    /// This curve with its corners blended on `world` (docs/trajectories.md, "Corner blending"): legs of
-    /// `shrink`·… per refused try, up to `tries`; kinks beside segments shorter than `short` dropped first;
-    /// `max_deviation` bounds every blend's |d − l| (default: the curve's own).
-    #[pyo3(signature = (world, ideal_distance, *, max_deviation=None, shrink=0.6, tries=14, short=curve::SHORT))]
+    /// This curve with its corners blended on `world` (docs/trajectories.md, "Corner blending"), with the options
+    /// of `world::curve::BlendOptions` by keyword: `shrink` (0.6) the leg's factor per refused try, up to `tries`
+    /// (14); kinks beside segments shorter than `short` (0.25 m) dropped first; `max_deviation` bounds every blend's
+    /// |d − l| (default: the curve's own).
+    #[pyo3(signature = (world, ideal_distance, **options))]
     fn blended(
         &self,
         py: Python<'_>,
         world: PyRef<'_, PyWorld>,
         ideal_distance: f64,
-        max_deviation: Option<f64>,
-        shrink: f64,
-        tries: usize,
-        short: f64,
-    ) -> Self {
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let options = blend_options(options)?;
         let (world, me) = (Arc::clone(&world.inner), Arc::clone(&self.inner));
-        let options = BlendOptions { shrink, tries, short, max_deviation };
-        wrap(py.detach(move || me.blended(&world, ideal_distance, &options)))
+        Ok(wrap(py.detach(move || me.blended(&world, ideal_distance, &options))))
     }
 
     /// (P, 3, 4): start, control point and end of each piece in body coordinates.
@@ -278,7 +302,7 @@ impl PyBodyCurve {
         py: Python<'py>,
         piece: PyReadonlyArray1<'py, i64>,
         t: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray3<f64>>, Bound<'py, PyArray1<i64>>)> {
+    ) -> PyResult<Parts<'py>> {
         let at = positions(&self.inner, &piece, &t)?;
         let (mut parts, mut owner) = (vec![], vec![]);
         for (i, w) in at.windows(2).enumerate() {
@@ -349,7 +373,7 @@ fn straight_body_integrals_of<'py>(
     b: PyReadonlyArray2<'py, f64>,
     ideal_distance: f64,
     kind: Option<&Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Integrals<'py>> {
     let kind = cost_kind(kind)?;
     let (a, b): (Vec<Body>, Vec<Body>) = (rows(&a, "a")?, rows(&b, "b")?);
     if a.len() != b.len() {
@@ -385,7 +409,7 @@ fn body_motion_integrals_of<'py>(
     end: PyReadonlyArray2<'py, f64>,
     ideal_distance: f64,
     kind: Option<&Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Integrals<'py>> {
     let kind = cost_kind(kind)?;
     let motions = body_motions(&start, &control, &end)?;
     let (lengths, costs): (Vec<[f64; 2]>, Vec<f64>) =

@@ -291,20 +291,20 @@ impl BodyCurve {
                 rounds += 1;
                 // halve every refused part on its straight motion (a part of a feasible straight motion is feasible)
                 let (mut q, mut g) = (Vec::with_capacity(nodes.len() * 2), Vec::with_capacity(good.len() * 2));
-                for k in 0..good.len() {
-                    q.push(nodes[k]);
-                    g.push(good[k]);
-                    if !good[k] {
-                        q.push(std::array::from_fn(|i| (nodes[k][i] + nodes[k + 1][i]) / 2.0));
+                for (w, &ok) in nodes.windows(2).zip(&good) {
+                    q.push(w[0]);
+                    g.push(ok);
+                    if !ok {
+                        q.push(std::array::from_fn(|i| (w[0][i] + w[1][i]) / 2.0));
                         g.push(false);
                     }
                 }
                 q.push(nodes[nodes.len() - 1]);
                 (nodes, good) = (q, g);
                 bodies = bodies_of_path(&nodes);
-                for k in 0..good.len() {
-                    if !good[k] {
-                        good[k] = check(&bodies, k);
+                for (k, ok) in good.iter_mut().enumerate() {
+                    if !*ok {
+                        *ok = check(&bodies, k);
                     }
                 }
             }
