@@ -5,13 +5,11 @@
 
 use std::time::Instant;
 
-use dualcarry_core::planning::{plan, Algorithm, PlanParams, Problem};
-use dualcarry_core::world::{Formation, Obstacle, World, WorldSpec};
+use dualcarry_core::{config_of, plan, Algorithm, Formation, Obstacle, PlanParams, Problem, World, WorldSpec};
 
+/// The pair centred on `(x, y)` heading `yaw_deg`, its UAVs `d` apart (a map's start or goal).
 fn pair(x: f64, y: f64, yaw_deg: f64, d: f64) -> [f64; 4] {
-    let (s, c) = yaw_deg.to_radians().sin_cos();
-    let (hx, hy) = (0.5 * d * c, 0.5 * d * s);
-    [x - hx, y - hy, x + hx, y + hy]
+    config_of(&[x, y, yaw_deg.to_radians(), d])
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

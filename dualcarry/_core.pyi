@@ -222,7 +222,9 @@ class PlanParams:
     def __ne__(self, other: object) -> bool: ...
     def __hash__(self) -> int: ...
 
-# ---- collision world (rust/world.rs) ------------------------------------------------------------------------
+# ---- collision world (rust/world.rs, rust/world/) ----------------------------------------------------------
+
+MAX_GRID_CELLS: int
 
 class World:
     def __init__(

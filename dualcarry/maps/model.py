@@ -52,11 +52,11 @@ class Flight:
 
 
 def pair_config(pose: Pose, distance: float) -> np.ndarray:
-    """The configuration (x1, y1, x2, y2) of a pair centred on `pose`: UAV1 behind, UAV2 ahead along yaw."""
-    yaw = np.radians(pose.yaw_deg)
-    half = distance / 2.0 * np.array([np.cos(yaw), np.sin(yaw)])
-    centre = np.array([pose.x, pose.y])
-    return np.concatenate([centre - half, centre + half])
+    """The configuration (x1, y1, x2, y2) of a pair centred on `pose` with its UAVs `distance` apart: UAV1
+    behind, UAV2 ahead along yaw (the core's body -> configuration rule, `_core.body_configs`)."""
+    body = np.array([[pose.x, pose.y, np.radians(pose.yaw_deg), distance]], dtype=np.float64)
+    config: np.ndarray = _core.body_configs(body)[0]
+    return config
 
 
 def as_rows(array: ArrayLike, columns: int, name: str) -> np.ndarray:

@@ -25,12 +25,14 @@ from typing import Any
 import numpy as np
 from yaml.nodes import MappingNode, Node, SequenceNode
 
+from .. import _core
+
 MODES = ("trinary", "scale", "raw")
 UNKNOWN_POLICIES = ("obstacle", "free")
 #: Occupancy values of ``nav_msgs/OccupancyGrid``.
 FREE, OCCUPIED, UNKNOWN = 0, 100, -1
-#: The largest grid read (cells), the collision world's and the grid layer's limit.
-MAX_CELLS = 25_000_000
+#: The largest grid read (cells): the core's one limit for the collision world and the grid layer.
+MAX_CELLS = _core.MAX_GRID_CELLS
 
 
 @dataclass(frozen=True)

@@ -3,19 +3,20 @@
 //! Chunk data arrives as Python `bytes`, which are immutable, so the scan borrows them instead of copying;
 //! the work runs with the interpreter released.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
-use crate::flightlog::{crc32, ChannelKind, Scanner};
+use super::convert::rows_to_py;
+use crate::{crc32, ChannelKind, RawMessage, Scanner};
 
 #[pyclass(name = "FlightLogScanner", module = "dualcarry._core")]
 struct PyScanner {
     inner: Scanner,
 }
 
-fn raw_list<'py>(py: Python<'py>, raw: Vec<crate::flightlog::RawMessage>) -> PyResult<Bound<'py, PyList>> {
+fn raw_list<'py>(py: Python<'py>, raw: Vec<RawMessage>) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for m in raw {
         list.append((m.channel_id, m.log_time, PyBytes::new(py, &m.data)))?;
@@ -125,15 +126,13 @@ impl PyScanner {
     ) -> PyResult<(
         Bound<'py, PyArray1<u64>>,
         Bound<'py, PyArray1<i64>>,
-        Bound<'py, numpy::PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
         u64,
         Option<String>,
         Option<Bound<'py, PyBytes>>,
     )> {
         let cols = self.inner.take(channel_id);
-        let n = cols.log_time.len();
-        let flat: Vec<f64> = cols.xyz.iter().flat_map(|p| p.iter().copied()).collect();
-        let xyz = PyArray1::from_vec(py, flat).reshape([n, 3])?;
+        let xyz = rows_to_py(py, &cols.xyz)?;
         let first = cols.first_raw.as_deref().map(|b| PyBytes::new(py, b));
         Ok((
             PyArray1::from_vec(py, cols.log_time),
@@ -155,7 +154,7 @@ fn mcap_crc32(py: Python<'_>, data: &[u8]) -> u32 {
 /// Stamp and position of one serialized pose message: `(stamp_ns, x, y, z)`; kind as in `set_channel`.
 #[pyfunction]
 fn decode_pose(kind: u8, data: &[u8]) -> PyResult<(i64, f64, f64, f64)> {
-    let p = crate::flightlog::decode_pose(ChannelKind::from_code(kind)?, data)?;
+    let p = crate::decode_pose(ChannelKind::from_code(kind)?, data)?;
     Ok((p.stamp_ns, p.position[0], p.position[1], p.position[2]))
 }
 

@@ -13,11 +13,12 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use super::convert::{body_motions, row_pairs, rows, rows_to_py};
 use super::params::PyCostKind;
-use super::world::{body_motions, rows};
-use crate::planning::{distance_cost as cost, path_statistics as statistics, segment_integrated_cost, CostKind};
-use crate::world::body::{bodies_of_path, config_of, Body};
-use crate::world::{segment_min_distance, uav_distance, Config};
+use crate::{
+    bodies_of_path, config_of, distance_cost as cost, path_statistics as statistics, segment_integrated_cost,
+    segment_min_distance, uav_distance, Body, Config, CostKind,
+};
 
 /// The cost kind a Python caller named (a `CostKind` or its name); eq. 6.1 when it named none.
 fn cost_kind(kind: Option<&Bound<'_, PyAny>>) -> PyResult<CostKind> {
@@ -86,11 +87,7 @@ fn segment_integrated_costs<'py>(
     kind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let kind = cost_kind(kind)?;
-    let starts: Vec<Config> = rows(&a, "a")?;
-    let ends: Vec<Config> = rows(&b, "b")?;
-    if starts.len() != ends.len() {
-        return Err(PyValueError::new_err(format!("a has {} rows, b has {}", starts.len(), ends.len())));
-    }
+    let (starts, ends): (Vec<Config>, Vec<Config>) = row_pairs(&a, &b)?;
     let out: Vec<f64> = py.detach(move || {
         starts.iter().zip(&ends).map(|(s, e)| segment_integrated_cost(s, e, ideal_distance, kind)).collect()
     });
@@ -107,11 +104,7 @@ fn segment_distance_range<'py>(
     a: PyReadonlyArray2<'py, f64>,
     b: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Ranges<'py>> {
-    let starts: Vec<Config> = rows(&a, "a")?;
-    let ends: Vec<Config> = rows(&b, "b")?;
-    if starts.len() != ends.len() {
-        return Err(PyValueError::new_err(format!("a has {} rows, b has {}", starts.len(), ends.len())));
-    }
+    let (starts, ends): (Vec<Config>, Vec<Config>) = row_pairs(&a, &b)?;
     let (lo, hi): (Vec<f64>, Vec<f64>) = py.detach(move || {
         starts
             .iter()
@@ -125,19 +118,14 @@ fn segment_distance_range<'py>(
 /// The area enclosed by a polygon (either winding; `polygon::area`).
 #[pyfunction]
 fn polygon_area(points: Vec<[f64; 2]>) -> f64 {
-    crate::polygon::area(&points)
-}
-
-fn matrix<'py>(py: Python<'py>, rows: Vec<[f64; 4]>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let n = rows.len();
-    PyArray1::from_vec(py, rows.into_iter().flatten().collect()).reshape([n, 4])
+    crate::polygon_area(&points)
 }
 
 /// (N, 4) body coordinates `(cx, cy, θ, d)` -> (N, 4) configurations `(x1, y1, x2, y2)` (`world::body::config_of`).
 #[pyfunction]
 fn body_configs<'py>(py: Python<'py>, body: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let b: Vec<Body> = rows(&body, "body")?;
-    matrix(py, b.iter().map(config_of).collect())
+    rows_to_py(py, &b.iter().map(config_of).collect::<Vec<_>>())
 }
 
 /// (K, 4) configurations of a path -> (K, 4) body coordinates, the headings unwrapped along the path
@@ -145,7 +133,7 @@ fn body_configs<'py>(py: Python<'py>, body: PyReadonlyArray2<'py, f64>) -> PyRes
 #[pyfunction]
 fn path_bodies<'py>(py: Python<'py>, path: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let q: Vec<Config> = rows(&path, "path")?;
-    matrix(py, bodies_of_path(&q))
+    rows_to_py(py, &bodies_of_path(&q))
 }
 
 /// Motions in body coordinates ((N, 4) start, control and end each) at parameters `t` (N,) -> (N, 3, 4): the
@@ -179,15 +167,14 @@ fn body_distance_range<'py>(
     end: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let motions = body_motions(&start, &control, &end)?;
-    let n = motions.len();
-    let flat: Vec<f64> = motions
+    let ranges: Vec<[f64; 2]> = motions
         .iter()
-        .flat_map(|m| {
+        .map(|m| {
             let (lo, hi) = m.distance_range();
             [lo, hi]
         })
         .collect();
-    PyArray1::from_vec(py, flat).reshape([n, 2])
+    rows_to_py(py, &ranges)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,27 +1,18 @@
 //! Python bindings of the grid layer (`dualcarry._core.grid_*`); `dualcarry/grid.py` is the public face.
 
-use numpy::ndarray::Array2;
-use numpy::prelude::*;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::time::Instant;
 
+use super::convert::{grid, grid_to_py, rows_to_py};
 use super::params::PyPlanParams;
 use super::world::PyWorld;
-use crate::grid::guide::{self, GuideGrid};
-use crate::grid::{edt, movingai, search};
-use crate::CoreError;
-
-/// Copies a 2-D numpy array into an owned row-major Vec (fast when it is C-contiguous).
-fn owned<T: numpy::Element + Copy>(a: &PyReadonlyArray2<'_, T>) -> (Vec<T>, usize, usize) {
-    let shape = a.shape();
-    let v = match a.as_slice() {
-        Ok(s) => s.to_vec(),
-        Err(_) => a.as_array().iter().copied().collect(),
-    };
-    (v, shape[0], shape[1])
-}
+use crate::{
+    distance_transform, guiding_path as core_guiding_path, narrowest_place as core_narrowest_place,
+    narrowest_way as core_narrowest_way, parse_movingai_map, parse_movingai_scen, CoreError, DtMethod, GridPath,
+    GuideGrid, GuideOptions, Narrowest,
+};
 
 fn cell(c: (i64, i64), name: &str) -> Result<[usize; 2], CoreError> {
     if c.0 < 0 || c.1 < 0 {
@@ -30,22 +21,15 @@ fn cell(c: (i64, i64), name: &str) -> Result<[usize; 2], CoreError> {
     Ok([c.0 as usize, c.1 as usize])
 }
 
-fn to_py<'py>(py: Python<'py>, rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let a = Array2::from_shape_vec((rows, cols), v).map_err(|e| CoreError::Shape(e.to_string()))?;
-    Ok(a.into_pyarray(py))
-}
-
 type PyPath<'py> = Option<(Bound<'py, PyArray2<i64>>, f64)>;
 
-fn path_to_py(py: Python<'_>, p: Option<search::GridPath>) -> PyResult<PyPath<'_>> {
-    Ok(match p {
-        None => None,
-        Some(p) => {
-            let flat: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
-            let a = Array2::from_shape_vec((p.cells.len(), 2), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
-            Some((a.into_pyarray(py), p.length))
-        }
-    })
+/// Grid cells `[row, col]` as an (N, 2) int64 array.
+fn cells_to_py<'py>(py: Python<'py>, cells: &[[usize; 2]]) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    rows_to_py(py, &cells.iter().map(|c| c.map(|v| v as i64)).collect::<Vec<_>>())
+}
+
+fn path_to_py(py: Python<'_>, p: Option<GridPath>) -> PyResult<PyPath<'_>> {
+    p.map(|p| Ok((cells_to_py(py, &p.cells)?, p.length))).transpose()
 }
 
 /// Distance transform of an (H, W) bool array (True = obstacle), in cells.
@@ -56,10 +40,10 @@ fn grid_distance_transform<'py>(
     occupied: PyReadonlyArray2<'py, bool>,
     method: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let method = edt::DtMethod::from_name(method)?;
-    let (occ, rows, cols) = owned(&occupied);
-    let d = py.detach(|| edt::distance_transform(&occ, rows, cols, method))?;
-    to_py(py, rows, cols, d)
+    let method = DtMethod::from_name(method)?;
+    let (occ, rows, cols) = grid(&occupied);
+    let d = py.detach(|| distance_transform(&occ, rows, cols, method))?;
+    grid_to_py(py, rows, cols, d)
 }
 
 /// Optimal 8-connected A* (octile heuristic, no corner cutting) on an (H, W) bool array (True = free).
@@ -71,8 +55,8 @@ fn grid_astar<'py>(
     goal: (i64, i64),
 ) -> PyResult<PyPath<'py>> {
     let (s, g) = (cell(start, "start")?, cell(goal, "goal")?);
-    let (f, rows, cols) = owned(&free);
-    let p = py.detach(|| search::grid_astar(&f, rows, cols, s, g))?;
+    let (f, rows, cols) = grid(&free);
+    let p = py.detach(|| crate::grid_astar(&f, rows, cols, s, g))?;
     path_to_py(py, p)
 }
 
@@ -87,18 +71,18 @@ fn grid_dijkstra<'py>(
     weights: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<PyPath<'py>> {
     let (s, g) = (cell(start, "start")?, cell(goal, "goal")?);
-    let (f, rows, cols) = owned(&free);
+    let (f, rows, cols) = grid(&free);
     let w = match &weights {
         None => None,
         Some(w) => {
-            let (w, wr, wc) = owned(w);
+            let (w, wr, wc) = grid(w);
             if (wr, wc) != (rows, cols) {
                 return Err(CoreError::Shape(format!("weights are {wr} × {wc}, the grid {rows} × {cols}")).into());
             }
             Some(w)
         }
     };
-    let p = py.detach(|| search::grid_dijkstra(&f, rows, cols, s, g, w.as_deref()))?;
+    let p = py.detach(|| crate::grid_dijkstra(&f, rows, cols, s, g, w.as_deref()))?;
     path_to_py(py, p)
 }
 
@@ -114,12 +98,12 @@ fn grid_world_distance_map<'py>(
 ) -> PyResult<PyDistanceMap<'py>> {
     let w = world.get().inner.clone();
     let gg = py.detach(move || GuideGrid::new(&w, resolution))?;
-    let (rows, cols) = (gg.grid.rows, gg.grid.cols);
-    let occ = Array2::from_shape_vec((rows, cols), gg.grid.occupied).map_err(|e| CoreError::Shape(e.to_string()))?;
-    Ok((occ.into_pyarray(py), to_py(py, rows, cols, gg.distance)?, (gg.grid.origin[0], gg.grid.origin[1])))
+    let (rows, cols, origin) = (gg.grid.rows, gg.grid.cols, gg.grid.origin);
+    let occ = grid_to_py(py, rows, cols, gg.grid.occupied)?;
+    Ok((occ, grid_to_py(py, rows, cols, gg.distance)?, (origin[0], origin[1])))
 }
 
-fn narrowest_dict<'py>(py: Python<'py>, n: &guide::Narrowest) -> PyResult<Bound<'py, PyDict>> {
+fn narrowest_dict<'py>(py: Python<'py>, n: &Narrowest) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("point", (n.point[0], n.point[1]))?;
     d.set_item("clearance", n.clearance)?;
@@ -142,11 +126,11 @@ fn guiding_path<'py>(
     goal: [f64; 2],
     params: PyRef<'py, PyPlanParams>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = guide::GuideOptions { method: params.inner.guide, resolution: params.inner.guide_resolution };
+    let opts = GuideOptions { method: params.inner.guide, resolution: params.inner.guide_resolution };
     let w = world.get().inner.clone();
     let (found, seconds) = py.detach(move || {
         let clock = Instant::now();
-        let found = guide::guiding_path(&w, start, goal, &opts);
+        let found = core_guiding_path(&w, start, goal, &opts);
         (found, clock.elapsed().as_secs_f64())
     });
     let found = found?;
@@ -160,13 +144,8 @@ fn guiding_path<'py>(
             }
         }
         Some(p) => {
-            let cells: Vec<i64> = p.cells.iter().flat_map(|c| [c[0] as i64, c[1] as i64]).collect();
-            let cells =
-                Array2::from_shape_vec((p.cells.len(), 2), cells).map_err(|e| CoreError::Shape(e.to_string()))?;
-            let pts: Vec<f64> = p.points.iter().flatten().copied().collect();
-            let pts = Array2::from_shape_vec((p.points.len(), 2), pts).map_err(|e| CoreError::Shape(e.to_string()))?;
-            out.set_item("cells", cells.into_pyarray(py))?;
-            out.set_item("points", pts.into_pyarray(py))?;
+            out.set_item("cells", cells_to_py(py, &p.cells)?)?;
+            out.set_item("points", rows_to_py(py, &p.points)?)?;
             out.set_item("length", p.length)?;
             out.set_item("min_clearance", p.min_clearance)?;
             out.set_item("narrowest_point", (p.narrowest[0], p.narrowest[1]))?;
@@ -180,7 +159,7 @@ fn guiding_path<'py>(
 #[pyfunction]
 fn narrowest_place<'py>(py: Python<'py>, world: &Bound<'py, PyWorld>, point: [f64; 2]) -> PyResult<Bound<'py, PyDict>> {
     let w = world.get().inner.clone();
-    let n = py.detach(move || guide::narrowest_place(&w, point, true));
+    let n = py.detach(move || core_narrowest_place(&w, point, true));
     narrowest_dict(py, &n)
 }
 
@@ -194,7 +173,7 @@ fn narrowest_way<'py>(
     goal: [f64; 2],
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let w = world.get().inner.clone();
-    let found = py.detach(move || guide::narrowest_way(&w, start, goal, None))?;
+    let found = py.detach(move || core_narrowest_way(&w, start, goal, None))?;
     found.as_ref().map(|n| narrowest_dict(py, n)).transpose()
 }
 
@@ -205,16 +184,13 @@ type MovingAiArrays<'py> = (Bound<'py, PyArray2<bool>>, Bound<'py, PyArray2<f64>
 /// float of start row, start col, goal row, goal col, optimal length)`.
 #[pyfunction]
 fn grid_read_movingai<'py>(py: Python<'py>, map_text: &str, scen_text: &str) -> PyResult<MovingAiArrays<'py>> {
-    let grid = movingai::parse_map(map_text)?;
-    let scenarios = movingai::parse_scen(scen_text)?;
-    let free =
-        Array2::from_shape_vec((grid.height, grid.width), grid.free).map_err(|e| CoreError::Shape(e.to_string()))?;
-    let flat: Vec<f64> = scenarios
+    let map = parse_movingai_map(map_text)?;
+    let scenarios = parse_movingai_scen(scen_text)?;
+    let table: Vec<[f64; 5]> = scenarios
         .iter()
-        .flat_map(|s| [s.start[0] as f64, s.start[1] as f64, s.goal[0] as f64, s.goal[1] as f64, s.optimal])
+        .map(|s| [s.start[0] as f64, s.start[1] as f64, s.goal[0] as f64, s.goal[1] as f64, s.optimal])
         .collect();
-    let table = Array2::from_shape_vec((scenarios.len(), 5), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
-    Ok((free.into_pyarray(py), table.into_pyarray(py)))
+    Ok((grid_to_py(py, map.height, map.width, map.free)?, rows_to_py(py, &table)?))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 use crate::CoreError;
 
+mod convert;
 mod flightlog;
 mod formulas;
 mod grid;

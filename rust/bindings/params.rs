@@ -10,9 +10,7 @@ use pyo3::exceptions::{PyAttributeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple, PyType};
 
-use crate::grid::guide::GuideMethod;
-use crate::params::ParamValue;
-use crate::planning::{Algorithm, CostKind, PlanParams, TransitionKind};
+use crate::{join_doc, Algorithm, CostKind, GuideMethod, ParamValue, PlanParams, TransitionKind};
 
 /// The Python name of a member: its file name in capitals, `-` as `_` (`rrt-path` → `RRT_PATH`).
 fn member_name(value: &str) -> String {
@@ -63,7 +61,7 @@ macro_rules! py_choices {
                 /// What the member does.
                 #[getter]
                 fn description(&self) -> String {
-                    crate::params::join_doc(self.0.doc())
+                    join_doc(self.0.doc())
                 }
 
                 /// Every member, in declaration order.

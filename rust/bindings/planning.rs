@@ -1,28 +1,23 @@
 //! `_core.plan`: the planners of `crate::planning` for `dualcarry.planning`.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::bindings::world::PyWorld;
-
-use crate::bindings::params::PyPlanParams;
-use crate::planning::{self, PlanOutcome, Problem};
-
-fn rows_to_array<'py, const K: usize>(py: Python<'py>, rows: &[[f64; K]]) -> PyResult<Bound<'py, PyAny>> {
-    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), K])?.into_any())
-}
+use super::convert::rows_to_py;
+use super::params::PyPlanParams;
+use super::world::PyWorld;
+use crate::{PlanOutcome, Problem};
 
 fn outcome_dict<'py>(py: Python<'py>, out: &PlanOutcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("success", out.success)?;
     d.set_item("stop", out.stop.name())?;
-    d.set_item("path", rows_to_array(py, &out.path)?)?;
+    d.set_item("path", rows_to_py(py, &out.path)?)?;
     d.set_item("path_cost", out.path_cost)?;
-    d.set_item("tree_nodes", rows_to_array(py, &out.tree_nodes)?)?;
+    d.set_item("tree_nodes", rows_to_py(py, &out.tree_nodes)?)?;
     d.set_item("tree_parents", PyArray1::from_slice(py, &out.tree_parents))?;
-    d.set_item("guide", rows_to_array(py, &out.guide)?)?;
+    d.set_item("guide", rows_to_py(py, &out.guide)?)?;
     d.set_item("iterations", out.iterations)?;
     d.set_item("rejected_infeasible", out.rejected_infeasible)?;
     d.set_item("rejected_transition", out.rejected_transition)?;
@@ -49,7 +44,7 @@ fn plan<'py>(
     let world = world.inner.clone();
     let out = py.detach(move || {
         let problem = Problem::on_world(&world, start, goal);
-        planning::plan(world.as_ref(), &problem, guide.as_deref(), &params)
+        crate::plan(world.as_ref(), &problem, guide.as_deref(), &params)
     })?;
     outcome_dict(py, &out)
 }

@@ -5,16 +5,13 @@
 //! `simulation/plant.rs`, the one place they are declared): each value goes through the core's typed `set`, so
 //! an unknown key, a wrong type or a value out of range is refused with the core's message.
 
-use numpy::ndarray::Array2;
-use numpy::prelude::*;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use super::convert::{rows, rows_to_py};
 use super::params::{param_value, plain_object};
-use crate::params::ParamValue;
-use crate::simulation::{Command, MpcParams, Plant, PlantParams, Tracker, Trajectory, Wind};
-use crate::CoreError;
+use crate::{Command, MpcParams, ParamValue, Plant, PlantParams, Tracker, Trajectory, Wind};
 
 /// A parameter set from a flat dict, each value set (and checked) by the core. A macro rather than a generic
 /// function: the parameter sets share their methods by declaration, not by a trait.
@@ -72,12 +69,7 @@ impl PyTracker {
 
     /// Follow `points` ((K, 3) setpoints every `dt` seconds) from now on.
     fn set_trajectory(&mut self, points: PyReadonlyArray2<'_, f64>, dt: f64) -> PyResult<()> {
-        let a = points.as_array();
-        if a.ncols() != 3 {
-            return Err(CoreError::Shape(format!("trajectory points must be (K, 3), got {:?}", a.shape())).into());
-        }
-        let pts = a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-        self.trajectory = Trajectory::new(dt, pts)?;
+        self.trajectory = Trajectory::new(dt, rows(&points, "trajectory points")?)?;
         Ok(())
     }
 
@@ -191,10 +183,7 @@ impl PyPlant {
     /// Every step so far, (N, 18): position, velocity, acceleration, then the command's position, velocity and
     /// acceleration (the tracker's model state).
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.history.iter().flat_map(|r| r.iter().copied()).collect();
-        let a = Array2::from_shape_vec((self.history.len(), HISTORY_COLUMNS), flat)
-            .map_err(|e| CoreError::Shape(e.to_string()))?;
-        Ok(a.into_pyarray(py))
+        rows_to_py(py, &self.history)
     }
 }
 

@@ -3,8 +3,8 @@
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use super::world::rows;
-use crate::trajectory::{time_optimal as core_time_optimal, Limits, PathPoint};
+use super::convert::rows;
+use crate::{time_optimal as core_time_optimal, Limits, PathPoint};
 
 /// `time_optimal(points, max_speed, max_acceleration)`: `points` is (N, 10) with columns `step, cap,
 /// p1'x, p1'y, p2'x, p2'y, p1''x, p1''y, p2''x, p2''y` (derivatives with respect to the path parameter);

@@ -2,14 +2,12 @@
 
 use std::sync::Arc;
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::world::body::BodyMotion;
-use crate::world::grid::GridSpec;
-use crate::world::{BezierMotion, Config, Formation, Infeasibility, Obstacle, World, WorldSpec};
+use super::convert::{bezier_motions, body_motions, grid, row_pairs, rows, rows_to_py};
+use crate::{Config, Formation, GridSpec, Infeasibility, Obstacle, World, WorldSpec};
 
 /// `World.grid_frame`: (rows, cols, resolution, (x, y, yaw)).
 type GridFrameTuple = (usize, usize, f64, (f64, f64, f64));
@@ -21,16 +19,6 @@ type Explanation = (&'static str, Option<&'static str>, Option<usize>, Option<f6
 #[pyclass(name = "World", module = "dualcarry._core", frozen)]
 pub struct PyWorld {
     pub inner: Arc<World>,
-}
-
-/// Copies an (N, K) float array into owned rows, so the computation can run without the interpreter.
-pub(crate) fn rows<const K: usize>(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; K]>> {
-    let shape = array.shape();
-    if shape[1] != K {
-        return Err(PyValueError::new_err(format!("{name} must have shape (N, {K}), got {shape:?}")));
-    }
-    let view = array.as_array();
-    Ok(view.outer_iter().map(|row| std::array::from_fn(|i| row[i])).collect())
 }
 
 /// The obstacles in map order from the `(index, points)` polygons and `(index, centre, radius)` circles.
@@ -56,37 +44,6 @@ fn in_map_order(
 fn formation_of(values: [f64; 5]) -> Formation {
     let [ideal_distance, min_distance, max_distance, uav_radius, object_width] = values;
     Formation { ideal_distance, min_distance, max_distance, uav_radius, object_width }
-}
-
-/// Rows of start, control and end configurations as curved motions (all three of the same length).
-fn bezier_motions(
-    start: &PyReadonlyArray2<'_, f64>,
-    control: &PyReadonlyArray2<'_, f64>,
-    end: &PyReadonlyArray2<'_, f64>,
-) -> PyResult<Vec<BezierMotion>> {
-    let (s, c, e): (Vec<Config>, Vec<Config>, Vec<Config>) =
-        (rows(start, "start")?, rows(control, "control")?, rows(end, "end")?);
-    if s.len() != c.len() || s.len() != e.len() {
-        return Err(PyValueError::new_err(format!(
-            "start, control and end have {}, {} and {} rows",
-            s.len(),
-            c.len(),
-            e.len()
-        )));
-    }
-    Ok(s.into_iter().zip(c).zip(e).map(|((start, control), end)| BezierMotion { start, control, end }).collect())
-}
-
-/// Rows of start, control and end body coordinates `(cx, cy, θ, d)` as motions in body coordinates.
-pub(crate) fn body_motions(
-    start: &PyReadonlyArray2<'_, f64>,
-    control: &PyReadonlyArray2<'_, f64>,
-    end: &PyReadonlyArray2<'_, f64>,
-) -> PyResult<Vec<BodyMotion>> {
-    Ok(bezier_motions(start, control, end)?
-        .into_iter()
-        .map(|m| BodyMotion { start: m.start, control: m.control, end: m.end })
-        .collect())
 }
 
 #[pymethods]
@@ -122,12 +79,7 @@ impl PyWorld {
         circles: Vec<(usize, [f64; 2], f64)>,
         formation: [f64; 5],
     ) -> PyResult<Self> {
-        let shape = blocked.shape();
-        let (rows, cols) = (shape[0], shape[1]);
-        let cells: Vec<bool> = match blocked.as_slice() {
-            Ok(s) => s.to_vec(),
-            Err(_) => blocked.as_array().iter().copied().collect(),
-        };
+        let (cells, rows, cols) = grid(&blocked);
         let spec = GridSpec {
             rows,
             cols,
@@ -144,10 +96,9 @@ impl PyWorld {
     /// The rectangles the occupied cells of a grid world were merged into, `(R, 4)` int64 rows of
     /// `(row, col, rows, cols)` (row 0 at the bottom); empty for polygon maps.
     fn cell_rectangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
-        let rects = self.inner.cell_rectangles();
-        let flat: Vec<i64> = rects.iter().flat_map(|r| [r.row, r.col, r.rows, r.cols]).map(|v| v as i64).collect();
-        let a = Array2::from_shape_vec((rects.len(), 4), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(a.into_pyarray(py))
+        let rects: Vec<[i64; 4]> =
+            self.inner.cell_rectangles().iter().map(|r| [r.row, r.col, r.rows, r.cols].map(|v| v as i64)).collect();
+        rows_to_py(py, &rects)
     }
 
     /// `(rows, cols, resolution, (x, y, yaw))` of a grid world's grid, None for polygon maps.
@@ -193,11 +144,7 @@ impl PyWorld {
         a: PyReadonlyArray2<'py, f64>,
         b: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let starts: Vec<Config> = rows(&a, "a")?;
-        let ends: Vec<Config> = rows(&b, "b")?;
-        if starts.len() != ends.len() {
-            return Err(PyValueError::new_err(format!("a has {} rows, b has {}", starts.len(), ends.len())));
-        }
+        let (starts, ends): (Vec<Config>, Vec<Config>) = row_pairs(&a, &b)?;
         let world = Arc::clone(&self.inner);
         let out: Vec<bool> =
             py.detach(move || starts.iter().zip(&ends).map(|(s, e)| world.motion_feasible(s, e)).collect());
@@ -244,17 +191,16 @@ impl PyWorld {
         end: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let motions = bezier_motions(&start, &control, &end)?;
-        let n = motions.len();
-        let flat: Vec<f64> = py.detach(move || {
+        let ranges: Vec<[f64; 2]> = py.detach(move || {
             motions
                 .iter()
-                .flat_map(|m| {
+                .map(|m| {
                     let (lo, hi) = m.distance_range();
                     [lo, hi]
                 })
                 .collect()
         });
-        PyArray1::from_vec(py, flat).reshape([n, 2])
+        rows_to_py(py, &ranges)
     }
 
     /// (N, 4) configurations -> (N,) exact metres from the pair (discs and object) to the nearest obstacle or
@@ -309,11 +255,12 @@ impl PyWorld {
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
+    m.add("MAX_GRID_CELLS", crate::MAX_GRID_CELLS)?;
     m.add_function(wrap_pyfunction!(polygon_self_intersection, m)?)
 }
 
 /// The first pair of edges `(i, j)` of a polygon that meet although they should not, or None.
 #[pyfunction]
 fn polygon_self_intersection(points: Vec<[f64; 2]>) -> Option<(usize, usize)> {
-    crate::polygon::self_intersection(&points)
+    crate::polygon_self_intersection(&points)
 }

@@ -8,7 +8,6 @@
 use super::{ChannelKind, ChunkReport, Scanner};
 
 pub const OP_MESSAGE_DATA: u8 = 0x02;
-pub const OP_CHUNK: u8 = 0x05;
 pub const OP_CONNECTION: u8 = 0x07;
 
 /// What the scanner needs of one record's header.

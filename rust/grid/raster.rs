@@ -8,16 +8,14 @@
 //! [`EDGE_SLACK`] on every side, so an obstacle edge lying exactly on a grid line does not also mark the
 //! free cells beside it.
 
-use crate::world::grid::{to_grid, to_world, GridFrame};
-use crate::world::World;
+use crate::world::grid::{to_grid, to_world};
+use crate::world::{GridFrame, World, MAX_GRID_CELLS};
 use crate::CoreError;
 
 /// Default grid resolution for guiding paths and distance maps (metres).
 pub const DEFAULT_RESOLUTION: f64 = 0.1;
 /// How much each cell is shrunk before it is tested against the world (metres).
 pub const EDGE_SLACK: f64 = 1e-9;
-/// The largest grid the rasteriser builds (cells).
-pub const MAX_CELLS: usize = 25_000_000;
 
 /// A conservative occupancy grid of a world.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,9 +50,9 @@ impl OccupancyGrid {
         let cols = ((xmax - xmin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
         let rows = ((ymax - ymin) / resolution - 1e-9).ceil().max(1.0) + 2.0;
         let cells = rows * cols; // finite: the bounds and the resolution are
-        if cells.is_nan() || cells > MAX_CELLS as f64 {
+        if cells.is_nan() || cells > MAX_GRID_CELLS as f64 {
             return Err(CoreError::InvalidInput(format!(
-                "a {resolution} m grid of this map would have {rows} × {cols} cells, more than {MAX_CELLS}; use a coarser resolution"
+                "a {resolution} m grid of this map would have {rows} × {cols} cells, more than {MAX_GRID_CELLS}; use a coarser resolution"
             )));
         }
         let (rows, cols) = (rows as usize, cols as usize);
@@ -146,7 +144,7 @@ impl OccupancyGrid {
     /// Distance from every cell centre to the nearest occupied cell centre, in metres (exact EDT).
     /// It is within `resolution / √2` of the true clearance of the cell centre.
     pub fn distance_map(&self) -> Result<Vec<f64>, CoreError> {
-        let mut d = super::edt::exact_edt(&self.occupied, self.rows, self.cols)?;
+        let mut d = crate::edt::exact_edt(&self.occupied, self.rows, self.cols)?;
         for v in &mut d {
             *v *= self.resolution;
         }

@@ -169,10 +169,6 @@ impl Tree {
         self.nodes.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
     pub fn node(&self, i: usize) -> &Config {
         &self.nodes[i]
     }

@@ -11,7 +11,8 @@ use parry2d_f64::math::Isometry;
 use parry2d_f64::query;
 use parry2d_f64::shape::{Compound, Cuboid, SharedShape};
 
-use super::{check_formation, obstacle_pieces, Formation, Obstacle, World};
+use super::spec::{check_formation, obstacle_pieces, Formation, Obstacle};
+use super::World;
 use crate::CoreError;
 
 /// An occupancy grid as the world takes it.
@@ -143,8 +144,9 @@ pub fn merge_cells(blocked: &[bool], rows: usize, cols: usize) -> Vec<CellRect> 
     rects
 }
 
-/// Largest grid `World::from_grid` accepts (cells), as the rasteriser's limit.
-pub const MAX_GRID_CELLS: usize = crate::grid::raster::MAX_CELLS;
+/// The largest occupancy grid (cells) the core takes or builds: `World::from_grid`, the rasteriser
+/// (`grid::raster`) and the map_server image reader (`dualcarry/maps/occupancy.py`, as `_core.MAX_GRID_CELLS`).
+pub const MAX_GRID_CELLS: usize = 25_000_000;
 
 impl World {
     /// The world of an occupancy grid: the border is the grid's extent, the blocked cells (merged by
