@@ -3,30 +3,19 @@
 
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use super::convert::{body_motions, body_motions_to_py, row_pairs, rows, rows_to_py, triples_to_py};
 use super::formulas::cost_kind;
-use super::world::{body_motions, rows, PyWorld};
-use crate::planning::quality::{
-    self, body_motion_integrals, curve_figures, curve_integrated_cost, polyline_figures, straight_body_integrals,
-    Figures,
+use super::world::PyWorld;
+use crate::{
+    body_motion_integrals, coordinate_scale, curve_figures, curve_integrated_cost, polyline_figures,
+    rounding_limits as limits_of, straight_body_integrals, uav_lengths, zero_if_rounding as zero_of, BlendOptions,
+    Body, BodyCurve, Config, Figures, BODY_MAX_TURN, BODY_SPLITS, CLEARANCE_TOLERANCE, ROUNDING,
 };
-use crate::world::body::{Body, BodyMotion};
-use crate::world::curve::{self, BlendOptions, BodyCurve};
-use crate::world::Config;
-
-fn matrix<'py, const K: usize>(py: Python<'py>, rows: &[[f64; K]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    PyArray1::from_vec(py, flat).reshape([rows.len(), K])
-}
-
-fn controls<'py>(py: Python<'py>, motions: &[BodyMotion]) -> PyResult<Bound<'py, PyArray3<f64>>> {
-    let flat: Vec<f64> = motions.iter().flat_map(|m| [m.start, m.control, m.end].into_iter().flatten()).collect();
-    PyArray1::from_vec(py, flat).reshape([motions.len(), 3, 4])
-}
 
 /// The figures as the dict every writer of `dualcarry` stores (docs/planning.md, "Path figures").
 pub(crate) fn figures_dict<'py>(py: Python<'py>, f: &Figures) -> PyResult<Bound<'py, PyDict>> {
@@ -100,7 +89,7 @@ impl PyBodyCurve {
     /// flown as straight body motions, each checked by `world`; a segment refused as a body motion is halved on its
     /// straight motion up to `splits` times. `CoreJobFailed` for a segment the pair cannot fly.
     #[staticmethod]
-    #[pyo3(signature = (world, path, splits=curve::SPLITS))]
+    #[pyo3(signature = (world, path, splits=BODY_SPLITS))]
     fn of_path(
         py: Python<'_>,
         world: PyRef<'_, PyWorld>,
@@ -140,7 +129,7 @@ impl PyBodyCurve {
     /// (P, 3, 4): start, control point and end of each piece in body coordinates.
     #[getter]
     fn control<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        controls(py, &self.inner.pieces)
+        body_motions_to_py(py, &self.inner.pieces)
     }
 
     /// (P,): each piece's span of the path parameter (m).
@@ -164,19 +153,19 @@ impl PyBodyCurve {
     /// (2, 4): the exact start and goal configurations.
     #[getter]
     fn ends<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        matrix(py, &self.inner.ends)
+        rows_to_py(py, &self.inner.ends)
     }
 
     /// (K, 4): the nodes the curve runs through (a blended curve: its corners), as configurations.
     #[getter]
     fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        matrix(py, &self.inner.nodes)
+        rows_to_py(py, &self.inner.nodes)
     }
 
     /// (K, 4): the same nodes in body coordinates, headings unwrapped.
     #[getter]
     fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        matrix::<4>(py, &self.inner.bodies)
+        rows_to_py(py, &self.inner.bodies)
     }
 
     /// Nodes `of_path` added by halving refused segments.
@@ -227,7 +216,7 @@ impl PyBodyCurve {
         t: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let at: Vec<Config> = positions(&self.inner, &piece, &t)?.iter().map(|&(k, t)| self.inner.at(k, t)).collect();
-        matrix(py, &at)
+        rows_to_py(py, &at)
     }
 
     /// (N, 3, 4): the configurations at `t` of pieces `piece` and their first and second derivatives with respect
@@ -239,14 +228,14 @@ impl PyBodyCurve {
         t: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let at = positions(&self.inner, &piece, &t)?;
-        let flat: Vec<f64> = at.iter().flat_map(|&(k, t)| self.inner.derivatives(k, t).into_iter().flatten()).collect();
-        PyArray1::from_vec(py, flat).reshape([at.len(), 3, 4])
+        let d: Vec<[Config; 3]> = at.iter().map(|&(k, t)| self.inner.derivatives(k, t)).collect();
+        triples_to_py(py, &d)
     }
 
     /// (N, 4): the configurations at path parameters `s` (N,) (0 at the start, `span` at the goal).
     fn sample<'py>(&self, py: Python<'py>, s: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let at: Vec<Config> = s.as_array().iter().map(|&s| self.inner.sample(s)).collect();
-        matrix(py, &at)
+        rows_to_py(py, &at)
     }
 
     /// The path parameter's whole span (m).
@@ -311,7 +300,7 @@ impl PyBodyCurve {
                 owner.push(i as i64);
             }
         }
-        Ok((controls(py, &parts)?, PyArray1::from_vec(py, owner)))
+        Ok((body_motions_to_py(py, &parts)?, PyArray1::from_vec(py, owner)))
     }
 
     /// The first interval between consecutive positions `(piece[i], t[i])` whose path is not a feasible motion on
@@ -375,13 +364,10 @@ fn straight_body_integrals_of<'py>(
     kind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Integrals<'py>> {
     let kind = cost_kind(kind)?;
-    let (a, b): (Vec<Body>, Vec<Body>) = (rows(&a, "a")?, rows(&b, "b")?);
-    if a.len() != b.len() {
-        return Err(PyValueError::new_err(format!("a has {} rows, b has {}", a.len(), b.len())));
-    }
+    let (a, b): (Vec<Body>, Vec<Body>) = row_pairs(&a, &b)?;
     let (lengths, costs): (Vec<[f64; 2]>, Vec<f64>) =
         py.detach(move || a.iter().zip(&b).map(|(a, b)| straight_body_integrals(a, b, ideal_distance, kind)).unzip());
-    Ok((matrix(py, &lengths)?, PyArray1::from_vec(py, costs)))
+    Ok((rows_to_py(py, &lengths)?, PyArray1::from_vec(py, costs)))
 }
 
 /// Motions in body coordinates ((N, 4) start, control and end each) -> (N, 2): both UAVs' path lengths along each
@@ -394,8 +380,8 @@ fn body_motion_lengths<'py>(
     end: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let motions = body_motions(&start, &control, &end)?;
-    let out: Vec<[f64; 2]> = py.detach(move || motions.iter().map(curve::uav_lengths).collect());
-    matrix(py, &out)
+    let out: Vec<[f64; 2]> = py.detach(move || motions.iter().map(uav_lengths).collect());
+    rows_to_py(py, &out)
 }
 
 /// Motions in body coordinates ((N, 4) start, control and end each) -> ((N, 2) UAV lengths, (N,) cost integrals)
@@ -414,7 +400,7 @@ fn body_motion_integrals_of<'py>(
     let motions = body_motions(&start, &control, &end)?;
     let (lengths, costs): (Vec<[f64; 2]>, Vec<f64>) =
         py.detach(move || motions.iter().map(|m| body_motion_integrals(m, ideal_distance, kind)).unzip());
-    Ok((matrix(py, &lengths)?, PyArray1::from_vec(py, costs)))
+    Ok((rows_to_py(py, &lengths)?, PyArray1::from_vec(py, costs)))
 }
 
 /// `(length, cost)`: what is zero up to rounding for a problem with ideal distance `ideal_distance` and the
@@ -428,22 +414,22 @@ fn rounding_limits(
     kind: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(f64, f64)> {
     let q: Vec<Config> = rows(&configs, "configs")?;
-    let limits = quality::rounding_limits(ideal_distance, quality::coordinate_scale(&q), cost_kind(kind)?);
+    let limits = limits_of(ideal_distance, coordinate_scale(&q), cost_kind(kind)?);
     Ok((limits.length, limits.cost))
 }
 
 /// `value`, or 0.0 when its magnitude is at most `limit` (zero up to rounding, `planning::quality::zero_if_rounding`).
 #[pyfunction]
 fn zero_if_rounding(value: f64, limit: f64) -> f64 {
-    quality::zero_if_rounding(value, limit)
+    zero_of(value, limit)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rounding_limits, m)?)?;
     m.add_function(wrap_pyfunction!(zero_if_rounding, m)?)?;
-    m.add("BODY_MAX_TURN", curve::MAX_TURN)?;
-    m.add("CLEARANCE_TOLERANCE", curve::CLEARANCE_TOLERANCE)?;
-    m.add("ROUNDING", crate::planning::quality::ROUNDING)?;
+    m.add("BODY_MAX_TURN", BODY_MAX_TURN)?;
+    m.add("CLEARANCE_TOLERANCE", CLEARANCE_TOLERANCE)?;
+    m.add("ROUNDING", ROUNDING)?;
     m.add_class::<PyBodyCurve>()?;
     m.add_function(wrap_pyfunction!(polyline_figures_of, m)?)?;
     m.add_function(wrap_pyfunction!(straight_body_integrals_of, m)?)?;
