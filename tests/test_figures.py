@@ -20,6 +20,7 @@ from dualcarry.planning.figures import FIGURES, STAGES, figures_sentence, figure
 from dualcarry.planning.plot import _title
 from dualcarry.sweep import expand, parse_spec
 from dualcarry.sweep.runs import execute_batch
+from dualcarry.trajectories.report import format_figures
 
 ALGORITHMS = ("rrt", "rrt-path", "trrt", "trrt-path")
 
@@ -134,16 +135,40 @@ def pair_distance(q):
 
 
 def read_samples(csv_path):
-    """The (N, 4) configurations x1, y1, x2, y2 of an exported CSV."""
+    """The (N, 4) configurations x1, y1, x2, y2 of an exported CSV (positions to 1 µm)."""
     with open(csv_path, newline="") as handle:
         rows = list(csv.DictReader(handle))
     return np.array([[float(r[k]) for k in ("uav1_x", "uav1_y", "uav2_x", "uav2_y")] for r in rows])
 
 
-def recompute_flown(csv_path, cost_rounding=0.0, points=100):
-    """The flown figures from the exported CSV: samples and the straight lines between them. The cost is given as
-    the interval it may take for positions rounded to the CSV's 1 µm (|d − l| ± ``cost_rounding``)."""
-    q = read_samples(csv_path)
+def read_json_samples(json_path):
+    """The (N, 4) configurations of a JSON export (the plan file: every sample to full precision), read with the
+    json module alone."""
+    with open(json_path) as handle:
+        trajectory = json.load(handle)["trajectory"]
+    return np.array([[u1[0], u1[1], u2[0], u2[1]] for u1, u2 in zip(trajectory["uav1"], trajectory["uav2"])])
+
+
+def _line_minima(a, b, points, refine):
+    """The smallest pair distance along each straight line a[n] -> b[n]: ``points`` + 1 even parameters, then
+    ``refine`` + 1 around each of the three smallest (the distance need not be unimodal along a line); (N,)."""
+    tt = np.linspace(0, 1, points + 1)
+    dense = (a[:, None] + tt[None, :, None] * (b - a)[:, None]).reshape(-1, 4)
+    coarse = pair_distance(dense).reshape(len(a), points + 1)
+    best = coarse.min(axis=1)
+    for k in np.argsort(coarse, axis=1)[:, :3].T:
+        lo, hi = tt[np.maximum(k - 1, 0)], tt[np.minimum(k + 1, points)]
+        u = lo[:, None] + np.linspace(0, 1, refine + 1)[None, :] * (hi - lo)[:, None]
+        fine = (a[:, None] + u[..., None] * (b - a)[:, None]).reshape(-1, 4)
+        best = np.minimum(best, pair_distance(fine).reshape(len(a), refine + 1).min(axis=1))
+    return best
+
+
+def recompute_flown(q, cost_rounding=0.0):
+    """The flown figures of the samples ``q`` (N, 4) and the straight lines between them. The cost is given as the
+    interval it may take for samples whose |d − l| is known to ± ``cost_rounding`` (0 for exact samples); the
+    clearance along each line from 100 even samples refined 200-fold around the smallest (`_line_minima`: the pair
+    moves some 0.2 m per line, so to 2e-5 m at worst), the lines within 1e-4 m of the smallest 2 000-fold (2e-6 m)."""
     ideal = DEPOT["formation"]["ideal_distance"]
     a, b = q[:-1], q[1:]
     v0 = a[:, 2:] - a[:, :2]
@@ -158,9 +183,9 @@ def recompute_flown(csv_path, cost_rounding=0.0, points=100):
     t = (x + 1) / 2
     e = np.abs(np.hypot(*(v0[:, None] + t[None, :, None] * dv[:, None]).transpose(2, 0, 1)) - ideal)
     cost = [((np.maximum(e + s, 0) * 10) ** 4 * wts / 2).sum(1) @ step for s in (-cost_rounding, cost_rounding)]
-    tt = np.linspace(0, 1, points + 1)
-    dense = (a[:, None] + tt[None, :, None] * (b - a)[:, None]).reshape(-1, 4)
-    per_line = pair_distance(dense).reshape(len(a), points + 1).min(axis=1)
+    per_line = _line_minima(a, b, 100, 200)
+    close = per_line <= per_line.min() + 1e-4
+    per_line[close] = np.minimum(per_line[close], _line_minima(a[close], b[close], 100, 2000))
     return {
         "max_deviation": max_dev,
         "integrated_cost": tuple(cost),
@@ -183,10 +208,10 @@ def depot(tmp_path_factory):
 
 @pytest.fixture(scope="module", params=ALGORITHMS)
 def planned(request, depot):
-    """`dualcarry plan depot.yaml -a ALG --json --export csv`: its JSON, plan file and CSV."""
+    """`dualcarry plan depot.yaml -a ALG --json --export csv,json`: its JSON, plan file, CSV and JSON export."""
     a = request.param
     out = depot.parent / f"{a}.plan.json"
-    r = run_cli("plan", depot, "-a", a, "-o", out, "--export", "csv", "--json", timeout=600)
+    r = run_cli("plan", depot, "-a", a, "-o", out, "--export", "csv,json", "--json", timeout=600)
     assert r.returncode == 0, r.stderr
     return a, json.loads(r.stdout), load_plan(out), depot.parent / f"{a}.csv"
 
@@ -244,27 +269,34 @@ def test_bench_and_a_sweep_row_give_the_same_figures(planned, depot):
 def test_the_flown_figures_are_those_of_the_exported_samples(planned):
     a, _, doc, csv_path = planned
     flown = doc.stats["figures"]["flown"]
-    # the CSV holds positions to 1 µm: d to 2·√2 µm, so |d − l| is known to that much
-    rounding = 2 * np.sqrt(2) * 1e-6
-    mine = recompute_flown(csv_path, cost_rounding=rounding)
-    assert abs(mine["max_deviation"] - flown["max_deviation"]) <= rounding
-    # and each line's length (its weight dσ) to 2·√2 µm of some 0.2 m
+    # the JSON export holds every sample to full precision: the figures to rounding, the clearance to what the
+    # sampling resolves (`recompute_flown`); the core's is within its 1 µm tolerance below the true one, never above
+    exact = read_json_samples(csv_path.with_suffix(".json"))
+    assert len(exact) == len(doc.trajectory.t)
+    mine = recompute_flown(exact)
+    assert abs(mine["max_deviation"] - flown["max_deviation"]) <= 1e-12
     low, high = mine["integrated_cost"]
+    assert low == high and flown["integrated_cost"] == pytest.approx(low, rel=1e-9, abs=1e-300)
+    assert flown["path_length"] == pytest.approx(mine["path_length"], rel=1e-12)
+    assert flown["min_clearance"] - _core.CLEARANCE_TOLERANCE <= mine["min_clearance"] <= flown["min_clearance"] + 2e-6
+    # the CSV (what a tracker reads) holds positions to 1 µm: d to 2·√2 µm, so |d − l| is known to that much
+    rounding = 2 * np.sqrt(2) * 1e-6
+    rounded = recompute_flown(read_samples(csv_path), cost_rounding=rounding)
+    assert abs(rounded["max_deviation"] - flown["max_deviation"]) <= rounding
+    # and each line's length (its weight dσ) to 2·√2 µm of some 0.2 m
+    low, high = rounded["integrated_cost"]
     assert low * (1 - 1e-4) <= flown["integrated_cost"] <= high * (1 + 1e-4), (low, flown, high)
-    samples = len(doc.trajectory.t)
-    assert abs(flown["path_length"] - mine["path_length"]) <= samples * rounding
-    # clearance: the core's is within 1 µm of the smallest along the lines; 100 points per line come within 1 mm
-    assert mine["min_clearance"] >= flown["min_clearance"] - _core.CLEARANCE_TOLERANCE - rounding
-    assert mine["min_clearance"] <= flown["min_clearance"] + 1e-3
+    assert abs(flown["path_length"] - rounded["path_length"]) <= len(exact) * rounding
+    assert abs(rounded["min_clearance"] - mine["min_clearance"]) <= 1e-3
     # line by line too (a flown clearance of 0, a line touching an obstacle, would match trivially): the core's
     # smallest distance along each line against the independent geometry's
     m = dc.load_map(csv_path.parent / "depot.yaml")
-    q = np.ascontiguousarray(read_samples(csv_path))
     ideal = m.formation.ideal_distance
+    q = np.ascontiguousarray(exact)
     core = np.array([_core.polyline_figures(m.world, q[i : i + 2], ideal)["min_clearance"] for i in range(len(q) - 1)])
     assert (core > 0.05).sum() > len(core) / 2, "most lines are clear of the obstacles: the check means something"
-    assert (mine["per_line"] >= core - _core.CLEARANCE_TOLERANCE - rounding).all()
-    assert (mine["per_line"] <= core + 1e-3).all()
+    assert (mine["per_line"] >= core - _core.CLEARANCE_TOLERANCE).all()
+    assert (mine["per_line"] <= core + 1e-4).all()
     print(a, flown, {k: v for k, v in mine.items() if k != "per_line"}, f"{(core == 0).sum()} lines touch")
 
 
@@ -281,6 +313,10 @@ def test_figures_zero_up_to_rounding_are_zero_and_print_as_zero():
     smoothed = doc.stats["figures"]["smoothed"]
     assert smoothed["max_deviation"] == 0.0 and smoothed["integrated_cost"] == 0.0
     assert doc.extra["smoothing"]["integrated_cost_after"] == 0.0
+    # the trajectory's max |d − l| before blending (1.3e-15 computed) is 0 as well, stored and printed
+    traj = doc.extra["trajectory"]
+    assert traj["max_deviation"]["raw_path"] == 0.0 and traj["blending"]["max_deviation_path"] == 0.0
+    assert "max |d - l| of the path before blending 0 m" in format_figures(traj)
     # the lines between samples are chords of the pair's turn: a figure, not rounding
     assert doc.stats["figures"]["flown"]["max_deviation"] > 1e-9
     assert figure(0.0) == "0" and figure(3.838e-11) == "3.838e-11" and figure(0.002673) == "0.002673"

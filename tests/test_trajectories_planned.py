@@ -70,7 +70,7 @@ def test_planned_trajectories_are_blended_checked_on_the_curve_and_flow(planned)
     )
     print(
         f"{m.name}: {fig['flight_time']:.1f} s, bound {fig['lower_bound']:.1f} s ({fig['lower_bound_ratio']:.3f}x), "
-        f"slow-downs {fig['slowdowns']}, {sampled.path.stats}"
+        f"slow-downs {fig['slowdowns']}, {sampled.path.blending}"
     )
     assert slowdowns(sampled.trajectory, fl.max_speed) <= 1
     assert fig["lower_bound"] <= fig["flight_time"]

@@ -100,11 +100,19 @@ def trajectory_figures(
         ideal = float(m.formation.ideal_distance)
         flown = flown_figures(m, traj, cost)
         out["max_deviation"]["samples"] = flown["max_deviation"]
-        if blending is not None and "max_deviation_path" in blending:
-            out["max_deviation"]["raw_path"] = float(blending["max_deviation_path"])
+        before: float | None = None
+        if isinstance(blended, _core.BodyCurve) and blending is not None and "max_deviation_path" in blending:
+            before, nodes = float(blending["max_deviation_path"]), blended.nodes
         elif raw_path is not None:
-            lo, hi = _core.BodyCurve.straight(np.ascontiguousarray(raw_path, dtype=np.float64)).distance_range()
-            out["max_deviation"]["raw_path"] = float(max(hi - ideal, ideal - lo))
+            nodes = np.ascontiguousarray(raw_path, dtype=np.float64)
+            lo, hi = _core.BodyCurve.straight(nodes).distance_range()
+            before = float(max(hi - ideal, ideal - lo))
+        if before is not None:
+            # zero up to rounding is 0, by the core's rule, as for every other figure
+            before = _core.zero_if_rounding(before, _core.rounding_limits(ideal, nodes, cost)[0])
+            out["max_deviation"]["raw_path"] = before
+            if blending is not None and "max_deviation_path" in blending:
+                blending["max_deviation_path"] = before
         out["min_clearance"] = flown["min_clearance"]
         out["flown"] = flown
     if blending is not None:
