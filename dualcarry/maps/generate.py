@@ -7,7 +7,14 @@
   forests, rooms with doors, a door the pair must turn for, a slalom, a star-shaped room and clutter, each with
   the shipped formation or the OMPL peer's. Every kind is built so that the pair can pass (its passages are
   wider than the pair turned in line, with room to spare), though a seed may still make a way too tight to
-  turn in.
+  turn in;
+- `FORCED_KINDS` (issue #21, appended to `KINDS`, so the older kinds' maps are unchanged): corridors between two
+  open rooms whose corners **force** the pair to close up: acute corners turning by 100–160° (thesis figure
+  6.3), hairpins, zigzags and narrow right-angle elbows, each with issue #21's formation, the shipped maps' or
+  the OMPL peer's (`FORCED_FORMATIONS`). The corridor is drawn so wide that its tightest corner lets through a
+  pair at most `FORCE_MARGIN` shorter than the ideal distance and at least `PASS_MARGIN` longer than the minimum
+  (`corner_pass_length`): every map forces a deformation and can be passed (benches/deformation_reference.py
+  checks both on a lattice; tests/test_generate_forced.py over a fixed seed range).
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import _core
 from ..errors import InputError
 from .loader import parse_map
 from .model import Map
@@ -294,6 +302,179 @@ def _clutter(s: _Spec) -> None:
     s.goal = (36.0, rng.uniform(5, 15), s.yaw())
 
 
+# ---- forced deformation (issue #21) ---------------------------------------------------------------------------
+
+#: The forced kinds' formations (ideal, min, max distance, UAV radius, object width): issue #21's, the shipped
+#: maps' (Table 6.1) and the OMPL peer's.
+FORCED_FORMATIONS: tuple[tuple[float, float, float, float, float], ...] = (
+    (3.0, 2.0, 3.4, 0.35, 0.2),
+    (3.0, 2.2, 3.4, 0.5, 0.4),
+    (2.6, 2.0, 3.2, 0.3, 0.2),
+)
+#: The tightest corner of a forced map lets through a pair at most this much shorter than the ideal distance
+#: (m), so that even a 2 cm, 1° lattice rounded in the pair's favour cannot pass at the ideal distance ...
+FORCE_MARGIN = 0.15
+#: ... and at least this much longer than the minimum distance (m), so that a lattice whose clearances are
+#: inflated by the moves between neighbouring states still passes.
+PASS_MARGIN = 0.2
+
+
+def corner_pass_length(width: float, turn_deg: float, uav_radius: float, object_width: float) -> float:
+    """The longest UAV distance d with which the pair (discs of ``uav_radius`` at the ends of a segment of
+    length d, the object ``object_width`` wide along it) turns a corner of a corridor ``width`` wide whose
+    direction changes by ``turn_deg`` (0 < turn < 180), mitred (sharp) on the outside.
+
+    The ladder argument: at every heading ψ between the two legs' some placement must fit, and the tightest is
+    the chord that passes the inner corner at the object's half width h with its ends a UAV radius from the two
+    outer walls, of length (W − r − h·cos ψ)/sin ψ + (W − r − h·cos(φ − ψ))/sin(φ − ψ); its minimum over ψ is
+    at ψ = φ/2 (tests/test_generate_forced.py). Turning the other way (backing into the sharp outer tip, a
+    turn by 180° − φ) meets the same chord across the tip."""
+    half = math.radians(turn_deg) / 2
+    return 2 * (width - uav_radius - object_width / 2 * math.cos(half)) / math.sin(half)
+
+
+def corner_width(length: float, turn_deg: float, uav_radius: float, object_width: float) -> float:
+    """The corridor width whose corner of ``turn_deg`` lets the pair through at UAV distances up to ``length``
+    (the inverse of `corner_pass_length`)."""
+    half = math.radians(turn_deg) / 2
+    return uav_radius + object_width / 2 * math.cos(half) + length * math.sin(half) / 2
+
+
+def _segment_distances(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from the point p (2,) to each segment a[i] -> b[i] ((N, 2) each)."""
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    return np.asarray(np.hypot(*(a + t[:, None] * ab - p).T))
+
+
+def _forced_corridor(s: _Spec, turns: list[float], extra: float = 3.0) -> bool:
+    """A corridor of one width from an open room to another along a centreline that turns by ``turns`` (degrees,
+    left positive), for a formation drawn from `FORCED_FORMATIONS`. False when the draw breaks a geometric rule:
+    the outline crosses itself, or something other than a corner's own two legs comes within the corner's
+    reach plus half the pair and 0.5 m of it (then two corners, or a corner and a room, would be taken at once
+    and `corner_pass_length` would not be the rule)."""
+    rng = s.rng
+    ideal, dmin, dmax, radius, obj = FORCED_FORMATIONS[int(rng.integers(len(FORCED_FORMATIONS)))]
+    s.formation = (
+        f"{{ideal_distance: {ideal:g}, min_distance: {dmin:g}, max_distance: {dmax:g}, "
+        f"uav_radius: {radius:g}, object_width: {obj:g}}}"
+    )
+    target = rng.uniform(dmin + PASS_MARGIN, ideal - FORCE_MARGIN)
+    w = max(corner_width(target, abs(t), radius, obj) for t in turns)
+    pair = ideal + 2 * radius
+    # Each leg holds the pair straight between the junctions at its ends (a junction reaches (W/2)·tan(φ/2)
+    # along its legs), with 1 m and a drawn extra to spare.
+    reach = [w / 2 * math.tan(math.radians(abs(t)) / 2) for t in turns]
+    lengths = [
+        (reach[i - 1] if i > 0 else 0.0) + (reach[i] if i < len(turns) else 0.0) + pair + 1.0 + rng.uniform(0, extra)
+        for i in range(len(turns) + 1)
+    ]
+    headings = [0.0]
+    for t in turns:
+        headings.append(headings[-1] + math.radians(t))
+    points = [np.zeros(2)]
+    for h, length in zip(headings, lengths):
+        points.append(points[-1] + length * np.array([math.cos(h), math.sin(h)]))
+    # Mitred offsets of the centreline, left and right.
+    left, right = [], []
+    for i, p in enumerate(points):
+        normals = [np.array([-math.sin(h), math.cos(h)]) for h in headings[max(i - 1, 0) : i + 1]]
+        n = normals[0] + normals[-1]
+        n /= np.linalg.norm(n)
+        scale = w / 2 / float(n @ normals[0])
+        left.append(p + scale * n)
+        right.append(p - scale * n)
+
+    def room(end: np.ndarray, u: np.ndarray, turn: float) -> tuple[list[np.ndarray], np.ndarray]:
+        """A room beyond ``end`` in direction u, the corridor entering one wall, extending to the side away
+        from the neighbouring leg (opposite the turn), so the two rooms never meet; its corners from the
+        corridor's left wall round to its right, and its centre."""
+        side, depth = pair + rng.uniform(0.8, 2.0), pair + rng.uniform(0.8, 2.0)
+        n = np.array([-u[1], u[0]])
+        lw, rw = (w / 2, side - w / 2) if turn > 0 else (side - w / 2, w / 2)
+        corners = [end + lw * n, end + lw * n + depth * u, end - rw * n + depth * u, end - rw * n]
+        return corners, end + depth / 2 * u + (lw - rw) / 2 * n
+
+    u_first = np.array([math.cos(headings[0]), math.sin(headings[0])])
+    u_last = np.array([math.cos(headings[-1]), math.sin(headings[-1])])
+    room_b, centre_b = room(points[-1], u_last, turns[-1])
+    # Room A lies behind the first leg: seen from it, "forward" is −u_first and its left is the corridor's right.
+    room_a, centre_a = room(points[0], -u_first, -turns[0])
+    legs = len(points) - 1
+    # The outline as labelled edges: the left walls, room B, the right walls back, room A.
+    chain = [(p, f"leg{i}") for i, p in enumerate(left[:-1])] + [(left[-1], "roomB")]
+    chain += [(c, "roomB") for c in room_b]
+    chain += [(right[i], f"leg{i - 1}") for i in range(legs, 0, -1)] + [(right[0], "roomA")]
+    chain += [(c, "roomA") for c in room_a]
+    kept = [chain[0]] + [c for prev, c in zip(chain, chain[1:]) if np.linalg.norm(c[0] - prev[0]) > 1e-9]
+    if np.linalg.norm(kept[-1][0] - kept[0][0]) <= 1e-9:
+        kept.pop()
+    pts = np.array([c[0] for c in kept])
+    labels = [c[1] for c in kept]
+    if _core.polygon_self_intersection(pts.tolist()) is not None:
+        return False
+    a, b = pts, np.roll(pts, -1, axis=0)
+    for k, t in enumerate(turns):
+        foreign = np.array([lab not in (f"leg{k}", f"leg{k + 1}") for lab in labels])
+        corner_reach = w / 2 / math.cos(math.radians(abs(t)) / 2) + pair / 2 + 0.5
+        if foreign.any() and _segment_distances(points[k + 1], a[foreign], b[foreign]).min() < corner_reach:
+            return False
+    low = pts.min(axis=0)
+    s.border = [(float(x), float(y)) for x, y in pts - low]
+    s.obstacles = []
+    s.start = (float(centre_a[0] - low[0]), float(centre_a[1] - low[1]), s.yaw())
+    s.goal = (float(centre_b[0] - low[0]), float(centre_b[1] - low[1]), s.yaw())
+    return True
+
+
+def _forced(draw_turns: Callable[[np.random.Generator], list[float]]) -> Callable[[_Spec], None]:
+    """A forced kind's builder: turns drawn by ``draw_turns``, drawn again (from the same generator) until the
+    layout keeps its geometric rules."""
+
+    def build(s: _Spec) -> None:
+        for _ in range(200):
+            if _forced_corridor(s, draw_turns(s.rng)):
+                return
+        raise InputError("no forced corridor kept its geometric rules in 200 draws")
+
+    return build
+
+
+def _sign(rng: np.random.Generator) -> float:
+    return 1.0 if rng.uniform() < 0.5 else -1.0
+
+
+def _acute_turns(rng: np.random.Generator) -> list[float]:
+    """One corner turning by 100–160° (thesis figure 6.3: too acute for the pair at its ideal distance)."""
+    return [_sign(rng) * rng.uniform(100, 160)]
+
+
+def _hairpin_turns(rng: np.random.Generator) -> list[float]:
+    """A U: two turns the same way, 80–100° and the rest of 180°, so the corridor comes back alongside itself."""
+    first = rng.uniform(80, 100)
+    sign = _sign(rng)
+    return [sign * first, sign * (180 - first)]
+
+
+def _zigzag_turns(rng: np.random.Generator) -> list[float]:
+    """Two or three acute turns (100–140°), alternately left and right."""
+    sign = _sign(rng)
+    return [sign * (-1) ** i * rng.uniform(100, 140) for i in range(int(rng.integers(2, 4)))]
+
+
+def _elbow_turns(rng: np.random.Generator) -> list[float]:
+    """One to three right-angle elbows, each left or right."""
+    return [_sign(rng) * 90.0 for _ in range(int(rng.integers(1, 4)))]
+
+
+FORCED_BUILDERS: dict[str, Callable[[_Spec], None]] = {
+    "acute": _forced(_acute_turns),
+    "hairpin": _forced(_hairpin_turns),
+    "zigzag": _forced(_zigzag_turns),
+    "elbow": _forced(_elbow_turns),
+}
+
+
 BUILDERS: dict[str, Callable[[_Spec], None]] = {
     "corridor": _corridor,
     "bend": _bend,
@@ -305,8 +486,12 @@ BUILDERS: dict[str, Callable[[_Spec], None]] = {
     "slalom": _slalom,
     "star": _star,
     "clutter": _clutter,
+    # Appended after the older kinds: the generator is seeded with the kind's index, so theirs are unchanged.
+    **FORCED_BUILDERS,
 }
 KINDS = tuple(BUILDERS)
+#: The kinds whose every map forces a deformation (issue #21), the last of `KINDS`.
+FORCED_KINDS = tuple(FORCED_BUILDERS)
 
 
 def generated_map(kind: str, seed: int) -> Map:
