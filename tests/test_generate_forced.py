@@ -38,6 +38,19 @@ def test_older_kinds_are_byte_identical() -> None:
     assert digest.hexdigest() == OLDER_KINDS_DIGEST
 
 
+# The same over the forced kinds' seeds 0..9: planners are tuned on these maps, so a change of the generator
+# that changes them must say so (update the digest in the same commit).
+FORCED_KINDS_DIGEST = "63c02081d7cd62742df819d18239a6ebb3ae8b1f755df544d4c109a5d05cff3f"
+
+
+def test_forced_maps_are_the_documented_ones() -> None:
+    digest = hashlib.sha256()
+    for kind in FORCED_KINDS:
+        for seed in range(10):
+            digest.update(generated_map(kind, seed).sha256.encode())
+    assert digest.hexdigest() == FORCED_KINDS_DIGEST
+
+
 def test_forced_kinds_are_the_last_kinds() -> None:
     assert FORCED_KINDS == ("acute", "hairpin", "zigzag", "elbow")
     assert KINDS[-len(FORCED_KINDS) :] == FORCED_KINDS

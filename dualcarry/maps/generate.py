@@ -347,49 +347,55 @@ def _segment_distances(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarra
     return np.asarray(np.hypot(*(a + t[:, None] * ab - p).T))
 
 
-def _forced_corridor(s: _Spec, turns: list[float], extra: float = 3.0) -> bool:
-    """A corridor of one width from an open room to another along a centreline that turns by ``turns`` (degrees,
-    left positive), for a formation drawn from `FORCED_FORMATIONS`. False when the draw breaks a geometric rule:
-    the outline crosses itself, or something other than a corner's own two legs comes within the corner's
-    reach plus half the pair and 0.5 m of it (then two corners, or a corner and a room, would be taken at once
-    and `corner_pass_length` would not be the rule)."""
-    rng = s.rng
-    ideal, dmin, dmax, radius, obj = FORCED_FORMATIONS[int(rng.integers(len(FORCED_FORMATIONS)))]
-    s.formation = (
-        f"{{ideal_distance: {ideal:g}, min_distance: {dmin:g}, max_distance: {dmax:g}, "
-        f"uav_radius: {radius:g}, object_width: {obj:g}}}"
-    )
-    target = rng.uniform(dmin + PASS_MARGIN, ideal - FORCE_MARGIN)
-    w = max(corner_width(target, abs(t), radius, obj) for t in turns)
-    pair = ideal + 2 * radius
-    # Each leg holds the pair straight between the junctions at its ends (a junction reaches (W/2)·tan(φ/2)
-    # along its legs), with 1 m and a drawn extra to spare.
-    reach = [w / 2 * math.tan(math.radians(abs(t)) / 2) for t in turns]
-    lengths = [
-        (reach[i - 1] if i > 0 else 0.0) + (reach[i] if i < len(turns) else 0.0) + pair + 1.0 + rng.uniform(0, extra)
-        for i in range(len(turns) + 1)
-    ]
+Room = tuple[float, float]  # side (across the corridor) and depth (along it), m
+
+
+def corridor_between_rooms(
+    turns: list[float], lengths: list[float], width: float, room_a: Room, room_b: Room, pair: float
+) -> tuple[list[tuple[float, float]], tuple[float, float], tuple[float, float]] | None:
+    """The outline of a corridor ``width`` wide along a centreline of legs ``lengths`` that turns by ``turns``
+    (degrees, left positive; mitred, sharp outside), from room A to room B, rectangles at its two ends that the
+    corridor enters through one wall and that extend away from the neighbouring leg (opposite the first and
+    the last turn), so the two never meet. Returns the outline (shifted to the first quadrant, touching both
+    axes), room A's and room B's centres; None when the outline crosses itself or something other than a
+    corner's own two legs comes within the corner's reach ((W/2)/cos(φ/2) from its vertex) plus half the
+    ``pair`` (its length at the ideal distance, discs included) and 0.5 m: then two corners, or a corner and a
+    room, would be taken at once and `corner_pass_length` would not be the rule."""
+    w = width
     headings = [0.0]
     for t in turns:
         headings.append(headings[-1] + math.radians(t))
     points = [np.zeros(2)]
     for h, length in zip(headings, lengths):
         points.append(points[-1] + length * np.array([math.cos(h), math.sin(h)]))
-    # Mitred offsets of the centreline, left and right.
-    left, right = [], []
-    for i, p in enumerate(points):
-        normals = [np.array([-math.sin(h), math.cos(h)]) for h in headings[max(i - 1, 0) : i + 1]]
-        n = normals[0] + normals[-1]
-        n /= np.linalg.norm(n)
-        scale = w / 2 / float(n @ normals[0])
-        left.append(p + scale * n)
-        right.append(p - scale * n)
 
-    def room(end: np.ndarray, u: np.ndarray, turn: float) -> tuple[list[np.ndarray], np.ndarray]:
-        """A room beyond ``end`` in direction u, the corridor entering one wall, extending to the side away
-        from the neighbouring leg (opposite the turn), so the two rooms never meet; its corners from the
-        corridor's left wall round to its right, and its centre."""
-        side, depth = pair + rng.uniform(0.8, 2.0), pair + rng.uniform(0.8, 2.0)
+    def side(i: int, sign: int) -> list[np.ndarray]:
+        """The outline's points at centreline vertex i on the left (sign 1) or right (−1), in the centreline's
+        order: the offset point at an end, the mitre point on a corner's inner side, and on its outer side an
+        arc of radius W about the inner corner (a circumscribed polygon, each side tangent to it): no sharp
+        outer tip, which a pair could back into to turn the other way, by 180° − φ."""
+        normals = [np.array([-math.sin(h), math.cos(h)]) for h in headings[max(i - 1, 0) : i + 1]]
+        if len(normals) == 1:
+            return [points[i] + sign * w / 2 * normals[0]]
+        n = normals[0] + normals[1]
+        n /= np.linalg.norm(n)
+        inner = 1 if turns[i - 1] > 0 else -1
+        corner = points[i] + inner * (w / 2 / float(n @ normals[0])) * n
+        if sign == inner:
+            return [corner]
+        a0 = math.atan2(*(sign * normals[0])[::-1])
+        sweep = math.radians(turns[i - 1])
+        pieces = max(2, math.ceil(abs(turns[i - 1]) / 5.0))
+        arc = [corner + w * np.array([math.cos(a0), math.sin(a0)])]
+        radius = w / math.cos(sweep / (2 * pieces))
+        for k in range(1, pieces + 1):
+            a = a0 + (k - 0.5) * sweep / pieces
+            arc.append(corner + radius * np.array([math.cos(a), math.sin(a)]))
+        arc.append(corner + w * np.array([math.cos(a0 + sweep), math.sin(a0 + sweep)]))
+        return arc
+
+    def room(end: np.ndarray, u: np.ndarray, turn: float, size: Room) -> tuple[list[np.ndarray], np.ndarray]:
+        side, depth = size
         n = np.array([-u[1], u[0]])
         lw, rw = (w / 2, side - w / 2) if turn > 0 else (side - w / 2, w / 2)
         corners = [end + lw * n, end + lw * n + depth * u, end - rw * n + depth * u, end - rw * n]
@@ -397,33 +403,88 @@ def _forced_corridor(s: _Spec, turns: list[float], extra: float = 3.0) -> bool:
 
     u_first = np.array([math.cos(headings[0]), math.sin(headings[0])])
     u_last = np.array([math.cos(headings[-1]), math.sin(headings[-1])])
-    room_b, centre_b = room(points[-1], u_last, turns[-1])
-    # Room A lies behind the first leg: seen from it, "forward" is −u_first and its left is the corridor's right.
-    room_a, centre_a = room(points[0], -u_first, -turns[0])
     legs = len(points) - 1
-    # The outline as labelled edges: the left walls, room B, the right walls back, room A.
-    chain = [(p, f"leg{i}") for i, p in enumerate(left[:-1])] + [(left[-1], "roomB")]
-    chain += [(c, "roomB") for c in room_b]
-    chain += [(right[i], f"leg{i - 1}") for i in range(legs, 0, -1)] + [(right[0], "roomA")]
-    chain += [(c, "roomA") for c in room_a]
+    corners_b, centre_b = room(points[-1], u_last, turns[-1], room_b)
+    # Room A lies behind the first leg: seen from it, "forward" is −u_first and its left is the corridor's right.
+    corners_a, centre_a = room(points[0], -u_first, -turns[0], room_a)
+    # The outline as labelled points (each labels the edge that starts at it: a leg's wall, a corner's arc,
+    # a room): left walls forward, room B, right walls back, room A.
+    chain: list[tuple[np.ndarray, str]] = []
+    for i in range(legs + 1):
+        pts_i = side(i, 1)
+        tail = f"leg{i}" if i < legs else "roomB"
+        chain += [(q, f"corner{i - 1}") for q in pts_i[:-1]] + [(pts_i[-1], tail)]
+    chain += [(c, "roomB") for c in corners_b]
+    for i in range(legs, -1, -1):
+        pts_i = side(i, -1)[::-1]
+        tail = f"leg{i - 1}" if i > 0 else "roomA"
+        chain += [(q, f"corner{i - 1}") for q in pts_i[:-1]] + [(pts_i[-1], tail)]
+    chain += [(c, "roomA") for c in corners_a]
     kept = [chain[0]] + [c for prev, c in zip(chain, chain[1:]) if np.linalg.norm(c[0] - prev[0]) > 1e-9]
     if np.linalg.norm(kept[-1][0] - kept[0][0]) <= 1e-9:
         kept.pop()
     pts = np.array([c[0] for c in kept])
     labels = [c[1] for c in kept]
     if _core.polygon_self_intersection(pts.tolist()) is not None:
-        return False
+        return None
     a, b = pts, np.roll(pts, -1, axis=0)
     for k, t in enumerate(turns):
-        foreign = np.array([lab not in (f"leg{k}", f"leg{k + 1}") for lab in labels])
+        foreign = np.array([lab not in (f"leg{k}", f"leg{k + 1}", f"corner{k}") for lab in labels])
         corner_reach = w / 2 / math.cos(math.radians(abs(t)) / 2) + pair / 2 + 0.5
         if foreign.any() and _segment_distances(points[k + 1], a[foreign], b[foreign]).min() < corner_reach:
-            return False
+            return None
     low = pts.min(axis=0)
-    s.border = [(float(x), float(y)) for x, y in pts - low]
+    outline = [(float(x), float(y)) for x, y in pts - low]
+    return (
+        outline,
+        (float(centre_a[0] - low[0]), float(centre_a[1] - low[1])),
+        (
+            float(centre_b[0] - low[0]),
+            float(centre_b[1] - low[1]),
+        ),
+    )
+
+
+def forced_legs(turns: list[float], width: float, pair: float, extra: list[float]) -> list[float]:
+    """Leg lengths that hold the pair (``pair``: its length at the ideal distance, discs included) straight
+    between the junctions at their ends (a junction reaches (W/2)·tan(φ/2) along its legs), with 1 m and
+    ``extra`` (one per leg) to spare."""
+    reach = [width / 2 * math.tan(math.radians(abs(t)) / 2) for t in turns]
+    return [
+        (reach[i - 1] if i > 0 else 0.0) + (reach[i] if i < len(turns) else 0.0) + pair + 1.0 + extra[i]
+        for i in range(len(turns) + 1)
+    ]
+
+
+def formation_text(formation: tuple[float, float, float, float, float]) -> str:
+    ideal, dmin, dmax, radius, obj = formation
+    return (
+        f"{{ideal_distance: {ideal:g}, min_distance: {dmin:g}, max_distance: {dmax:g}, "
+        f"uav_radius: {radius:g}, object_width: {obj:g}}}"
+    )
+
+
+def _forced_corridor(s: _Spec, turns: list[float], extra: float = 3.0) -> bool:
+    """A corridor between two open rooms that turns by ``turns``, for a formation drawn from
+    `FORCED_FORMATIONS`, its width drawn by `corner_width` between the margins; False when the draw breaks a
+    geometric rule (`corridor_between_rooms`)."""
+    rng = s.rng
+    formation = FORCED_FORMATIONS[int(rng.integers(len(FORCED_FORMATIONS)))]
+    ideal, dmin, _, radius, obj = formation
+    s.formation = formation_text(formation)
+    target = rng.uniform(dmin + PASS_MARGIN, ideal - FORCE_MARGIN)
+    w = max(corner_width(target, abs(t), radius, obj) for t in turns)
+    pair = ideal + 2 * radius
+    lengths = forced_legs(turns, w, pair, [rng.uniform(0, extra) for _ in range(len(turns) + 1)])
+    room_b = (pair + rng.uniform(0.8, 2.0), pair + rng.uniform(0.8, 2.0))
+    room_a = (pair + rng.uniform(0.8, 2.0), pair + rng.uniform(0.8, 2.0))
+    built = corridor_between_rooms(turns, lengths, w, room_a, room_b, pair)
+    if built is None:
+        return False
+    s.border, (ax, ay), (bx, by) = built
     s.obstacles = []
-    s.start = (float(centre_a[0] - low[0]), float(centre_a[1] - low[1]), s.yaw())
-    s.goal = (float(centre_b[0] - low[0]), float(centre_b[1] - low[1]), s.yaw())
+    s.start = (ax, ay, s.yaw())
+    s.goal = (bx, by, s.yaw())
     return True
 
 
