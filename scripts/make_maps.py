@@ -4,13 +4,16 @@ benchmark maps of the thesis's Table 6.1 and the four experiment maps of its cha
 hexacopters (UAV spacing 3 m, radius 0.5 m).
 
 The thesis's figures are lost from its text, so the layouts are redrawn from its descriptions; rerun this
-script after changing a layout: `python3 scripts/make_maps.py`.
+script after changing a layout: `python3 scripts/make_maps.py`. Two more force a deformation (issue #21):
+`acute-corner` (figure 6.3) and `hairpin`, corridors between two open rooms drawn by the generator's rule for
+its forced kinds (`dualcarry.maps.generate.corridor_between_rooms`, `corner_width`).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 MAPS = Path(__file__).resolve().parents[1] / "dualcarry" / "data" / "maps"  # package data: shipped in the wheel
@@ -84,6 +87,32 @@ def write(stem, name, description, border, obstacles, start, goal):
         lines.append(f"{key}: {{x: {x:g}, y: {y:g}, yaw_deg: {yaw:g}}}")
     lines += ["flight:", "  altitude: 2.5", "  max_speed: 1.0", "  max_acceleration: 1.0", "  dt: 0.2"]
     (MAPS / f"{stem}.yaml").write_text("\n".join(lines) + "\n")
+
+
+def forced(stem, description, turns, length, start_yaw, goal_yaw):
+    """A corridor between two open rooms whose tightest corner lets the pair through at UAV distances up to
+    ``length`` (the shipped formation: 3 m ideal, so it must close up), by the generator's own rule."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from dualcarry.maps.generate import corner_width, corridor_between_rooms, forced_legs
+
+    f = FORMATION
+    pair = f["ideal_distance"] + 2 * f["uav_radius"]
+    width = max(corner_width(length, abs(t), f["uav_radius"], f["object_width"]) for t in turns)
+    legs = forced_legs(turns, width, pair, [1.5] * (len(turns) + 1))
+    room = (pair + 1.5, pair + 1.5)
+    built = corridor_between_rooms(turns, legs, width, room, room, pair)
+    assert built is not None, stem
+    outline, (ax, ay), (bx, by) = built
+    border = [[round(x, 3), round(y, 3)] for x, y in outline]
+    write(
+        stem,
+        stem,
+        description,
+        border,
+        [],
+        (round(ax, 3), round(ay, 3), start_yaw),
+        (round(bx, 3), round(by, 3), goal_yaw),
+    )
 
 
 def main():
@@ -192,6 +221,27 @@ def main():
         [],
         (4, 4, 0),
         (20 + 10 * math.cos(math.radians(-50)), 22 + 10 * math.sin(math.radians(-50)), -50),
+    )
+    # Thesis §6.5, figure 6.3 (its drawing is lost; its text: "a corner with the acute angle. When the UAVs keep
+    # ideal distance with the tensioned hinge, the angle of the corner is too acute to go through, but when the
+    # UAVs get closer ... [they] can go through the corner"): a corridor turning by 140° (its walls meet at
+    # 40°) so wide that the pair passes closed up to 2.6 m, not at its ideal 3 m.
+    forced(
+        "acute-corner",
+        "Thesis figure 6.3: an acute corner (turning by 140 degrees) the pair passes only closed up (2.6 m)",
+        [140.0],
+        2.6,
+        0,
+        0,
+    )
+    # A hairpin: two right-angle turns the same way, the pair passing only closed up (2.6 m).
+    forced(
+        "hairpin",
+        "A hairpin (two right-angle turns the same way) the pair passes only closed up (2.6 m)",
+        [90.0, 90.0],
+        2.6,
+        90,
+        0,
     )
 
 
