@@ -120,6 +120,14 @@ def dijkstra(
     return _call(_core.grid_dijkstra, f, s, g, w)
 
 
+def _text(path: Path, what: str) -> str:
+    """A Moving AI file's text: ASCII in the format, UTF-8 accepted; other bytes are one-line `InputError`."""
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise InputError(f"{path}: not a Moving AI {what}: byte {err.start} is not UTF-8 text") from None
+
+
 def read_movingai(
     map_file: str | Path, scen_file: str | Path | None = None
 ) -> tuple[np.ndarray, list[tuple[tuple[int, int], tuple[int, int], float]]]:
@@ -129,7 +137,7 @@ def read_movingai(
     map_path = Path(map_file)
     scen_path = Path(scen_file) if scen_file is not None else map_path.with_name(map_path.name + ".scen")
     try:
-        map_text, scen_text = map_path.read_text(), scen_path.read_text()
+        map_text, scen_text = _text(map_path, "map"), _text(scen_path, "scenario file")
     except OSError as err:
         raise InputError(f"{err.filename}: cannot read: {err.strerror or err}") from None
     free, table = _call(_core.grid_read_movingai, map_text, scen_text)

@@ -16,6 +16,7 @@ from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import InputError
+from ..yamlio import LOADER, describe_error
 from .model import Circle, Flight, Formation, Map, Polygon, Pose
 
 
@@ -167,14 +168,11 @@ def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None)
 def compose_yaml(text: str, source: str) -> list[Node]:
     """The YAML documents of ``text`` as node trees (keeping their lines); a syntax error is a one-line `MapError`."""
     try:
-        return list(yaml.compose_all(text, Loader=yaml.SafeLoader))
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = " ".join(str(err.problem or err.context or "invalid YAML").split())
-        raise MapError(f"{source}{line}: YAML syntax error: {problem}") from None
+        return list(yaml.compose_all(text, Loader=LOADER))
     except yaml.YAMLError as err:
-        raise MapError(f"{source}: YAML error: {' '.join(str(err).split())}") from None
+        line, problem = describe_error(err)
+        kind = "YAML syntax error" if isinstance(err, yaml.MarkedYAMLError) else "YAML error"
+        raise MapError(f"{source}{'' if line is None else f':{line}'}: {kind}: {problem}") from None
 
 
 def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:

@@ -11,6 +11,7 @@ import yaml
 
 from .._core import PlanParams
 from ..errors import InputError
+from ..yamlio import LOADER, describe_error
 
 
 def read_parameters(path: str | Path) -> dict[str, Any]:
@@ -22,13 +23,13 @@ def read_parameters(path: str | Path) -> dict[str, Any]:
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"{path}: cannot read the parameter file: {getattr(err, 'strerror', None) or err}") from None
     try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.load(text, Loader=LOADER)
     except json.JSONDecodeError as err:
         raise InputError(f"{path}: line {err.lineno}: not valid JSON: {err.msg}") from None
     except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"line {mark.line + 1}: " if mark is not None else ""
-        raise InputError(f"{path}: {where}not valid YAML: {getattr(err, 'problem', None) or err}") from None
+        line, problem = describe_error(err)
+        where = f"line {line}: " if line is not None else ""
+        raise InputError(f"{path}: {where}not valid YAML: {problem}") from None
     if isinstance(data, dict) and data.get("format") == "dualcarry-plan":
         data = data.get("parameters")
     if data is None:

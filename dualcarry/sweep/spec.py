@@ -14,11 +14,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from yaml.constructor import ConstructorError, SafeConstructor
 
 from .._core import Algorithm, PlanParams
 from ..errors import InputError
 from ..maps.shipped import missing_map_hint, shipped_path
 from ..simulation.params import MISSIONS, parse_uav
+from ..yamlio import LOADER, describe_error, one_line
 
 #: The map generators a sweep may name (`dualcarry.maps.generate`).
 GENERATORS = ("random",)
@@ -100,6 +102,9 @@ class SweepSpec:
         return self.seeds if isinstance(self.seeds, int) else len(self.seeds)
 
 
+_SCALARS = SafeConstructor()
+
+
 class _Lines:
     """The YAML line of every entry (``planners[1].algorithm``), for the error messages."""
 
@@ -120,7 +125,13 @@ class _Lines:
             return out
         if isinstance(node, yaml.SequenceNode):
             return [self.value(item, f"{path}[{i}]") for i, item in enumerate(node.value)]
-        return yaml.safe_load(yaml.serialize(node))
+        try:
+            return _SCALARS.construct_object(node)
+        except (ConstructorError, ValueError) as err:
+            problem = err.problem if isinstance(err, ConstructorError) and err.problem else str(err)
+            raise InputError(
+                f"{self.file}:{node.start_mark.line + 1}: {path}: unreadable value: {one_line(problem)}"
+            ) from None
 
     def fail(self, path: str, message: str) -> InputError:
         probe = path
@@ -357,11 +368,11 @@ def parse_spec(text: str, file: str = "<sweep>", base: Path | None = None) -> Sw
     """Check a sweep given as YAML text; ``base`` is the folder relative map paths start from."""
     lines = _Lines(file)
     try:
-        nodes = list(yaml.compose_all(text))
+        nodes = list(yaml.compose_all(text, Loader=LOADER))
     except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"{file}:{mark.line + 1}" if mark is not None else file
-        raise InputError(f"{where}: not valid YAML: {getattr(err, 'problem', None) or err}") from None
+        line, problem = describe_error(err)
+        where = f"{file}:{line}" if line is not None else file
+        raise InputError(f"{where}: not valid YAML: {problem}") from None
     if not nodes or nodes[0] is None:
         raise InputError(f"{file}: empty sweep file")
     data = lines.value(nodes[0], "")
