@@ -108,3 +108,48 @@ def test_record_refuses_bad_input_in_one_line(tmp_path):
     assert_one_line_error(result, 2, "f.mcap")
     result = run_cli("ros", "record", "/uav1/odometry")
     assert result.returncode == 2 and "--output" in result.stderr
+
+
+def test_record_killed_keeps_every_message_older_than_a_second(ros_graph, tmp_path):
+    """SIGKILL at a seeded random moment: the .partial beside the target holds every message published more than
+    a second before the kill (read by `analyze`'s reader), and `dualcarry recover` makes a complete bag of it."""
+    import random
+    import time
+
+    from dualcarry.analysis.reading import scan_log
+    from dualcarry.recording import partial_path
+
+    graph = ros_graph
+    seed = 2023
+    kill_after = random.Random(seed).uniform(2.0, 4.0)
+    print(f"seed {seed}: the recorder is killed {kill_after:.3f} s after the first message")
+    pub = graph.node.create_publisher(Odometry, "/uav1/odometry", 10)
+    out = tmp_path / "flight.mcap"
+    rec = graph.start("ros", "record", "-o", out, "/uav1/odometry")
+    rec.wait_for("recording /uav1/odometry ")
+    graph.spin_until(lambda: pub.get_subscription_count() >= 1, what="the recorder")
+    sent: list[float] = []  # wall time of message k
+    first = time.time()
+    while time.time() < first + kill_after:
+        pub.publish(odometry(graph, len(sent), 1))
+        sent.append(time.time())
+        graph.spin(0.02)
+    killed_at = time.time()
+    rec.popen.send_signal(signal.SIGKILL)
+    assert rec.wait() == -signal.SIGKILL
+    partial = partial_path(out)
+    assert not out.exists() and partial.exists()
+    old = [k for k, t in enumerate(sent) if t < killed_at - 1.0]
+    assert len(old) > 20
+    scan = scan_log(partial)
+    assert scan.damage.truncated
+    track = next(t for t in scan.poses.values() if t.topic == "/uav1/odometry")
+    got = {round(x / 0.05) for x in track.xyz[:, 0]}
+    assert set(old) <= got, f"lost: {sorted(set(old) - got)}"
+
+    result = run_cli("recover", partial, "--json")
+    assert result.returncode == 0, result.stderr
+    assert not partial.exists()
+    header, records, _ = read_back(out)  # the indexed reader: summary and footer
+    assert header.profile == "ros2" and len(records) == len(track)
+    assert json.loads(result.stdout)["messages"] == len(track)

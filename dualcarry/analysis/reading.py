@@ -32,7 +32,7 @@ from ..errors import InputError, JobFailed
 from ..logtopics import GRIPPER_STATUS_TYPES, POSE_TOPIC_RULES, gripper_topic_rank
 
 if TYPE_CHECKING:
-    from mcap.records import Channel, Chunk, Schema
+    from mcap.records import Channel, Chunk, Message, Schema
     from mcap.stream_reader import StreamReader
     from mcap.summary import Summary
 
@@ -372,6 +372,18 @@ class _Pass:
             self.damage.bytes_lost += len(data) - consumed
             self.messages_lost_unknown = True
 
+    def message(self, record: Message) -> None:
+        """A Message record outside any chunk."""
+        if record.channel_id not in self.info:
+            self.scanner.set_channel(record.channel_id, IGNORE)
+        got = self.scanner.add_message(record.channel_id, record.log_time, record.data)
+        if got is not None:
+            self.take_raw([got])
+
+    def other(self, record: Any) -> None:
+        """A record the analysis has no use for (the header, attachments, a metadata record's order...): kept only
+        by a pass that copies the log (`analysis.recover`)."""
+
     def skip_chunk(self, chunk: Chunk, why: str) -> None:
         self.damage.warnings.append(f"{why}: skipped, the messages it holds are lost")
         self.damage.chunks_lost += 1
@@ -424,21 +436,20 @@ class _Pass:
                     self.add_channel(record)
                 elif isinstance(record, Message):
                     self.after_lost_chunk = False
-                    if record.channel_id not in self.info:
-                        self.scanner.set_channel(record.channel_id, IGNORE)
-                    got = self.scanner.add_message(record.channel_id, record.log_time, record.data)
+                    self.message(record)
                     self.damage.messages_read += 1
                     if self.t_first is None:
                         self.t_first = record.log_time
-                    if got is not None:
-                        self.take_raw([got])
                 elif isinstance(record, Metadata):
                     self.metadata[record.name] = dict(record.metadata)
+                    self.other(record)
                 elif isinstance(record, (DataEnd, Statistics)):
                     self.after_lost_chunk = False
                     self.data_end_seen = True
                 elif isinstance(record, Footer):
                     footer = True
+                else:
+                    self.other(record)
                 if self.progress is not None and handle.tell() - last_report >= PROGRESS_STEP:
                     last_report = handle.tell()
                     self.progress(last_report, self.size)
@@ -472,6 +483,13 @@ class _Pass:
                 self.chunk(chunk, offset, partial=True)
                 return
         lost = self.size - offset
+        if lost == 0 and not self.data_end_seen:
+            self.damage.warnings.append(
+                f"the log ends at byte {self.size}, after a whole record, without its summary and footer: a "
+                "recording that did not finish (killed, or its power lost); what came after is not known"
+            )
+            self.messages_lost_unknown = True
+            return
         if self.data_end_seen:
             self.damage.warnings.append(
                 f"the log's summary section is damaged or cut from byte {offset} of {self.size} ({why}); "
@@ -712,7 +730,10 @@ def scan_log(path: str | Path, *, time: str = "header", progress: Callable[[int,
     try:
         size = path.stat().st_size
     except OSError as err:
-        raise InputError(f"{path}: cannot read log: {err.strerror or err}") from None
+        from ..recording import unfinished_hint
+
+        hint = unfinished_hint(path)
+        raise InputError(f"{path}: cannot read log: {err.strerror or err}" + (f"; {hint}" if hint else "")) from None
     from .bags import log_kind, scan_bag  # ROS 1 bags and rosbag2 (SQLite, folders): dualcarry/analysis/bags.py
 
     kind = log_kind(path)

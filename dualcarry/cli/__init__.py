@@ -76,10 +76,11 @@ from .gripper_cmd import gripper as _gripper  # noqa: E402
 
 main.add_command(_gripper)
 
-from .analyze_cmd import analyze_cmd, convert_cmd  # noqa: E402
+from .analyze_cmd import analyze_cmd, convert_cmd, recover_cmd  # noqa: E402
 
 main.add_command(analyze_cmd)
 main.add_command(convert_cmd)
+main.add_command(recover_cmd)
 
 from .export_cmd import export_cmd  # noqa: E402
 

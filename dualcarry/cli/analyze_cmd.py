@@ -275,3 +275,29 @@ def convert_cmd(log: str, as_json: bool, output: Path | None) -> None:
             }
         )
     say(result.summary(), as_json)
+
+
+@click.command("recover")
+@click.argument("log", type=click.Path())
+@json_option()
+@output_option("file", help="MCAP file to write (default: LOG without .partial, else LOG's name + .recovered.mcap).")
+def recover_cmd(log: str, as_json: bool, output: Path | None) -> None:
+    """Write a complete MCAP file from LOG, a recording that did not close (the NAME.partial a killed `ros
+    record`, `gripper monitor --record` or `simulate -o` leaves) or an MCAP file cut or damaged otherwise:
+    every record still readable, with the summary and footer a reader needs. A recovered NAME.partial becomes
+    NAME and the .partial is removed; with -o, or for another file, LOG is kept.
+
+    \b
+    Example:
+      dualcarry recover flight.mcap.partial          # writes flight.mcap
+      dualcarry recover cut.mcap -o whole.mcap
+    """
+    from ..analysis.recover import recover_log
+
+    if output is not None:
+        check_file(output, "MCAP file")
+    result = recover_log(Path(log), output)
+    if as_json:
+        emit_json(result.to_dict())
+    say(result.summary(), as_json)
+    say_wrote([result.output], as_json)

@@ -109,7 +109,7 @@ def simulate_cmd(
     expected = float(doc.trajectory.t[-1]) + (40.0 if options.mission == "full" else 5.0) if doc.trajectory else 60.0
     progress, bar = _progress(not no_progress, expected)
     try:
-        result = simulate(doc, options, map=m, progress=progress)
+        result = simulate(doc, options, map=m, progress=progress, log=output)
         other = None
         if plot is not None:
             from dataclasses import replace
@@ -123,9 +123,7 @@ def simulate_cmd(
     written: list[Path] = []
     summary = dict(result.summary)
     if output is not None:
-        from ..simulation.log import write_log
-
-        written.append(write_log(result, output))
+        written.append(output)
         summary["log"] = str(output)
     if plot is not None and other is not None:
         from ..simulation.plot import plot_distance

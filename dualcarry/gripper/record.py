@@ -3,6 +3,7 @@ by `tune` (that form, or mrs GripperDiagnostics in ROS 2 CDR, on any of SPEC §5
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import struct
@@ -14,7 +15,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InputError, JobFailed
-from ..fileio import atomic_write
 from ..logtopics import GRIPPER_STATUS_TOPIC, GRIPPER_STATUS_TYPES, describe_gripper_topics, is_gripper_topic
 from ..signals import SignalGuard
 
@@ -47,7 +47,7 @@ class StatusRecorder:
         data = json.dumps(record, separators=(",", ":")).encode()
         with self._guard.deferred():  # Ctrl-C or SIGTERM between two messages, never inside the writer
             try:
-                self._writer.add_message(self._channel, log_time=t, publish_time=t, sequence=self.count, data=data)
+                self._writer.add_message(self._channel, t, data, t, sequence=self.count)
             except BaseException:
                 self.failed = True
                 raise
@@ -60,26 +60,33 @@ def recording(path: str | os.PathLike[str]) -> Iterator[StatusRecorder]:
     Ctrl-C (KeyboardInterrupt), SIGTERM (``signals.Terminated``), a broken pipe, or a device that fails. The file is
     finished (summary, footer) and renamed into place, then the exception goes on. Only when writing the file
     itself failed does nothing appear at ``path``. While the block runs, SIGINT and SIGTERM are taken over
-    (main thread only) so that they never land inside the MCAP writer; the old handlers come back after."""
+    (main thread only) so that they never land inside the MCAP writer; the old handlers come back after.
+
+    While it runs the file is ``path.partial`` (`dualcarry.recording`), a chunk closed and synced to the disk at
+    least every half second of the wall clock: a recording killed outright (SIGKILL, power lost) keeps all but the
+    last half second there, for `analyze` and `dualcarry recover`."""
     from mcap.writer import Writer
+
+    from ..recording import ChunkedWriter, recording_file
 
     guard = SignalGuard()
     guard.install()
     ended: BaseException | None = None
     try:
-        with atomic_write(path, "wb") as fh:
-            writer = Writer(fh)
+        with recording_file(path, "recording") as file:
             with guard.deferred():
-                writer.start(profile="", library="dualcarry")
+                writer = ChunkedWriter(Writer(file.handle), wall_clock=True, on_chunk=file.sync)
+                writer.writer.start(profile="", library="dualcarry")
                 rec = StatusRecorder(writer, guard)
             try:
                 yield rec
             except BaseException as err:  # noqa: BLE001 - every way out keeps what was recorded, see below
                 if rec.failed:
-                    raise  # the file is damaged: atomic_write removes it
+                    writer.stop()
+                    raise  # the file is damaged: recording_file removes it
                 ended = err
             guard.hold()  # from here to the rename, a signal only asks for what is happening anyway
-            writer.finish()  # unannotated in mcap 1.x: allowed by untyped_calls_exclude (pyproject)
+            writer.finish()
     finally:
         guard.restore()
     pending = guard.take_pending()
@@ -137,13 +144,17 @@ def read_status(path: str | os.PathLike[str], warnings: list[str] | None = None)
         raise InputError(f"{path}: {err.strerror}") from None
     out: list[Record] = []
     with fh:
-        if fh.read(8) != b"\x89MCAP0\r\n":
+        # Read whole (status logs are small: an hour at 10 Hz is ~3 MB), so that a damaged length field claiming
+        # more than the file holds costs what the file holds: reading a file stream allocates the whole length first.
+        data = fh.read()
+    with io.BytesIO(data) as log:
+        if log.read(8) != b"\x89MCAP0\r\n":
             raise InputError(f"{path}: not an MCAP file")
-        fh.seek(0)
+        log.seek(0)
         cdr_decoders: dict[int, Any] = {}
         skipped: dict[str, tuple[int, str]] = {}  # topic -> (messages skipped, the first reason)
         try:
-            for schema, channel, message in NonSeekingReader(fh).iter_messages(log_time_order=False):
+            for schema, channel, message in NonSeekingReader(log).iter_messages(log_time_order=False):
                 if not is_gripper_topic(channel.topic):
                     continue
                 try:

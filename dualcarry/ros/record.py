@@ -8,9 +8,10 @@ metadata `offered_qos_profiles` and `topic_type_hash` as rosbag2 writes them) wi
 file as a bag. Topics are subscribed as they appear on the graph (polled every `discovery_period`), with the
 QoS their publishers offer (reliable unless one of them is best effort; transient local when all are).
 
-The file is written through `atomic_write`: it appears at its path complete, when the recording ends
-(`duration`, SIGINT or SIGTERM). A recorder killed outright (SIGKILL) leaves `.NAME.XXXX.tmp` beside it,
-a log cut short that `dualcarry analyze` still reads up to the cut.
+The file is a `dualcarry.recording` file: it appears at its path complete when the recording ends (`duration`,
+SIGINT or SIGTERM); until then it is ``NAME.partial``, its chunks closed and synced at least every half second.
+A recorder killed outright (SIGKILL) leaves that ``.partial``: `dualcarry analyze` reads it up to the last chunk
+and `dualcarry recover` makes a complete file of it.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ import yaml
 
 from .. import __version__
 from ..errors import InputError
-from ..fileio import atomic_write, check_output
+from ..fileio import check_output
+from ..recording import ChunkedWriter, recording_file
 from . import msgdefs, require_ros, runtime
 
 BAG_VERSION = 9  # rosbag2 metadata version (QoS policies as strings)
@@ -273,25 +275,29 @@ def record(options: RecordOptions) -> Summary:
     compression = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
     with runtime.session(interrupt=False) as sess:
         node = sess.node(options.node_name)
-        with atomic_write(options.output, "wb") as handle:
-            writer = Writer(handle, chunk_size=options.chunk_size, compression=compression[options.compression])
-            writer.start(profile="ros2", library=f"dualcarry {__version__} (rosbag2 layout)")
+        with recording_file(options.output, "recording") as file:
+            raw = Writer(file.handle, chunk_size=options.chunk_size, compression=compression[options.compression])
+            raw.start(profile="ros2", library=f"dualcarry {__version__} (rosbag2 layout)")
+            writer = ChunkedWriter(raw, wall_clock=True, on_chunk=file.sync)
             recorder = Recorder(node, writer, options)
-            recorder.discover()
-            node.create_timer(options.discovery_period, recorder.discover)
+            try:
+                recorder.discover()
+                node.create_timer(options.discovery_period, recorder.discover)
 
-            def progress() -> None:
-                total = sum(t.count for t in recorder.topics.values())
-                node.get_logger().info(f"{total} messages on {len(recorder.topics)} topics so far")
+                def progress() -> None:
+                    total = sum(t.count for t in recorder.topics.values())
+                    node.get_logger().info(f"{total} messages on {len(recorder.topics)} topics so far")
 
-            node.create_timer(PROGRESS_PERIOD, progress)
-            sess.spin(duration=options.duration)
-            # Stop taking messages before the file is closed.
-            for topic in recorder.topics.values():
-                node.destroy_subscription(topic.subscription)
-            metadata = yaml.safe_dump(recorder.bag_metadata(), sort_keys=False)
-            writer.add_metadata("rosbag2", {"serialized_metadata": metadata})
-            writer.finish()
+                node.create_timer(PROGRESS_PERIOD, progress)
+                sess.spin(duration=options.duration)
+            finally:
+                # Stop taking messages, then close the file, however the recording ended.
+                for topic in recorder.topics.values():
+                    node.destroy_subscription(topic.subscription)
+                metadata = yaml.safe_dump(recorder.bag_metadata(), sort_keys=False)
+                writer.add_metadata("rosbag2", {"serialized_metadata": metadata})
+                writer.finish()
+                file.finish()
             result = recorder.summary()
             result.signal = sess.signal
         for name in result.never_seen:

@@ -47,11 +47,13 @@ def simulate(
     *,
     map: Any = None,
     progress: Callable[[float, float], None] | None = None,
+    log: str | Path | None = None,
 ) -> SimResult:
     """Flies ``plan`` (a `PlanDocument` or a plan file) with ``options`` and returns the run's arrays and
     summary. ``map``: the loaded map or its file (default: the plan's map file, whose sha256 must match the
     plan's). ``progress(simulated, limit)`` is called about once per simulated second. A failed mission is not
-    an exception: ``result.ok`` is False and ``result.summary["mission_state"]`` names the state."""
+    an exception: ``result.ok`` is False and ``result.summary["mission_state"]`` names the state. ``log``: write
+    the flight log (ROS 2 MCAP) there as the run goes (docs/simulation.md, "The log")."""
     from ..errors import JobFailed
     from ..trajectories import resolve_map
     from .runner import simulate as run
@@ -64,4 +66,4 @@ def simulate(
         raise JobFailed(f"the plan failed ({plan.reason}); there is nothing to fly")
     if map is None or isinstance(map, (str, Path)):
         map = resolve_map(plan, plan_file, map)
-    return run(plan, map, options, progress)
+    return run(plan, map, options, progress, log)

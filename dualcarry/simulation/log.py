@@ -11,22 +11,31 @@ Foxglove and any ROS 2 MCAP reader take as they are.
 - `/mission/state`, std_msgs/msg/String, on change: the state, and why for a failure.
 
 Times are simulated seconds from 0 (header stamps = log times). Metadata record "dualcarry": the map (name, file,
-sha256), the formation's limits, the flight limits, the tracker's rate and horizon, the options and the summary
-(JSON).
+sha256), the formation's limits, the flight limits, the tracker's rate and horizon and the options, written first;
+at the end again with the final state and the summary (JSON), and a "rosbag2" record with the bag metadata.
+
+`SimLog` writes the log while the simulation runs (`simulate -o`): each half second of simulated time is encoded
+(a whole channel at a time) and written as one chunk, in a `dualcarry.recording` file, so a simulation killed
+outright leaves ``NAME.partial`` holding all but its last half second. `write_log` writes a finished run the same
+way.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..planfile import PlanDocument
+
 from .. import rosmsgs
-from ..fileio import atomic_write
-from .params import UAVS
+from ..recording import ChunkedWriter, RecordingFile
+from .params import UAVS, SimOptions, TrackerParams
 from .result import SimResult
 
 ODOMETRY = "nav_msgs/Odometry"
@@ -126,12 +135,40 @@ def _strings(texts: list[str]) -> list[bytes]:
     return [cache[text] for text in texts]
 
 
-def _changes(values: list[Any]) -> list[int]:
-    """Indices where the value differs from the one before (the first included)."""
-    return [i for i, v in enumerate(values) if i == 0 or v != values[i - 1]]
+@dataclass
+class Steps:
+    """Control steps of a run, from some step on (a batch of `SimLog.write`; a whole `SimResult` is one): their
+    times, each UAV's state and command (N, 9), trajectory times, setpoints and handshake states (N, 2), the
+    gripper samples taken meanwhile (per UAV, (M, 5)) and the mission states entered (events)."""
+
+    t: np.ndarray
+    states: tuple[np.ndarray, np.ndarray]
+    commands: tuple[np.ndarray, np.ndarray]
+    tau: np.ndarray
+    setpoint: np.ndarray
+    waiting: np.ndarray
+    peer_lost: np.ndarray
+    stalled: np.ndarray
+    grippers: tuple[np.ndarray, np.ndarray]
+    events: list[dict[str, Any]] = field(default_factory=list)
+
+    @classmethod
+    def of(cls, r: SimResult) -> Steps:
+        return cls(
+            r.t,
+            (r.uav1, r.uav2),
+            (r.command1, r.command2),
+            r.tau,
+            r.setpoint,
+            r.waiting,
+            r.peer_lost,
+            r.stalled,
+            (r.grippers[0], r.grippers[1]),
+            [e for e in r.events if e["kind"] == "state"],
+        )
 
 
-def sync_status(r: SimResult, u: int) -> list[str]:
+def sync_status(r: SimResult | Steps, u: int) -> list[str]:
     """Per sample, the handshake's state of UAV ``u``."""
     out = []
     for index, waiting, lost, stalled in zip(r.setpoint[:, u], r.waiting[:, u], r.peer_lost[:, u], r.stalled[:, u]):
@@ -148,9 +185,8 @@ def sync_status(r: SimResult, u: int) -> list[str]:
     return out
 
 
-def metadata(r: SimResult) -> dict[str, str]:
-    """The "dualcarry" metadata record: what the analyzer and a reader of the log need to know."""
-    m, doc, tp, o = r.map, r.plan, r.tracker, r.options
+def run_metadata(m: Any, doc: PlanDocument, tracker: TrackerParams, o: SimOptions) -> dict[str, str]:
+    """The "dualcarry" metadata record as known when the run starts: what the analyzer and a reader need."""
     f = m.formation
     return {
         "generator": "dualcarry simulate",
@@ -165,8 +201,8 @@ def metadata(r: SimResult) -> dict[str, str]:
         "plan_algorithm": str(doc.algorithm),
         "plan_seed": str(doc.seed),
         "dt": repr(float(doc.trajectory.dt)) if doc.trajectory is not None else "",
-        "control_rate": repr(tp.rate),
-        "horizon_steps": str(tp.horizon_steps),
+        "control_rate": repr(tracker.rate),
+        "horizon_steps": str(tracker.horizon_steps),
         "mission": o.mission,
         "sync": "true" if o.sync else "false",
         "seed": str(o.seed),
@@ -174,6 +210,13 @@ def metadata(r: SimResult) -> dict[str, str]:
         "stalls": json.dumps([[UAVS[s.uav], s.start, s.duration] for s in o.stalls]),
         "wind": json.dumps([o.wind.mean_x, o.wind.mean_y, o.wind.gust]),
         "gripper_faults": json.dumps(list(o.gripper_faults)),
+    }
+
+
+def metadata(r: SimResult) -> dict[str, str]:
+    """The "dualcarry" metadata record of a finished run: `run_metadata`, the final state and the summary."""
+    return {
+        **run_metadata(r.map, r.plan, r.tracker, r.options),
         "mission_state": r.mission_state,
         "summary": json.dumps(_clean(r.summary), allow_nan=False),
     }
@@ -189,107 +232,171 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
-def write_log(r: SimResult, path: str | Path) -> Path:
-    """Writes the run to ``path`` (atomically) and returns it."""
-    from mcap.writer import CompressionType, Writer
+#: The log's channels: key -> (topic, message type); a channel is registered when its first message comes.
+CHANNELS = {
+    **{
+        f"{key}{u}": (TOPICS[key].format(uav=uav), kind)
+        for u, uav in enumerate(UAVS)
+        for key, kind in (
+            ("odometry", ODOMETRY),
+            ("command", COMMAND),
+            ("setpoint", INT32),
+            ("sync", STRING),
+            ("gripper", GRIPPER),
+        )
+    },
+    "mission": (TOPICS["mission"], STRING),
+}
+#: Simulated time each written batch spans (s): one chunk each, so a kill loses at most this much of the log.
+BATCH_PERIOD = 0.5
 
-    path = Path(path)
-    traj = r.plan.trajectory
-    headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
-    ns, _, _ = _stamps(r.t)
-    # (log time, channel key, payload), every message of the run
-    messages: list[tuple[int, str, bytes]] = []
-    for u, uav in enumerate(UAVS):
-        state, command = (r.uav1, r.command1) if u == 0 else (r.uav2, r.command2)
-        odo = _odometry(uav, r.t, state, headings[u])
-        cmd = _command(r.t, command, r.tau[:, u], headings[u])
-        messages += [(int(ns[i]), f"odometry{u}", odo[i].tobytes()) for i in range(len(ns))]
-        messages += [(int(ns[i]), f"command{u}", cmd[i].tobytes()) for i in range(len(ns))]
-        index = r.setpoint[:, u].tolist()
-        changed = _changes(index)
-        encoded = rosmsgs.CdrLayout(INT32).encode(len(changed), {"data": [index[i] for i in changed]})
-        messages += [(int(ns[i]), f"setpoint{u}", row.tobytes()) for i, row in zip(changed, encoded)]
-        status = sync_status(r, u)
-        changed = _changes(status)
-        texts = _strings([status[i] for i in changed])
-        messages += [(int(ns[i]), f"sync{u}", data) for i, data in zip(changed, texts)]
-        samples = r.grippers[u]
-        if len(samples):
-            grip = _gripper(samples)
-            gns, _, _ = _stamps(samples[:, 0])
-            messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
-    states = [e for e in r.events if e["kind"] == "state"]
-    texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in states])
-    messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(states, texts)]
-    messages.sort(key=lambda m: m[0])  # stable: equal times keep the order above
 
-    topics = {
-        **{
-            f"{key}{u}": (TOPICS[key].format(uav=uav), kind)
-            for u, uav in enumerate(UAVS)
-            for key, kind in (
-                ("odometry", ODOMETRY),
-                ("command", COMMAND),
-                ("setpoint", INT32),
-                ("sync", STRING),
-                ("gripper", GRIPPER),
+class SimLog:
+    """The flight log of one run, written as it runs: `write` each batch of steps, then `finish` with the result
+    (or `discard`). ``headings``: each UAV's (fixed) heading, the plan's first."""
+
+    def __init__(self, path: str | Path, start_metadata: dict[str, str], headings: tuple[float, float]):
+        from mcap.writer import CompressionType, Writer
+
+        self.path = Path(path)
+        self.headings = headings
+        self.file = RecordingFile(self.path, "flight log")
+        try:
+            raw = Writer(self.file.handle, chunk_size=1 << 20, compression=CompressionType.ZSTD)
+            raw.start(profile="ros2", library="dualcarry simulate")
+            self.writer = ChunkedWriter(raw)
+            self.writer.add_metadata("dualcarry", start_metadata)
+        except BaseException:
+            self.file.discard()
+            raise
+        self.schemas: dict[str, int] = {}
+        self.channels: dict[str, int] = {}
+        self.counts = {key: 0 for key in CHANNELS}
+        self.last_setpoint: list[int | None] = [None, None]
+        self.last_sync: list[str | None] = [None, None]
+        self.first: int | None = None
+        self.last = 0
+
+    @classmethod
+    def for_simulation(cls, path: str | Path, sim: Any) -> SimLog:
+        traj = sim.doc.trajectory
+        headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
+        return cls(path, run_metadata(sim.map, sim.doc, sim.tracker_params, sim.options), headings)
+
+    def _channel(self, key: str) -> int:
+        if key not in self.channels:
+            topic, kind = CHANNELS[key]
+            if kind not in self.schemas:
+                text = rosmsgs.definition(kind).encode()
+                self.schemas[kind] = self.writer.register_schema(_ros2_name(kind), "ros2msg", text)
+            self.channels[key] = self.writer.register_channel(
+                topic, "cdr", self.schemas[kind], {"offered_qos_profiles": QOS}
             )
-        },
-        "mission": (TOPICS["mission"], STRING),
-    }
-    used = {m[1] for m in messages}
-    counts = {key: 0 for key in topics}
-    with atomic_write(path, "wb") as handle:
-        writer = Writer(handle, chunk_size=1 << 20, compression=CompressionType.ZSTD)
-        writer.start(profile="ros2", library="dualcarry simulate")
-        schemas: dict[str, int] = {}
-        channels: dict[str, int] = {}
-        for key, (topic, kind) in topics.items():
-            if key not in used:
-                continue
-            if kind not in schemas:
-                schemas[kind] = writer.register_schema(_ros2_name(kind), "ros2msg", rosmsgs.definition(kind).encode())
-            channels[key] = writer.register_channel(topic, "cdr", schemas[kind], {"offered_qos_profiles": QOS})
+        return self.channels[key]
+
+    def _on_change(self, values: list[Any], last: Any) -> list[int]:
+        """Indices of ``values`` that differ from the one before (``last`` before the first)."""
+        return [i for i, v in enumerate(values) if v != (values[i - 1] if i else last)]
+
+    def write(self, s: Steps) -> None:
+        """Encode and write one batch of steps (and the gripper samples and mission states that came with it),
+        then close its chunk."""
+        ns, _, _ = _stamps(s.t)
+        messages: list[tuple[int, str, bytes]] = []  # (log time, channel key, payload)
+        for u, uav in enumerate(UAVS):
+            if len(s.t):
+                odo = _odometry(uav, s.t, s.states[u], self.headings[u])
+                cmd = _command(s.t, s.commands[u], s.tau[:, u], self.headings[u])
+                messages += [(int(ns[i]), f"odometry{u}", odo[i].tobytes()) for i in range(len(ns))]
+                messages += [(int(ns[i]), f"command{u}", cmd[i].tobytes()) for i in range(len(ns))]
+            index = s.setpoint[:, u].tolist()
+            changed = self._on_change(index, self.last_setpoint[u])
+            if changed:
+                encoded = rosmsgs.CdrLayout(INT32).encode(len(changed), {"data": [index[i] for i in changed]})
+                messages += [(int(ns[i]), f"setpoint{u}", row.tobytes()) for i, row in zip(changed, encoded)]
+                self.last_setpoint[u] = index[changed[-1]]
+            status = sync_status(s, u)
+            changed = self._on_change(status, self.last_sync[u])
+            texts = _strings([status[i] for i in changed])
+            messages += [(int(ns[i]), f"sync{u}", data) for i, data in zip(changed, texts)]
+            if changed:
+                self.last_sync[u] = status[changed[-1]]
+            samples = s.grippers[u]
+            if len(samples):
+                grip = _gripper(samples)
+                gns, _, _ = _stamps(samples[:, 0])
+                messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
+        texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in s.events])
+        messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(s.events, texts)]
+        messages.sort(key=lambda m: m[0])  # stable: equal times keep the order above
         for log_time, key, data in messages:
-            writer.add_message(channels[key], log_time, data, log_time, sequence=counts[key])
-            counts[key] += 1
-        start = messages[0][0] if messages else 0
-        end = messages[-1][0] if messages else 0
+            self.writer.add_message(self._channel(key), log_time, data, log_time, sequence=self.counts[key])
+            self.counts[key] += 1
+        if messages:
+            self.first = messages[0][0] if self.first is None else self.first
+            self.last = max(self.last, messages[-1][0])
+        self.writer.close_chunk()
+
+    def finish(self, r: SimResult) -> Path:
+        """The closing records (the bag metadata, the run's metadata with its summary), then the file complete."""
+        start, end = self.first or 0, self.last
+        total = sum(self.counts.values())
         info = {
             "version": 9,
             "storage_identifier": "mcap",
-            "relative_file_paths": [path.name],
+            "relative_file_paths": [self.path.name],
             "duration": {"nanoseconds": end - start},
             "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": len(messages),
+            "message_count": total,
             "topics_with_message_count": [
                 {
                     "topic_metadata": {
-                        "name": topics[key][0],
-                        "type": _ros2_name(topics[key][1]),
+                        "name": CHANNELS[key][0],
+                        "type": _ros2_name(CHANNELS[key][1]),
                         "serialization_format": "cdr",
                         "offered_qos_profiles": QOS,
                         "type_description_hash": "",
                     },
-                    "message_count": counts[key],
+                    "message_count": self.counts[key],
                 }
-                for key in channels
+                for key in self.channels
             ],
             "compression_format": "",
             "compression_mode": "",
             "files": [
                 {
-                    "path": path.name,
+                    "path": self.path.name,
                     "starting_time": {"nanoseconds_since_epoch": start},
                     "duration": {"nanoseconds": end - start},
-                    "message_count": len(messages),
+                    "message_count": total,
                 }
             ],
             "custom_data": None,
             "ros_distro": "dualcarry",
         }
-        # rosbag2 stores its bag metadata as YAML; JSON is YAML too, and much faster to write.
-        writer.add_metadata("rosbag2", {"serialized_metadata": json.dumps(info)})
-        writer.add_metadata("dualcarry", metadata(r))
-        writer.finish()  # unannotated in mcap 1.x: allowed by untyped_calls_exclude (pyproject)
-    return path
+        try:
+            # rosbag2 stores its bag metadata as YAML; JSON is YAML too, and much faster to write.
+            self.writer.add_metadata("rosbag2", {"serialized_metadata": json.dumps(info)})
+            self.writer.add_metadata("dualcarry", metadata(r))
+            self.writer.finish()
+        except BaseException:
+            self.file.discard()
+            raise
+        return self.file.finish()
+
+    def discard(self) -> None:
+        """Remove the file: the run ended without a result (interrupted, or it failed)."""
+        self.file.discard()
+
+
+def write_log(r: SimResult, path: str | Path) -> Path:
+    """Writes a finished run to ``path`` (a `dualcarry.recording` file) and returns it."""
+    traj = r.plan.trajectory
+    headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
+    log = SimLog(path, run_metadata(r.map, r.plan, r.tracker, r.options), headings)
+    try:
+        log.write(Steps.of(r))
+    except BaseException:
+        log.discard()
+        raise
+    return log.finish(r)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -243,7 +244,54 @@ class Simulation:
                     (self.t, int(report.gripper_on), int(report.holding), report.hall1, report.hall2)
                 )
 
-    def run(self, progress: Progress | None = None) -> SimResult:
+    def steps(self, start: int, gripper_start: tuple[int, int], event_start: int) -> Any:
+        """The steps from ``start`` on, with the gripper samples and mission states since the given counts: the
+        next batch of the flight log written while running (`log.Steps`)."""
+        from .log import Steps
+
+        rows = self._rows[start:]
+        n = len(rows)
+        cols = list(zip(*rows)) if rows else [()] * 13
+
+        def pair(i: int, dtype: Any) -> np.ndarray:
+            return np.column_stack([np.asarray(cols[i], dtype=dtype), np.asarray(cols[i + 1], dtype=dtype)]).reshape(
+                n, 2
+            )
+
+        hist = [p.history(start) for p in self.plants]
+        grippers = tuple(
+            np.asarray(log[gripper_start[u] :], dtype=np.float64).reshape(-1, 5)
+            for u, log in enumerate(self._gripper_log)
+        )
+        events = [e for e in self.events[event_start:] if e["kind"] == "state"]
+        return Steps(
+            np.asarray(cols[0], dtype=np.float64).reshape(n),
+            (hist[0][:, :9], hist[1][:, :9]),
+            (hist[0][:, 9:], hist[1][:, 9:]),
+            pair(4, np.float64),
+            pair(2, np.int64),
+            pair(6, bool),
+            pair(8, bool),
+            pair(10, bool),
+            (grippers[0], grippers[1]),
+            events,
+        )
+
+    def run(self, progress: Progress | None = None, log_path: str | Path | None = None) -> SimResult:
+        """Fly the mission. With ``log_path`` the flight log is written there while it runs (`log.SimLog`: one chunk
+        each half second of simulated time); it is removed when the run ends by an exception (Ctrl-C), and left as
+        ``NAME.partial`` only when the process is killed outright."""
+        from .log import BATCH_PERIOD, SimLog
+
+        log = SimLog.for_simulation(log_path, self) if log_path is not None else None
+        batch_steps = max(1, int(round(BATCH_PERIOD / self.h)))
+        written = [0, 0, 0, 0]  # steps, gripper samples of each UAV, events: already in the log
+
+        def write_batch() -> None:
+            assert log is not None
+            log.write(self.steps(written[0], (written[1], written[2]), written[3]))
+            written[:] = [len(self._rows), len(self._gripper_log[0]), len(self._gripper_log[1]), len(self.events)]
+
         opts = self.options
         traj = self.doc.trajectory
         assert traj is not None
@@ -291,13 +339,23 @@ class Simulation:
                         all(self.reported_holding()),
                     )
                 )
+                if log is not None and self.step_count % batch_steps == 0:
+                    write_batch()
                 if progress is not None and self.t - last_progress >= 1.0:
                     last_progress = self.t
                     progress(self.t, max_time)
+            wall = time.perf_counter() - wall
+            result = self._result(failure, wall)
+            if log is not None:
+                write_batch()
+                log.finish(result)
+        except BaseException:
+            if log is not None:
+                log.discard()
+            raise
         finally:
             self.close()
-        wall = time.perf_counter() - wall
-        return self._result(failure, wall)
+        return result
 
     def _result(self, failure: MissionFailed | None, wall: float) -> SimResult:
         if self.state not in self.states:
@@ -351,8 +409,9 @@ def simulate(
     m: Any,
     options: SimOptions | None = None,
     progress: Progress | None = None,
+    log: str | Path | None = None,
 ) -> SimResult:
     """Flies ``plan`` on map ``m`` with ``options``; see `dualcarry.simulate` for the public entry point."""
     options = options or SimOptions()
     sim = Simulation(plan, m, options)
-    return sim.run(progress)
+    return sim.run(progress, log)

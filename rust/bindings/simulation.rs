@@ -188,12 +188,14 @@ impl PyPlant {
         (v[0], v[1], v[2])
     }
 
-    /// Every step so far, (N, 18): position, velocity, acceleration, then the command's position, velocity and
-    /// acceleration (the tracker's model state).
-    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.history.iter().flat_map(|r| r.iter().copied()).collect();
-        let a = Array2::from_shape_vec((self.history.len(), HISTORY_COLUMNS), flat)
-            .map_err(|e| CoreError::Shape(e.to_string()))?;
+    /// Every step from ``start`` on (all by default), (N, 18): position, velocity, acceleration, then the
+    /// command's position, velocity and acceleration (the tracker's model state). A log written while the
+    /// simulation runs takes the steps since its last batch.
+    #[pyo3(signature = (start=0))]
+    fn history<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = &self.history[start.min(self.history.len())..];
+        let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+        let a = Array2::from_shape_vec((rows.len(), HISTORY_COLUMNS), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
         Ok(a.into_pyarray(py))
     }
 }
