@@ -191,74 +191,88 @@ class Driver:
         return True
 
 
-def run(options: GripperNodeOptions) -> None:
-    """Run the node until SIGINT/SIGTERM (then KeyboardInterrupt or Terminated: exit 130 / 143). The board
-    must answer at the start (InputError/DeviceError otherwise); later losses are reconnected."""
-    from rcl_interfaces.msg import IntegerRange, ParameterDescriptor, SetParametersResult
-    from rclpy.parameter import Parameter
-    from std_msgs.msg import String
-    from std_srvs.srv import SetBool
+class GripperNode:
+    """The node's ROS side on ``node``: the status publisher, the threshold parameters and the power service, and
+    the callbacks rclpy calls for them (`on_parameters`, `set_power`), which hand the work to ``driver``."""
 
-    with runtime.session() as sess:
-        node = sess.node("gripper", namespace=runtime.namespace(options.uav))
-        log = node.get_logger()
-        status_pub = node.create_publisher(String, "gripper/status", 10)
+    def __init__(self, node: Any, options: GripperNodeOptions, driver_factory: Callable[..., Driver] = Driver):
+        from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+        from rclpy.parameter import Parameter
+        from std_msgs.msg import String
+        from std_srvs.srv import SetBool
+
+        self.node = node
+        self.options = options
+        self.log = node.get_logger()
+        self.status_pub = node.create_publisher(String, "gripper/status", 10)
         u16 = ParameterDescriptor(integer_range=[IntegerRange(from_value=0, to_value=0xFFFF, step=1)])
         for name in THRESHOLD_NAMES:
             node.declare_parameter(f"thresholds.{name}", Parameter.Type.INTEGER, u16)
+        self.driver = driver_factory(options, self.publish, self.on_connect, self.log)
+        node.add_on_set_parameters_callback(self.on_parameters)
+        node.create_service(SetBool, "gripper/set_power", self.set_power)
 
-        def publish(sample: dev.Sample) -> None:
-            stamp = node.get_clock().now().nanoseconds / 1e9
-            status_pub.publish(String(data=status_json(sample, stamp)))
+    def publish(self, sample: dev.Sample) -> None:
+        from std_msgs.msg import String
 
-        def on_connect(thresholds: Thresholds | None) -> None:
-            if thresholds is not None:
-                node.set_parameters(
-                    [
-                        Parameter(f"thresholds.{n}", Parameter.Type.INTEGER, getattr(thresholds, n))
-                        for n in THRESHOLD_NAMES
-                    ]
-                )
+        stamp = self.node.get_clock().now().nanoseconds / 1e9
+        self.status_pub.publish(String(data=status_json(sample, stamp)))
 
-        driver = Driver(options, publish, on_connect, log)
+    def on_connect(self, thresholds: Thresholds | None) -> None:
+        from rclpy.parameter import Parameter
 
-        def on_parameters(params: list[Parameter[Any]]) -> SetParametersResult:
-            changes = {p.name.removeprefix("thresholds."): p.value for p in params if p.name.startswith("thresholds.")}
-            if not changes or driver.syncing:
-                return SetParametersResult(successful=True)  # the board's own values being mirrored
-            current = {n: node.get_parameter(f"thresholds.{n}").value for n in THRESHOLD_NAMES}
+        if thresholds is not None:
+            self.node.set_parameters(
+                [Parameter(f"thresholds.{n}", Parameter.Type.INTEGER, getattr(thresholds, n)) for n in THRESHOLD_NAMES]
+            )
+
+    def on_parameters(self, params: list[Any]) -> Any:
+        """A change of the threshold parameters: validated, written to the board and confirmed, or refused."""
+        from rcl_interfaces.msg import SetParametersResult
+
+        changes = {p.name.removeprefix("thresholds."): p.value for p in params if p.name.startswith("thresholds.")}
+        if not changes or self.driver.syncing:
+            return SetParametersResult(successful=True)  # the board's own values being mirrored
+        current = {n: self.node.get_parameter(f"thresholds.{n}").value for n in THRESHOLD_NAMES}
+        try:
             wanted = Thresholds(**{**current, **changes})
-            try:
-                dev.validate_thresholds(wanted)
-                confirmed = driver.call(lambda g: g.set_thresholds(wanted))
-            except (DualcarryError, TimeoutError) as err:
-                log.warning(f"thresholds {wanted.as_dict()} refused: {err}")
-                return SetParametersResult(successful=False, reason=str(err) or "no answer in time")
-            if options.dialect == "mrs":
-                hostconfig.store(thresholds=confirmed)
-            log.info(f"thresholds set on the gripper: {confirmed.as_dict()}")
-            return SetParametersResult(successful=True)
+            dev.validate_thresholds(wanted)
+            confirmed = self.driver.call(lambda g: g.set_thresholds(wanted))
+        except (DualcarryError, TimeoutError) as err:
+            shown = {**current, **changes}
+            self.log.warning(f"thresholds {shown} refused: {err}")
+            return SetParametersResult(successful=False, reason=str(err) or "no answer in time")
+        if self.options.dialect == "mrs":
+            hostconfig.store(thresholds=confirmed)
+        self.log.info(f"thresholds set on the gripper: {confirmed.as_dict()}")
+        return SetParametersResult(successful=True)
 
-        node.add_on_set_parameters_callback(on_parameters)
-
-        def set_power(request: Any, response: Any) -> Any:
-            want = bool(request.data)
-            try:
-                status = driver.call(lambda g: g.set_power(want))
-            except (DualcarryError, TimeoutError) as err:
-                response.success, response.message = False, str(err) or "no answer in time"
-                log.warning(f"switching {'on' if want else 'off'} failed: {response.message}")
-                return response
-            if options.dialect == "mrs" and want and driver.gripper is not None and driver.gripper.baseline:
-                hostconfig.store(options.port, baseline=driver.gripper.baseline)
-            response.success, response.message = True, json.dumps(status.as_dict())
+    def set_power(self, request: Any, response: Any) -> Any:
+        """The SetBool service: true on, false off, answered once the board confirms (or with the reason)."""
+        want = bool(request.data)
+        try:
+            status = self.driver.call(lambda g: g.set_power(want))
+        except (DualcarryError, TimeoutError) as err:
+            response.success, response.message = False, str(err) or "no answer in time"
+            self.log.warning(f"switching {'on' if want else 'off'} failed: {response.message}")
             return response
+        gripper = self.driver.gripper
+        if self.options.dialect == "mrs" and want and gripper is not None and gripper.baseline:
+            hostconfig.store(self.options.port, baseline=gripper.baseline)
+        response.success, response.message = True, json.dumps(status.as_dict())
+        return response
 
-        node.create_service(SetBool, "gripper/set_power", set_power)
-        driver.connect()
-        log.info(f"gripper on {options.port} connected; status on {runtime.namespace(options.uav)}/gripper/status")
-        driver.start()
+
+def run(options: GripperNodeOptions) -> None:
+    """Run the node until SIGINT/SIGTERM (then KeyboardInterrupt or Terminated: exit 130 / 143). The board
+    must answer at the start (InputError/DeviceError otherwise); later losses are reconnected."""
+    with runtime.session() as sess:
+        node = sess.node("gripper", namespace=runtime.namespace(options.uav))
+        ros = GripperNode(node, options)
+        ros.driver.connect()
+        ros.log.info(f"gripper on {options.port} connected; status on {runtime.namespace(options.uav)}/gripper/status")
+        ros.driver.start()
         try:
             sess.spin()
         finally:
-            driver.join()
+            ros.driver.join()

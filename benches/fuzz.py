@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""Coverage-guided fuzzing of dualcarry's inputs with atheris (libFuzzer): the targets of `fuzz/targets.py`.
+
+    python3 benches/fuzz.py TARGET [TARGET...] | all [--runs N] [--seed S] [--keep-corpus DIR] [--max-time S]
+    python3 benches/fuzz.py --list
+
+Each target runs in a process of its own, seeded with its committed corpus (`fuzz/corpus/TARGET/`, read only:
+new inputs go to a temporary folder, or to --keep-corpus), with libFuzzer's mutation seed --seed (default 1, so a
+run is repeatable) and a memory limit of 1 GiB above what the target holds after its setup (RLIMIT_AS, and
+-rss_limit_mb). An input that takes over 1 s of CPU time is a hang (measured by the harness, so a loaded machine
+does not make one); libFuzzer's own -timeout (wall clock, 20 s) stops one that never returns. A crash, hang or
+memory blow-up leaves the input in `fuzz/artifacts/TARGET/` and fails the run (exit 1); put it in
+`fuzz/regressions/TARGET/` with a test in `tests/test_fuzz_regressions.py` once it is fixed. One line per target:
+inputs run, wall seconds, inputs per second, and the CPU time (what a loaded machine does not change much).
+
+Needs the `fuzz` extra (atheris 3.0.0; CPython 3.11).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "fuzz"))
+
+import targets as fuzz_targets  # noqa: E402
+
+ARTIFACTS = ROOT / "fuzz" / "artifacts"
+MEMORY_MARGIN_MB = 1024  # what one input may take above the target's own footprint
+HANG_CPU_S = 1.0  # CPU seconds an input may take
+WALL_TIMEOUT_S = 20  # libFuzzer's -timeout: an input that never returns
+
+
+def _vm_kib(field: str) -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    return 0
+
+
+def child(name: str, libfuzzer_args: list[str]) -> None:
+    """Runs inside the target's own process: instrument, set up, limit memory, fuzz (never returns)."""
+    import atheris
+
+    target = fuzz_targets.TARGETS[name]
+    with atheris.instrument_imports(include=list(fuzz_targets.INSTRUMENTED)):
+        one = target.setup()
+        # The seeds once, so that what the entry points import on first use is imported (and instrumented) here,
+        # not timed in the first inputs; a seed that fails is found again by libFuzzer, which runs them first.
+        for seed in sorted((fuzz_targets.CORPUS / name).glob("*")):
+            try:
+                one(seed.read_bytes())
+            except Exception:  # noqa: BLE001 - reported when libFuzzer runs the seed
+                pass
+
+    def timed(data: bytes) -> None:
+        start = time.process_time()
+        one(data)
+        used = time.process_time() - start
+        if used > HANG_CPU_S:
+            raise fuzz_targets.PropertyViolation(
+                f"the input took {used:.2f} s of CPU time (over {HANG_CPU_S} s: a hang)"
+            )
+
+    # A GiB above the footprint after setup (interpreter, numpy, the core, rclpy...): an input allocating more
+    # gets MemoryError (RLIMIT_AS) or is stopped by libFuzzer (RSS).
+    rss_mb = _vm_kib("VmRSS") // 1024 + MEMORY_MARGIN_MB
+    address_space = (_vm_kib("VmSize") + MEMORY_MARGIN_MB * 1024) * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
+    args = [sys.argv[0], *libfuzzer_args, f"-rss_limit_mb={rss_mb}", f"-malloc_limit_mb={MEMORY_MARGIN_MB}"]
+    atheris.Setup(args, timed)
+    atheris.Fuzz()
+
+
+def run_target(name: str, runs: int, seed: int, keep: Path | None, max_time: int | None) -> tuple[bool, str]:
+    target = fuzz_targets.TARGETS[name]
+    corpus = fuzz_targets.CORPUS / name
+    artifacts = ARTIFACTS / name
+    artifacts.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"fuzz-{name}-") as scratch:
+        work = keep / name if keep is not None else Path(scratch)
+        work.mkdir(parents=True, exist_ok=True)
+        args = [
+            f"-runs={runs}",
+            f"-seed={seed}",
+            f"-timeout={WALL_TIMEOUT_S}",
+            f"-max_len={target.max_len}",
+            f"-artifact_prefix={artifacts}/",
+            "-print_final_stats=1",
+            str(work),
+        ]
+        if max_time is not None:
+            args.insert(0, f"-max_total_time={max_time}")
+        if corpus.is_dir():
+            args.append(str(corpus))
+        started = time.monotonic()
+        cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        proc = subprocess.run(
+            [sys.executable, __file__, "--child", name, *args],
+            cwd=scratch,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            errors="replace",
+        )
+        elapsed = time.monotonic() - started
+        cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
+    log = proc.stdout
+    done = re.search(r"stat::number_of_executed_units:\s*(\d+)", log)
+    executed = int(done.group(1)) if done else 0
+    line = (
+        f"{name:16s} {executed:>9d} inputs {elapsed:8.1f} s {executed / max(elapsed, 1e-9):8.0f}/s"
+        f"  CPU {cpu:7.1f} s ({1000 * cpu / max(executed, 1):.2f} ms an input, setup included)"
+    )
+    if proc.returncode != 0:
+        found = re.findall(r"Test unit written to (\S+)", log)
+        lines = [ln for ln in log.strip().splitlines() if not ln.startswith(("INFO: Instrumenting", "#"))]
+        tail = "\n".join(lines[-60:])
+        return False, f"{line}  FAILED (exit {proc.returncode}; input: {', '.join(found) or 'none'})\n{tail}"
+    return True, line
+
+
+def main() -> None:
+    if len(sys.argv) > 2 and sys.argv[1] == "--child":
+        child(sys.argv[2], sys.argv[3:])
+        return
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("targets", nargs="*", help="target names, or all")
+    ap.add_argument("--runs", type=int, default=10_000, help="inputs per target (the corpus's included)")
+    ap.add_argument("--seed", type=int, default=1, help="libFuzzer's mutation seed")
+    ap.add_argument("--keep-corpus", type=Path, default=None, help="keep the inputs found in DIR/TARGET/")
+    ap.add_argument("--max-time", type=int, default=None, help="stop each target after S seconds")
+    ap.add_argument("--list", action="store_true", help="list the targets")
+    args = ap.parse_args()
+    if args.list or not args.targets:
+        for t in fuzz_targets.TARGETS.values():
+            print(f"{t.name:16s} {t.doc}")
+        return
+    names = list(fuzz_targets.TARGETS) if args.targets == ["all"] else args.targets
+    unknown = [n for n in names if n not in fuzz_targets.TARGETS]
+    if unknown:
+        sys.exit(f"unknown target(s) {', '.join(unknown)}; --list shows them")
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; seed {args.seed}; {args.runs} runs each")
+    ok = True
+    started = time.monotonic()
+    for name in names:
+        passed, line = run_target(name, args.runs, args.seed, args.keep_corpus, args.max_time)
+        ok &= passed
+        print(line, flush=True)
+    print(f"total {time.monotonic() - started:.1f} s")
+    sys.exit(0 if ok else 1)
+
+
+if __name__ == "__main__":
+    main()

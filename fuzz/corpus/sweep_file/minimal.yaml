@@ -1,0 +1,3 @@
+maps: [narrow-passage-1]
+planners: [{algorithm: rrt}]
+seeds: [1, 2]

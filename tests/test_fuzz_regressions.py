@@ -1,0 +1,91 @@
+"""Inputs the fuzzers found breaking the property (issue #23, item 2), each committed in fuzz/regressions/TARGET/ and
+run through its target again (fuzz/targets.py): a result, or a one-line error of dualcarry's own (`InputError`,
+`JobFailed`), never another exception, a panic or an error message of several lines. The seed corpora
+(fuzz/corpus/TARGET/) pass the same check. The fuzzing itself: `benches/fuzz.py` (10^4 inputs a target in
+scripts/test)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import pytest
+from conftest import ROOT, assert_one_line_error, run_cli
+
+sys.path.insert(0, str(ROOT / "fuzz"))
+import targets  # noqa: E402
+
+ROS_TARGETS = {"ros_sync", "ros_gripper"}
+
+
+def _cases(folder):
+    return [
+        pytest.param(name, path, id=f"{name}/{path.name}")
+        for name in sorted(targets.TARGETS)
+        for path in sorted((folder / name).glob("*"))
+    ]
+
+
+@pytest.fixture(scope="module")
+def target_input():
+    """The one-input function of a target, set up once per module."""
+    made = {}
+
+    def get(name):
+        if name in ROS_TARGETS and importlib.util.find_spec("rclpy") is None:
+            pytest.skip("the ROS 2 extra is not installed (pip install 'dualcarry[ros]')")
+        if name not in made:
+            made[name] = targets.TARGETS[name].setup()
+        return made[name]
+
+    return get
+
+
+@pytest.mark.parametrize("name, path", _cases(targets.REGRESSIONS))
+def test_found_input_keeps_the_property(name, path, target_input):
+    target_input(name)(path.read_bytes())
+
+
+@pytest.mark.parametrize("name, path", _cases(targets.CORPUS))
+def test_seed_input_keeps_the_property(name, path, target_input):
+    target_input(name)(path.read_bytes())
+
+
+def test_every_target_has_seeds():
+    assert {p.name for p in targets.CORPUS.iterdir()} == set(targets.TARGETS)
+
+
+def test_the_property_refuses_other_errors_and_messages_of_several_lines():
+    from dualcarry.errors import InputError
+
+    with targets.allowed():
+        raise InputError("one line")
+    with pytest.raises(targets.PropertyViolation), targets.allowed():
+        raise InputError("two\nlines")
+    with pytest.raises(KeyError), targets.allowed():
+        raise KeyError("not ours")
+
+
+# The crashes found, as a user meets them (each also in fuzz/regressions/).
+
+
+def test_yaml_with_a_control_character_is_one_line(tmp_path):
+    """PyYAML's reader error has a second line ("in <unicode string>, position 9"): the sweep and parameter files
+    printed both."""
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_bytes((targets.REGRESSIONS / "sweep_file" / "control-character").read_bytes())
+    assert_one_line_error(run_cli("sweep", sweep, "-o", tmp_path / "r.parquet"), 2, "unacceptable character #x0003")
+    params = tmp_path / "p.yaml"
+    params.write_bytes(b"step: \x1a0.2\n")
+    line = assert_one_line_error(run_cli("plan", "narrow-passage-1", "--params", params), 2, "p.yaml")
+    assert "#x001a" in line
+
+
+def test_movingai_bytes_that_are_not_text_are_one_line(tmp_path):
+    from dualcarry import grid
+    from dualcarry.errors import InputError
+
+    (tmp_path / "m.map").write_bytes((targets.REGRESSIONS / "movingai" / "not-utf8").read_bytes())
+    (tmp_path / "m.map.scen").write_text("version 1\n")
+    with pytest.raises(InputError, match=r"m\.map: not a Moving AI map: byte 7 is not UTF-8 text"):
+        grid.read_movingai(tmp_path / "m.map")
