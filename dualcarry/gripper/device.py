@@ -19,6 +19,7 @@ import serial
 
 from ..errors import InputError, JobFailed
 from . import protocol as p
+from .line import LineQuality
 from .rtt import ReplyTimer
 
 T = TypeVar("T")
@@ -164,6 +165,8 @@ class Gripper:
         # The reply timeout of each request kind, from the measured round trips (rtt.py); `timeout` is its
         # initial and largest value.
         self.timer = ReplyTimer(self.timeout, adaptive=self.adaptive_timeout)
+        # How damaged the gripper's bytes arrive (line.py): a silence on a noisy line is a loss, not a slow reply.
+        self.line = LineQuality()
         # Frames sent whose reply never came, and when: a reply to a frame sent again may answer the earlier
         # copy, so it gives no round-trip sample (Karn's rule).
         self._unanswered: dict[bytes, float] = {}
@@ -215,9 +218,11 @@ class Gripper:
             self._heard_damage = self._decoder.discarded > discarded0
             if now >= deadline:
                 return
+            # Never past the deadline (to the ms: setting the timeout reconfigures the port, so only when it changes).
+            wait_now = max(0.001, round(min(gap, deadline - now), 3))
             try:
-                if ser.timeout != gap:
-                    ser.timeout = gap  # reconfigures the port: only when it changes
+                if ser.timeout != wait_now:
+                    ser.timeout = wait_now
                 # every pyserial port class has in_waiting; the stubs declare it on Serial only
                 chunk = ser.read(max(1, ser.in_waiting))  # type: ignore[attr-defined]
             except (OSError, serial.SerialException, termios.error) as err:
@@ -229,8 +234,10 @@ class Gripper:
                 self.heard_since_last_attempt = True
                 self.last_heard = last_byte = now
                 frames = self._decoder.feed(chunk)
+                self._note_line()
             elif self._decoder.pending and now - last_byte >= gap:
                 frames = self._decoder.flush()
+                self._note_line()
             else:
                 frames = []
                 if (
@@ -246,6 +253,10 @@ class Gripper:
                     continue
                 self._note(msg)
                 yield msg
+
+    def _note_line(self) -> None:
+        d = self._decoder
+        self.line.note(d.accepted, d.discarded, d.frames)
 
     def _note(self, msg: object) -> None:
         if isinstance(msg, p.AttachedState):
@@ -271,7 +282,8 @@ class Gripper:
         Each attempt waits the reply timeout of the frame's kind (its code; see rtt.py). A confirmation of a
         frame sent once is a round-trip sample; one of a frame sent again (by this call or an earlier one that
         got no answer) is not (Karn's rule). An attempt that waited its whole timeout in silence backs the
-        timeout off; one that heard damaged bytes (the answer may have come, damaged) or a wrong answer does not."""
+        timeout off; one that heard damaged bytes (the answer may have come, damaged) or a wrong answer does not,
+        nor does one on a line so damaged that the silence is most likely a lost frame (line.py)."""
         if self._ser is None:
             raise DeviceError("port is closed")
         kind = (self.dialect, frame[2])
@@ -279,12 +291,14 @@ class Gripper:
         horizon = 2 * self.timer.maximum  # a reply later than this after its frame no longer counts as one
         self._unanswered = {f: t for f, t in self._unanswered.items() if now - t < horizon}
         resent = frame in self._unanswered
+        exposure = len(frame) + p.reply_length(frame, self.dialect)  # bytes on the wire, both ways
         sent = now
         wrong: Wrong | None = None
         for _attempt in range(self.retries + 1):
             self.attempts += 1
             self.heard_since_last_attempt = False
-            wait = self.timer.timeout(kind)
+            lossy = self.line.silence_is_loss(exposure)
+            wait = self.timer.timeout(kind, lossy)
             sent = time.monotonic()
             self._write(frame)
             answered = False
@@ -304,7 +318,7 @@ class Gripper:
             self.failed_attempts += 1
             self._unanswered[frame] = sent
             resent = True
-            if not answered and not self._heard_damage:
+            if not answered and not self._heard_damage and not lossy:
                 self.timer.timed_out(kind)
         if wrong is not None:
             raise WrongAnswer(f"the gripper on {self.port} answers {what} wrongly: {wrong.detail}")

@@ -104,13 +104,16 @@ def encode_frame(frame: Frame, dialect: str = "thesis") -> bytes:
 class Decoder:
     """Incremental decoder: ``feed(chunk)`` returns the complete valid frames found so far, in order.
 
-    ``discarded`` counts the bytes dropped as garbage, ``rejected`` the candidates that failed their checksum.
+    ``discarded`` counts the bytes dropped as garbage, ``rejected`` the candidates that failed their checksum,
+    ``frames`` the frames returned and ``accepted`` their bytes (what the line's damage is measured against).
     """
 
     dialect: str = "thesis"
     role: str = "host"
     discarded: int = 0
     rejected: int = 0
+    frames: int = 0
+    accepted: int = 0
     _buf: bytearray = field(default_factory=bytearray, repr=False)
 
     def __post_init__(self) -> None:
@@ -161,6 +164,8 @@ class Decoder:
                 i += 1
                 continue
             out.append(Frame(buf[i], buf[i + 2], bytes(buf[i + 3 : end])))
+            self.frames += 1
+            self.accepted += end + 1 - i
             i = end + 1
         del buf[:i]
         return out
@@ -284,6 +289,21 @@ def parse(frame: Frame, dialect: str = "thesis") -> Any:
 
 
 # ------------------------------------------------------------------------------------------ request builders
+
+
+def reply_length(request: bytes, dialect: str = "thesis") -> int:
+    """The bytes of the frame a gripper answers ``request`` (an encoded frame to it) with (SPEC §4): what the
+    request puts on the line besides its own bytes. mrs requests are answered by the status stream (8 bytes)."""
+    if dialect == "mrs":
+        return 8
+    code = request[2]
+    if code in (CMD_POWER, CMD_JOINT):
+        return 5  # attached state
+    if code == CMD_EEPROM_WRITE:
+        return len(request)  # the bytes written, read back: the same length
+    if code == CMD_EEPROM_READ:
+        return 6 + request[5]  # addr, count
+    return 10  # thresholds
 
 
 def power_request(on: bool) -> bytes:

@@ -61,9 +61,17 @@ class ReplyTimer:
             est = self._kinds[kind] = _Estimate(base=self.maximum, rto=self.maximum)
         return est
 
-    def timeout(self, kind: object) -> float:
-        """Seconds to wait for the reply to a request of ``kind``."""
-        return self._get(kind).rto if self.adaptive else self.maximum
+    def timeout(self, kind: object, lossy: bool = False) -> float:
+        """Seconds to wait for the reply to a request of ``kind``. ``lossy``: the line loses most frames of this
+        size (line.py), so waiting is only worth the round trips that come in normal time: SRTT + max(G, RTTVAR)
+        instead of RFC 6298's SRTT + max(G, 4·RTTVAR), without backoff. A reply later than that is not lost: it
+        still confirms its request while a copy sent again waits (every request is idempotent)."""
+        if not self.adaptive:
+            return self.maximum
+        est = self._get(kind)
+        if lossy and est.srtt is not None:
+            return self._clamp(est.srtt + max(self.granularity, est.rttvar))
+        return est.rto
 
     def srtt(self, kind: object) -> float | None:
         return self._get(kind).srtt
