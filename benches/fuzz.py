@@ -6,10 +6,14 @@
 
 Each target runs in a process of its own, seeded with its committed corpus (`fuzz/corpus/TARGET/`, read only:
 new inputs go to a temporary folder, or to --keep-corpus), with libFuzzer's mutation seed --seed (default 1, so a
-run is repeatable) and a memory limit of 1 GiB above what the target holds after its setup (RLIMIT_AS, and
--rss_limit_mb). An input that takes over 1 s of CPU time is a hang (measured by the harness, so a loaded machine
-does not make one); libFuzzer's own -timeout (wall clock, 20 s) stops one that never returns. A crash, hang or
-memory blow-up leaves the input in `fuzz/artifacts/TARGET/` and fails the run (exit 1); put it in
+run is repeatable). The property is checked on every input (fuzz/targets.py, docs/fuzzing.md); besides, an input
+that takes over 1 s of CPU time is a hang (measured by the harness, so a loaded machine does not make one;
+libFuzzer's own -timeout, 20 s of wall clock, stops one that never returns), and one that takes over 1 GiB of
+resident memory above the target's footprint after its setup is stopped by libFuzzer (-rss_limit_mb). The address
+space is capped 6 GiB above the footprint (RLIMIT_AS), so that a large allocation touched at once fails at once
+rather than starving the machine until libFuzzer's once-a-second check sees it; memory reserved and never used
+(a library reserving what a damaged 32-bit length field claims) is not memory used. A crash, hang or memory
+blow-up leaves the input in `fuzz/artifacts/TARGET/` and fails the run (exit 1); put it in
 `fuzz/regressions/TARGET/` with a test in `tests/test_fuzz_regressions.py` once it is fixed. One line per target:
 inputs run, wall seconds, inputs per second, and the CPU time (what a loaded machine does not change much).
 
@@ -34,7 +38,8 @@ sys.path.insert(0, str(ROOT / "fuzz"))
 import targets as fuzz_targets  # noqa: E402
 
 ARTIFACTS = ROOT / "fuzz" / "artifacts"
-MEMORY_MARGIN_MB = 1024  # what one input may take above the target's own footprint
+MEMORY_MARGIN_MB = 1024  # resident memory one input may take above the target's own footprint
+ADDRESS_MARGIN_MB = 6 * 1024  # address space above the footprint (a safety net for the machine)
 HANG_CPU_S = 1.0  # CPU seconds an input may take
 WALL_TIMEOUT_S = 20  # libFuzzer's -timeout: an input that never returns
 
@@ -70,12 +75,12 @@ def child(name: str, libfuzzer_args: list[str]) -> None:
                 f"the input took {used:.2f} s of CPU time (over {HANG_CPU_S} s: a hang)"
             )
 
-    # A GiB above the footprint after setup (interpreter, numpy, the core, rclpy...): an input allocating more
-    # gets MemoryError (RLIMIT_AS) or is stopped by libFuzzer (RSS).
+    # Above the footprint after setup (interpreter, numpy, the core, rclpy...): a GiB of resident memory (libFuzzer
+    # stops the input), 6 GiB of address space (MemoryError).
     rss_mb = _vm_kib("VmRSS") // 1024 + MEMORY_MARGIN_MB
-    address_space = (_vm_kib("VmSize") + MEMORY_MARGIN_MB * 1024) * 1024
+    address_space = (_vm_kib("VmSize") + ADDRESS_MARGIN_MB * 1024) * 1024
     resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
-    args = [sys.argv[0], *libfuzzer_args, f"-rss_limit_mb={rss_mb}", f"-malloc_limit_mb={MEMORY_MARGIN_MB}"]
+    args = [sys.argv[0], *libfuzzer_args, f"-rss_limit_mb={rss_mb}"]
     atheris.Setup(args, timed)
     atheris.Fuzz()
 

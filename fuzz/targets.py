@@ -255,20 +255,26 @@ def _plan_json() -> Callable[[bytes], None]:
 
 @target(
     "mcap",
-    "an MCAP flight log: `analyze` (its report, damage included) and the gripper log reader of `tune`",
+    "an MCAP flight log: `analyze` (its report, damage included), `recover` (a complete copy, read back) and the "
+    "gripper log reader of `tune`",
     max_len=65536,
 )
 def _mcap() -> Callable[[bytes], None]:
     from dualcarry.analysis import analyze
+    from dualcarry.analysis.recover import recover_log
     from dualcarry.gripper.record import read_status
 
     work = _workdir("mcap")
     path = work / "log.mcap"
+    out = work / "recovered.mcap"
 
     def one(data: bytes) -> None:
         path.write_bytes(data)
         with allowed():
             analyze(path).to_dict()
+        with allowed():
+            recover_log(path, out)
+        out.unlink(missing_ok=True)
         with allowed():
             read_status(path, warnings=[])
 

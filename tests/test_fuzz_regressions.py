@@ -6,11 +6,11 @@ scripts/test)."""
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 
 import pytest
 from conftest import ROOT, assert_one_line_error, run_cli
+from ros_helpers import require_rclpy
 
 sys.path.insert(0, str(ROOT / "fuzz"))
 import targets  # noqa: E402
@@ -32,8 +32,8 @@ def target_input():
     made = {}
 
     def get(name):
-        if name in ROS_TARGETS and importlib.util.find_spec("rclpy") is None:
-            pytest.skip("the ROS 2 extra is not installed (pip install 'dualcarry[ros]')")
+        if name in ROS_TARGETS:
+            require_rclpy()  # skips when the ROS 2 extra is missing
         if name not in made:
             made[name] = targets.TARGETS[name].setup()
         return made[name]

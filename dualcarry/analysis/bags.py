@@ -419,7 +419,7 @@ def _open_sqlite(p: _BagPass, path: Path, opened: Any = None) -> tuple[Any, list
     reader = Sqlite3Reader(path)
     try:
         reader.open()
-    except (ReaderError, apsw.Error) as err:
+    except (ReaderError, apsw.Error, UnicodeDecodeError) as err:  # a text column that is not UTF-8 too
         why = " ".join(str(err).split())
         p.damage.warnings.append(f"{path.name}: rosbags cannot open it ({why}); reading what SQLite still returns")
         p.damage.truncated = True
@@ -429,20 +429,34 @@ def _open_sqlite(p: _BagPass, path: Path, opened: Any = None) -> tuple[Any, list
     try:
         db = apsw.Connection(f"file:{path}?immutable=1", flags=apsw.SQLITE_OPEN_READONLY | apsw.SQLITE_OPEN_URI)
         db.execute("PRAGMA writable_schema=ON")  # read the pages a truncated file still has
-        rows = list(db.execute("SELECT id, name, type, serialization_format FROM topics"))
+        # Text read as bytes and decoded here: a damaged page's text need not be UTF-8 (apsw would raise).
+        rows = [
+            (i, *map(_text, rest))
+            for i, *rest in db.execute(
+                "SELECT id, CAST(name AS BLOB), CAST(type AS BLOB), CAST(serialization_format AS BLOB) FROM topics"
+            )
+        ]
     except apsw.Error as err:
         raise InputError(f"{path}: not a readable rosbag2 SQLite file ({' '.join(str(err).split())})") from None
     p.closers.append(db.close)
     msgdefs: dict[str, str] = {}
     try:
         for name, encoding, text in db.execute(
-            "SELECT topic_type, encoding, encoded_message_definition FROM message_definitions"
+            "SELECT CAST(topic_type AS BLOB), CAST(encoding AS BLOB), CAST(encoded_message_definition AS BLOB) "
+            "FROM message_definitions"
         ):
-            if encoding == "ros2msg" and text:
-                msgdefs[name] = text
+            if _text(encoding) == "ros2msg" and text:
+                msgdefs[_text(name)] = _text(text)
     except apsw.Error:  # older bags have no definitions table, or it is damaged: known types still decode
         pass
     return db, [(i, t, ty, f, msgdefs.get(ty)) for i, t, ty, f in rows], None
+
+
+def _text(value: Any) -> str:
+    """A text column read as bytes (or NULL): decoded, with what is not UTF-8 replaced."""
+    if value is None:
+        return ""
+    return bytes(value).decode("utf-8", "replace") if isinstance(value, (bytes, memoryview)) else str(value)
 
 
 def _definition(type_name: str, msgdef: str | None) -> str | None:

@@ -108,12 +108,13 @@ class Record:
 
 # What the mcap library's linear reader raises on a damaged file: its own errors (EndOfFile, bad records...),
 # struct.error on a record cut short, zstandard.ZstdError (a ZstdError is not an McapError) and lz4's RuntimeError
-# on a corrupt chunk, ValueError (UnicodeDecodeError included) on garbled strings.
+# on a corrupt chunk, ValueError (UnicodeDecodeError included) on garbled strings, OverflowError on a record
+# length inside a chunk beyond what an index can hold (found by fuzzing: fuzz/regressions/mcap/).
 def _damage_errors() -> tuple[type[BaseException], ...]:
     import zstandard
     from mcap.exceptions import McapError
 
-    return (McapError, struct.error, zstandard.ZstdError, RuntimeError, ValueError, EOFError)
+    return (McapError, struct.error, zstandard.ZstdError, RuntimeError, ValueError, EOFError, OverflowError)
 
 
 # What decoding one gripper message can raise: a schema the ros2msg parser cannot read (McapROS2DecodeError is an
