@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Coverage-guided fuzzing of dualcarry's inputs with atheris (libFuzzer): the targets of `fuzz/targets.py`.
 
-    python3 benches/fuzz.py TARGET [TARGET...] | all [--runs N] [--seed S] [--keep-corpus DIR] [--max-time S]
+    python3 benches/fuzz.py TARGET [TARGET...] | all [--runs N] [--seed S] [--jobs N] [--keep-corpus DIR]
+                                                       [--max-time S] [--no-instrument]
     python3 benches/fuzz.py --list
 
 Each target runs in a process of its own, seeded with its committed corpus (`fuzz/corpus/TARGET/`, read only:
@@ -23,6 +24,7 @@ Needs the `fuzz` extra (atheris 3.0.0; CPython 3.11).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import resource
@@ -30,6 +32,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,7 +59,11 @@ def child(name: str, libfuzzer_args: list[str]) -> None:
     import atheris
 
     target = fuzz_targets.TARGETS[name]
-    with atheris.instrument_imports(include=list(fuzz_targets.INSTRUMENTED)):
+    instrument = os.environ.get("DUALCARRY_FUZZ_INSTRUMENT", "1") == "1"
+    hook = (
+        atheris.instrument_imports(include=list(fuzz_targets.INSTRUMENTED)) if instrument else contextlib.nullcontext()
+    )
+    with hook:
         one = target.setup()
         # The seeds once, so that what the entry points import on first use is imported (and instrumented) here,
         # not timed in the first inputs; a seed that fails is found again by libFuzzer, which runs them first.
@@ -85,7 +92,9 @@ def child(name: str, libfuzzer_args: list[str]) -> None:
     atheris.Fuzz()
 
 
-def run_target(name: str, runs: int, seed: int, keep: Path | None, max_time: int | None) -> tuple[bool, str]:
+def run_target(
+    name: str, runs: int, seed: int, keep: Path | None, max_time: int | None, instrument: bool = True
+) -> tuple[bool, str]:
     target = fuzz_targets.TARGETS[name]
     corpus = fuzz_targets.CORPUS / name
     artifacts = ARTIFACTS / name
@@ -110,6 +119,7 @@ def run_target(name: str, runs: int, seed: int, keep: Path | None, max_time: int
         cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run(
             [sys.executable, __file__, "--child", name, *args],
+            env={**os.environ, "DUALCARRY_FUZZ_INSTRUMENT": "1" if instrument else "0"},
             cwd=scratch,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -144,6 +154,12 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1, help="libFuzzer's mutation seed")
     ap.add_argument("--keep-corpus", type=Path, default=None, help="keep the inputs found in DIR/TARGET/")
     ap.add_argument("--max-time", type=int, default=None, help="stop each target after S seconds")
+    ap.add_argument(
+        "--no-instrument",
+        action="store_true",
+        help="no coverage instrumentation (mutations guided by nothing: only to measure its cost)",
+    )
+    ap.add_argument("--jobs", type=int, default=1, help="targets fuzzed at the same time (one process each)")
     ap.add_argument("--list", action="store_true", help="list the targets")
     args = ap.parse_args()
     if args.list or not args.targets:
@@ -155,14 +171,21 @@ def main() -> None:
     if unknown:
         sys.exit(f"unknown target(s) {', '.join(unknown)}; --list shows them")
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; seed {args.seed}; {args.runs} runs each")
-    ok = True
     started = time.monotonic()
-    for name in names:
-        passed, line = run_target(name, args.runs, args.seed, args.keep_corpus, args.max_time)
-        ok &= passed
-        print(line, flush=True)
+
+    def one(name: str) -> tuple[bool, str]:
+        return run_target(
+            name, args.runs, args.seed, args.keep_corpus, args.max_time, instrument=not args.no_instrument
+        )
+
+    # Targets side by side (--jobs): each is a process of its own; their lines print as they finish.
+    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        results = []
+        for passed, line in pool.map(one, names):
+            print(line, flush=True)
+            results.append(passed)
     print(f"total {time.monotonic() - started:.1f} s")
-    sys.exit(0 if ok else 1)
+    sys.exit(0 if all(results) else 1)
 
 
 if __name__ == "__main__":

@@ -508,6 +508,7 @@ def _unpack_messages(data: bytes) -> Iterator[tuple[int, bytes]]:
     "ros_sync",
     "the sync node's inputs as its callbacks receive them: the peer's announcements (std_msgs/String JSON) and "
     "odometry (nav_msgs/Odometry), then the handshake's step",
+    max_len=1024,
 )
 def _ros_sync() -> Callable[[bytes], None]:
     from nav_msgs.msg import Odometry
@@ -533,9 +534,14 @@ def _ros_sync() -> Callable[[bytes], None]:
         p.x, p.y, p.z, v.x, v.y, v.z = values
         return msg
 
+    # One node for the run (making a node costs ~25 ms); each input gets a SyncNode of its own on it, whose
+    # publishers, subscriptions, services and timer are destroyed after the input.
+    node = rclpy.create_node("fuzz_sync", namespace="/uav1", context=context)
+    node.get_logger().set_level(LoggingSeverity.ERROR)  # each refusal is a warning: not worth a line per input
+
     def one(data: bytes) -> None:
-        node = rclpy.create_node("fuzz_sync", namespace="/uav1", context=context)
-        node.get_logger().set_level(LoggingSeverity.ERROR)  # each refusal is a warning: not worth a line per input
+        kinds = ("publishers", "subscriptions", "services", "timers")
+        before = {kind: set(getattr(node, kind)) for kind in kinds}
         try:
             sync = SyncNode(node, options, flight)
             for kind, payload in _unpack_messages(data):
@@ -548,7 +554,10 @@ def _ros_sync() -> Callable[[bytes], None]:
                         sync.start()
                 sync.tick()
         finally:
-            node.destroy_node()
+            for kind in kinds:
+                destroy = getattr(node, f"destroy_{kind[:-1]}")
+                for entity in set(getattr(node, kind)) - before[kind]:
+                    destroy(entity)
 
     return one
 

@@ -274,7 +274,7 @@ def _read_ros1(p: _BagPass) -> None:
     reader = Reader(p.path)
     try:
         reader.open()
-    except ReaderError as err:
+    except (ReaderError, struct.error) as err:  # struct.error: an index record cut short (rosbags reads it unguarded)
         why = " ".join(str(err.args[0] if err.args else err).split())
         if "magic" in why or "not supported" in why or "empty" in why:
             raise InputError(f"{p.path}: not a readable ROS 1 bag ({why})") from None

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import struct
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,7 +108,7 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
     try:
         reader = Reader(source)
         reader.open()
-    except (ReaderError, OSError) as err:
+    except (ReaderError, OSError, struct.error) as err:  # struct.error: an index record cut short
         raise _unreadable(source, err) from None
     try:
         for conn in reader.connections:  # the bag's own definitions for the types the stores lack
@@ -145,7 +146,7 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
                     result.messages += 1
                     if progress is not None and i % 4096 == 0:
                         progress(i, total)
-            except (ReaderError, OSError, ValueError, KeyError) as err:
+            except (ReaderError, OSError, ValueError, KeyError, struct.error) as err:
                 raise _unreadable(source, err) from None
             writer.finish()
     finally:

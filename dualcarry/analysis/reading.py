@@ -15,6 +15,7 @@ is described in `FlightLog.damage.warnings`.
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import json
 import os
@@ -537,18 +538,27 @@ def _json_role(data: bytes) -> str | None:
 
 
 def _reference_decoder(schema: Schema | None, message_encoding: str) -> Callable[[bytes], Any]:
-    """The mcap-ros2-support / mcap-ros1-support decoder of a channel (raises when the schema cannot be parsed)."""
+    """The mcap-ros2-support / mcap-ros1-support decoder of a channel (raises when the schema cannot be parsed).
+    Made once per schema text in a process: building one costs up to 0.3 s for ROS 1 (genpy generates classes),
+    which `analyze --table` over many logs of one recorder, or the fuzzer, would pay per log."""
+    if schema is None:
+        return _decoder_for(message_encoding, None, "", b"")
+    return _decoder_for(message_encoding, schema.encoding, schema.name, bytes(schema.data))
+
+
+@functools.lru_cache(maxsize=64)
+def _decoder_for(message_encoding: str, encoding: str | None, name: str, data: bytes) -> Callable[[bytes], Any]:
+    from mcap.records import Schema
     from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
     from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
+    schema = None if encoding is None else Schema(id=1, name=name, encoding=encoding, data=data)
     factory = Ros2Decoders() if message_encoding == "cdr" else Ros1Decoders()
     sink = io.StringIO()  # the msg parsers print their parse errors
     with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
         decoder = factory.decoder_for(message_encoding, schema)
     if decoder is None:
-        raise ValueError(
-            f"no decoder for encoding {message_encoding!r} with schema encoding {getattr(schema, 'encoding', None)!r}"
-        )
+        raise ValueError(f"no decoder for encoding {message_encoding!r} with schema encoding {encoding!r}")
     return decoder
 
 

@@ -14,9 +14,9 @@ Interface (namespace `/<uav>`, node `gripper`; docs/ros.md):
   confirm. Set all three at once with `set_parameters_atomically` when moving them past each other.
 
 One thread owns the serial link (`dualcarry.gripper.Gripper`, which is not thread-safe): it reads the status
-stream and runs the service and parameter requests between reads. When the port vanishes or the board
-stays silent for `silence` seconds, the link is closed and the port path is opened again every
-`reconnect_period` until a board answers; the node itself keeps running and resumes publishing.
+stream in reads of `REQUEST_LATENCY` (20 ms) and runs the service and parameter requests between them. When the
+port vanishes or the board stays silent for `silence` seconds, the link is closed and the port path is opened
+again every `reconnect_period` until a board answers; the node itself keeps running and resumes publishing.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from . import runtime
 
 T = TypeVar("T")
 THRESHOLD_NAMES = ("on", "off", "relative")
+REQUEST_LATENCY = 0.02  # s: the longest a service or parameter request waits for the link thread to take it
 
 
 @dataclass(frozen=True)
@@ -155,7 +156,8 @@ class Driver:
                 continue
             try:
                 self._serve_requests()
-                for sample in self.gripper.samples(duration=0.1):
+                # Short reads of the stream, so that a request waits at most this long for the link thread.
+                for sample in self.gripper.samples(duration=REQUEST_LATENCY):
                     last_sample = time.monotonic()
                     self.publish(sample)
                 if time.monotonic() - last_sample > self.options.silence:
