@@ -195,7 +195,8 @@ impl PyPlant {
     fn history<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = &self.history[start.min(self.history.len())..];
         let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
-        let a = Array2::from_shape_vec((rows.len(), HISTORY_COLUMNS), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
+        let a =
+            Array2::from_shape_vec((rows.len(), HISTORY_COLUMNS), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
         Ok(a.into_pyarray(py))
     }
 }
