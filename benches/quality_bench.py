@@ -163,7 +163,7 @@ def main() -> None:
                     print(f"{'':<20}failed: {' '.join(s['failed'])}")
     if not a.no_check:
         seeds = range(1, a.check_seeds + 1)
-        paths = [str(dc.planning.bench.resolve_map(n)) for n in THESIS_MAPS]
+        paths = [str(dc.maps.shipped.resolve_map_path(n)) for n in THESIS_MAPS]
         tasks = [(p, params_for(alg, a.param, s)) for alg in algorithms for p in paths for s in seeds]
         rows = run_all(tasks, a.jobs)
         print(f"\nthe check: Table 6.1 maps, {a.check_seeds} seeds, medians; ours / thesis")

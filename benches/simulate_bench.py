@@ -30,17 +30,16 @@ sys.path.insert(0, str(ROOT))
 
 import dualcarry as dc  # noqa: E402
 from dualcarry import _core  # noqa: E402
-from dualcarry.planning import to_document  # noqa: E402
+from dualcarry.pipeline import finish  # noqa: E402
 from dualcarry.simulation import SimOptions, TrackerParams, Wind  # noqa: E402
 from dualcarry.simulation.log import write_log  # noqa: E402
-from dualcarry.trajectories import finish_plan  # noqa: E402
 
 
 def plan_of(name: str):
     m = dc.load_map(name)
     result = dc.plan(m, algorithm="trrt-path", seed=1)
     assert result.success, (name, result.reason)
-    return m, finish_plan(m, to_document(result))
+    return m, finish(result)
 
 
 def timed(fn):

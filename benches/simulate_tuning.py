@@ -21,9 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import dualcarry as dc  # noqa: E402
 from dualcarry import _core  # noqa: E402
 from dualcarry.maps.generate import random_map  # noqa: E402
-from dualcarry.planning import to_document  # noqa: E402
+from dualcarry.pipeline import finish  # noqa: E402
 from dualcarry.simulation import TrackerParams  # noqa: E402
-from dualcarry.trajectories import finish_plan  # noqa: E402
 
 
 def trajectories(seeds: int) -> list[np.ndarray]:
@@ -33,7 +32,7 @@ def trajectories(seeds: int) -> list[np.ndarray]:
         result = dc.plan(m, algorithm="trrt-path", seed=1)
         if not result.success:
             continue
-        traj = finish_plan(m, to_document(result)).trajectory
+        traj = finish(result).trajectory
         out += [np.ascontiguousarray(traj.uav1[:, :3]), np.ascontiguousarray(traj.uav2[:, :3])]
     return out
 

@@ -1,4 +1,11 @@
-"""dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs)."""
+"""dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs).
+
+The facade: the names most scripts need. Its heavier names (maps, planning, the pipeline, simulation) load on
+first use, so `import dualcarry` and the command line start without them; no module of the package imports this
+facade (docs/ARCHITECTURE.md, "Layers").
+"""
+
+from typing import TYPE_CHECKING, Any
 
 from .errors import DualcarryError, InputError, JobFailed
 
@@ -36,9 +43,12 @@ except ImportError as _err:
 # The version is Cargo.toml's, the one place it is written: the compiled core carries it, and pyproject.toml
 # takes it from there (`dynamic = ["version"]`), so the wheel's metadata says the same.
 from ._core import Algorithm, CostKind, GuideMethod, PlanParams, TransitionKind, __version__  # noqa: E402
-from .maps import Map, MapError, load_map  # noqa: E402
-from .planning import PlanResult, plan  # noqa: E402
-from .simulation import simulate  # noqa: E402
+
+if TYPE_CHECKING:
+    from .maps import Map, MapError, load_map
+    from .pipeline import PlanSetup
+    from .planning import PlanResult, plan
+    from .simulation import simulate
 
 __all__ = [
     "Algorithm",
@@ -51,9 +61,31 @@ __all__ = [
     "MapError",
     "PlanParams",
     "PlanResult",
+    "PlanSetup",
     "TransitionKind",
     "__version__",
     "load_map",
     "plan",
     "simulate",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The facade's heavier names, imported on first use (PEP 562) and kept."""
+    if name in ("Map", "MapError", "load_map"):
+        from . import maps as source
+    elif name in ("PlanResult", "plan"):
+        from . import planning as source  # type: ignore[no-redef]
+    elif name == "PlanSetup":
+        from . import pipeline as source  # type: ignore[no-redef]
+    elif name == "simulate":
+        from . import simulation as source  # type: ignore[no-redef]
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(source, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -17,6 +17,8 @@ from numpy.typing import ArrayLike
 
 from . import _core
 from .errors import InputError
+from .planparams import GUIDES as GUIDE_METHODS
+from .planparams import make_params
 
 __all__ = [
     "distance_transform",
@@ -35,10 +37,11 @@ __all__ = [
     "draw_distance_map",
     "draw_guide",
     "overlay",
+    "passage_warning",
+    "render_map",
 ]
 
 METHODS = ("exact", "chamfer3", "chamfer5")
-GUIDE_METHODS = tuple(g.value for g in _core.GuideMethod.members())
 
 
 if TYPE_CHECKING:  # matplotlib loads only where something is drawn
@@ -318,8 +321,6 @@ def guide_search(
     them. ``start``, ``goal``: (x, y) of the object's centre, the map's start and goal by default. There is no
     guide when the grid has no way or the pair certainly cannot pass the widest one (docs/grid.md).
     """
-    from .planning.core import make_params
-
     changes = {k: v for k, v in {"guide": method, "guide_resolution": resolution}.items() if v is not None}
     p = make_params(params, **changes)
     world = _world(m)
@@ -412,3 +413,34 @@ def overlay(
         raise JobFailed(f"map {getattr(m, 'name', '?')}: {found.why_none(m, res)}")
     draw_guide(ax, path)
     return path
+
+
+def render_map(
+    m: Any, output: str | Path, distance: bool = False, guide: str | None = None, resolution: float | None = None
+) -> Path:
+    """`dualcarry map show`: the map with start and goal, optionally over its distance map and with a
+    guiding path (`guide` "astar" or "dijkstra"), as a PNG."""
+    import matplotlib.pyplot as plt
+
+    from .maps.plot import map_figure, map_legend, save_figure
+
+    fig, ax = map_figure(m)
+    try:
+        overlay(ax, m, distance=distance, guide=guide, resolution=resolution)
+    except BaseException:
+        plt.close(fig)
+        raise
+    map_legend(ax)
+    return save_figure(fig, output)
+
+
+def passage_warning(m: Any) -> str | None:
+    """`map check`'s warning when the pair cannot get from start to goal at all: the widest way between them is
+    certainly narrower than the pair, or nothing connects them (None: no warning)."""
+    n = narrowest_way(m)
+    where = m.file or m.name
+    if n is None:
+        return f"{where}: nothing connects start and goal: the pair cannot get there"
+    if not n.passable:
+        return f"{where}: the pair cannot pass from start to goal: the widest way is {n.describe(m)}"
+    return None

@@ -9,9 +9,8 @@ from pathlib import Path
 from conftest import MAPS
 
 import dualcarry as dc
+from dualcarry.pipeline import finish
 from dualcarry.planfile import PlanDocument, save_plan
-from dualcarry.planning import to_document
-from dualcarry.trajectories import finish_plan
 
 NP1 = MAPS / "narrow-passage-1.yaml"
 
@@ -21,7 +20,7 @@ def np1_plan() -> tuple[object, PlanDocument]:
     m = dc.load_map(NP1)
     result = dc.plan(m, algorithm="trrt-path", seed=1)
     assert result.success, result.reason
-    return m, finish_plan(m, to_document(result))
+    return m, finish(result)
 
 
 def np1_plan_file(folder: Path) -> Path:

@@ -42,7 +42,7 @@ def commands(group: click.Group = main, prefix: tuple[str, ...] = ()):
 def work(tmp_path_factory):
     """A plan of the open map, its MCAP export, and the files the gripper commands read."""
     tmp = tmp_path_factory.mktemp("conventions")
-    r = dc.plan(dc.load_map("without-obstacles"), seed=1)
+    r = dc.PlanSetup(dc.load_map("without-obstacles"), seed=1)
     plan = r.save(tmp / "wo.plan.json")
     (mcap,) = r.export(tmp / "exported", "mcap", stem="wo")
     (tmp / "image.bin").write_bytes(bytes(range(16)))
@@ -213,27 +213,27 @@ def test_analyze_uses_the_limits_of_an_exported_log_and_refuses_a_plan_of_anothe
     assert report["limits"]["source"] == "log metadata"
     assert (report["limits"]["min_distance"], report["limits"]["max_distance"]) == (2.2, 3.4)
     assert report["distance"]["within_limits"] == 1.0 and not any("no distance limits" in n for n in report["notes"])
-    other = dc.plan(dc.load_map("narrow-wall"), seed=1).save(tmp_path / "nw.plan.json")
+    other = dc.PlanSetup(dc.load_map("narrow-wall"), seed=1).save(tmp_path / "nw.plan.json")
     line = assert_one_line_error(run_cli("analyze", work["mcap"], "--plan", other), 2, "--force")
     assert "'narrow-wall'" in line and "'without-obstacles'" in line
     forced = invoke("analyze", work["mcap"], "--plan", other, "--force", "--json")
     assert forced.exit_code == 0 and "tracking" in json.loads(forced.stdout)
 
 
-def test_plan_result_gives_what_the_command_writes(tmp_path):
+def test_the_plan_setup_gives_what_the_command_writes(tmp_path):
     m = dc.load_map("narrow-wall")
-    r = dc.plan(m, seed=3)
+    r = dc.PlanSetup(m, seed=3)
     assert invoke("plan", "narrow-wall", "--seed", "3", "-o", tmp_path / "cli.plan.json").exit_code == 0
     cli = load_plan(tmp_path / "cli.plan.json")
     traj = r.trajectory()
     assert np.array_equal(traj.uav1, cli.trajectory.uav1) and np.array_equal(traj.uav2, cli.trajectory.uav2)
-    assert np.array_equal(r.smoothed_path, cli.smoothed_path) and len(r.smoothed_path) < len(r.path)
+    assert np.array_equal(r.smoothed_path, cli.smoothed_path) and len(r.smoothed_path) < len(r.result.path)
     raw = r.trajectory(smooth=False)
     assert len(raw.t) > len(traj.t)  # the raw tree path takes longer to fly
     files = r.export(tmp_path / "x" / "y", "mrs,csv")
     assert [p.name for p in files] == ["narrow-wall.uav1.txt", "narrow-wall.uav2.txt", "narrow-wall.csv"]
-    failed = dc.plan(m, max_nodes=3)
-    assert not failed.success
+    failed = dc.PlanSetup(m, max_nodes=3)
+    assert not failed.solve().success
     with pytest.raises(dc.JobFailed, match="no path"):
         failed.trajectory()
 

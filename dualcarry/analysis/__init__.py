@@ -51,7 +51,7 @@ def _formation_limits(formation: Formation, source: str) -> Limits:
 
 
 def _load_map(path: str | Path) -> Map:
-    from .. import load_map  # the maps capability
+    from ..maps import load_map
 
     return load_map(path)
 

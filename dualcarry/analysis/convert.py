@@ -87,7 +87,7 @@ def _unreadable(source: Path, err: Exception) -> InputError:
 def _writer(handle: Any) -> Any:
     from mcap.writer import CompressionType, Writer
 
-    from .. import __version__
+    from .._core import __version__
 
     writer = Writer(handle, compression=CompressionType.ZSTD, chunk_size=1 << 20)
     writer.start(profile="ros2", library=f"dualcarry {__version__} convert")

@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from .. import __version__
+from .._core import __version__
 from ..errors import DualcarryError
 from ..signals import TERMINATED_EXIT, SignalGuard, Terminated, stdout_gone
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ..maps import load_map
-from ..maps.summary import check_report, describe, passage_warning, summarize
+from ..maps.summary import check_report, describe, summarize
 from .options import MAP, check_file, choice, emit_json, json_option, output_option, say, say_wrote
 
 
@@ -72,6 +72,8 @@ def check(maps: tuple[Path, ...], as_json: bool) -> None:
       dualcarry map check narrow-passage-1 forest
       dualcarry map check my-hall.yaml --json
     """
+    from ..grid import passage_warning
+
     reports = []
     for path in maps:
         m = load_map(path)
@@ -111,7 +113,7 @@ def show(
       dualcarry map show narrow-passage-1 -o narrow-passage-1.png
       dualcarry map show complex --distance --guide dijkstra -o complex-guide.png
     """
-    from ..maps.plot import render_map  # matplotlib loads only for commands that draw
+    from ..grid import render_map  # matplotlib loads only for commands that draw
 
     m = load_map(map_file)
     target = check_file(output or Path(Path(map_file).stem + ".png"), "plot")

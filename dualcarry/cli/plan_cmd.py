@@ -9,7 +9,7 @@ from typing import Any
 import click
 
 from ..errors import JobFailed
-from ..planning.core import ALGORITHMS, COSTS, GUIDES
+from ..planparams import ALGORITHMS, COSTS, GUIDES
 from ..trajectories.exports import FORMATS
 from .options import (
     MAP,
@@ -142,8 +142,10 @@ def plan_command(
       dualcarry plan forest -a rrt-path --param step=0.2 --param guide_resolution=0.25
       dualcarry plan two-corners --cost asymmetric --json
     """
-    from .. import load_map, plan
+    from ..maps import load_map
+    from ..pipeline import finish
     from ..planfile import save_plan
+    from ..planning import plan
     from ..trajectories import export, parse_formats, plan_stem
 
     formats = parse_formats(export_formats) if export_formats else []
@@ -175,7 +177,7 @@ def plan_command(
         limit = result.stats["stop"] in ("node limit", "iteration limit")
         message = f"no path found: {'stopped by the ' if limit else ''}{result.reason}"
         raise JobFailed(message + (f"; {result.diagnosis}" if result.diagnosis else ""))
-    doc = result.document(smooth=not no_smooth)
+    doc = finish(result, smooth=not no_smooth)
     traj = doc.trajectory
     assert traj is not None  # a plan that found a path is always sampled
     duration = float(traj.t[-1])

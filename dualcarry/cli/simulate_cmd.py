@@ -86,10 +86,10 @@ def simulate_cmd(
       dualcarry simulate np1.plan.json --mission full --gripper-fault uav2=never-attach --json
     """
     from ..errors import JobFailed
+    from ..maps import resolve_map
     from ..planfile import load_plan
     from ..simulation import SimOptions, simulate
     from ..simulation.params import parse_gripper_faults, parse_stalls, parse_start_offsets, parse_wind
-    from ..trajectories import resolve_map
 
     options = SimOptions(
         mission=mission.lower(),

@@ -1,6 +1,6 @@
 """Map files (SPEC §1) and the collision world of the carrying pair."""
 
-from .loader import MapError, load_map, parse_map
+from .loader import MapError, load_map, parse_map, resolve_map
 from .model import Circle, Flight, Formation, Map, Polygon, Pose, pair_config
 
 __all__ = [
@@ -14,4 +14,5 @@ __all__ = [
     "load_map",
     "pair_config",
     "parse_map",
+    "resolve_map",
 ]

@@ -8,7 +8,7 @@ from __future__ import annotations
 import hashlib
 import math
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 import yaml
@@ -17,6 +17,9 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import InputError
 from .model import Circle, Flight, Formation, Map, Polygon, Pose
+
+if TYPE_CHECKING:
+    from ..planfile import PlanDocument
 
 
 class MapError(InputError):
@@ -145,6 +148,35 @@ def load_map(path: str | Path) -> Map:
         hint = missing_map_hint(path) if isinstance(err, FileNotFoundError) else ""
         raise MapError(f"{path}: cannot read map: {err.strerror or err}{hint}") from None
     return parse_map(raw, source=str(path), file=path)
+
+
+def resolve_map(doc: PlanDocument, plan_file: str | Path | None = None, map_file: str | Path | None = None) -> Map:
+    """Load the map a plan was made on and verify it is the same file (sha256). Looks at ``map_file`` when
+    given, else at the plan's map path as written, then relative to the plan file's directory, then at the
+    shipped map of the plan's map name."""
+    if map_file is not None:
+        candidates = [Path(map_file)]
+    else:
+        stored = Path(doc.map_file)
+        candidates = [stored]
+        if plan_file is not None and not stored.is_absolute():
+            candidates.append(Path(plan_file).parent / stored)
+    found = next((c for c in candidates if c.is_file()), None)
+    if found is None and map_file is None:  # a shipped map, from another install or version of dualcarry
+        from .shipped import shipped_path
+
+        shipped = shipped_path(doc.map_name)
+        if shipped is not None and load_map(shipped).sha256 == doc.map_sha256:
+            found = shipped
+    if found is None:
+        raise InputError(f"{candidates[0]}: map file of the plan not found (give it with --map)")
+    # The map's identity is the loader's (its file, and an occupancy map's grid YAML and image too).
+    m = load_map(found)
+    if m.sha256 != doc.map_sha256:
+        raise InputError(
+            f"{found}: map changed since the plan was made (sha256 {m.sha256[:12]}…, plan has {doc.map_sha256[:12]}…)"
+        )
+    return m
 
 
 def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None) -> Map:

@@ -137,20 +137,3 @@ def map_legend(ax: Axes, extra: list[Artist] | None = None) -> Legend:
     ]
     legend: Legend = legend_outside(ax, handles)
     return legend
-
-
-def render_map(
-    m: Map, output: str | Path, distance: bool = False, guide: str | None = None, resolution: float | None = None
-) -> Path:
-    """`dualcarry map show`: the map with start and goal, optionally over its distance map and with a
-    guiding path (`guide` "astar" or "dijkstra"), as a PNG."""
-    from .. import grid
-
-    fig, ax = map_figure(m)
-    try:
-        grid.overlay(ax, m, distance=distance, guide=guide, resolution=resolution)
-    except BaseException:
-        plt.close(fig)
-        raise
-    map_legend(ax)
-    return save_figure(fig, output)

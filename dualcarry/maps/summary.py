@@ -90,17 +90,3 @@ def describe(m: Map) -> dict[str, Any]:
         },
         "file": str(m.file) if m.file is not None else None,
     }
-
-
-def passage_warning(m: Map) -> str | None:
-    """A warning when the pair cannot get from start to goal at all: the widest way between them is certainly
-    narrower than the pair, or nothing connects them (None: no warning)."""
-    from ..grid import narrowest_way
-
-    n = narrowest_way(m)
-    where = m.file or m.name
-    if n is None:
-        return f"{where}: nothing connects start and goal: the pair cannot get there"
-    if not n.passable:
-        return f"{where}: the pair cannot pass from start to goal: the widest way is {n.describe(m)}"
-    return None

@@ -6,7 +6,8 @@ output into a `PlanResult`, a plan document, a plot and the Table 6.1 benchmark.
 """
 
 from .._core import Algorithm, GuideMethod, PlanParams, TransitionKind
-from .core import ALGORITHMS, GUIDES, PlanResult, make_params, plan, to_document
+from ..planparams import ALGORITHMS, GUIDES, make_params
+from .core import PlanResult, plan, to_document
 
 __all__ = [
     "ALGORITHMS",

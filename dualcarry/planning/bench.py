@@ -17,7 +17,8 @@ from .._core import PlanParams
 from ..errors import InputError
 from ..maps import load_map
 from ..maps.shipped import resolve_map_path
-from .core import ALGORITHMS, make_params, plan
+from ..planparams import ALGORITHMS, make_params
+from .core import plan
 
 THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two-corners")
 METRICS = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost")
@@ -52,11 +53,6 @@ THESIS_TABLE: dict[str, dict[str, tuple[float, float, float, float, float]]] = {
         "two-corners": (0.02, 216.31, 265.75, 233.25, 31.21),
     },
 }
-
-
-def resolve_map(name_or_path: str | Path) -> Path:
-    """A map file, or the name of a shipped map (``narrow-passage-1``)."""
-    return resolve_map_path(name_or_path)
 
 
 _MAPS: dict[str, Any] = {}
@@ -108,7 +104,7 @@ def run_bench(
     if first_seed < 0:
         raise InputError(f"the first seed must be a non-negative integer, not {first_seed}")
     seeds = list(range(first_seed, first_seed + runs))
-    paths = [str(resolve_map(m)) for m in maps]
+    paths = [str(resolve_map_path(m)) for m in maps]
     for p in paths:  # bad files fail here, with their one-line error, before any worker starts
         _MAPS[p] = load_map(p)
     tasks = [(p, b.replace(seed=seed)) for p in paths for b in base for seed in seeds]

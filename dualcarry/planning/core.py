@@ -2,53 +2,19 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import _core
-from .._core import Algorithm, CostKind, GuideMethod, PlanParams
-from ..errors import InputError, JobFailed
+from .._core import Algorithm, GuideMethod, PlanParams
+from ..errors import InputError
 from ..grid import GuideSearch, guide_search, narrowest_place, narrowest_way
 from ..maps import Map
-from ..planfile import PlanDocument, Trajectory
-
-#: The planners' and guide searches' names, from the core's declarations.
-ALGORITHMS = tuple(a.value for a in Algorithm.members())
-GUIDES = tuple(g.value for g in GuideMethod.members())
-COSTS = tuple(c.value for c in CostKind.members())
-
-
-#: The path's formation figures in `PlanResult.stats` (docs/planning.md, "Path quality"), as
-#: `_core.path_statistics` names them ("length" becomes "path_length").
-PATH_FIGURES = ("max_deviation", "mean_deviation", "path_length", "integrated_cost", "cost_per_metre")
-
-
-def path_figures(path: np.ndarray | None, ideal_distance: float, cost: Any = None) -> dict[str, float | None]:
-    """`PATH_FIGURES` of ``path`` ((K, 4); None or empty: all None) under cost ``cost`` (default eq. 6.1), by the
-    core (`planning::path_statistics`)."""
-    if path is None or len(path) == 0:
-        return dict.fromkeys(PATH_FIGURES)
-    s = _core.path_statistics(np.ascontiguousarray(path, dtype=np.float64), float(ideal_distance), cost)
-    s["path_length"] = s.pop("length")
-    return {k: float(s[k]) for k in PATH_FIGURES}
-
-
-def make_params(params: PlanParams | None = None, /, **fields: Any) -> PlanParams:
-    """A `PlanParams`: ``params`` (or, without it, the defaults of ``fields["algorithm"]``, trrt-path by
-    default) with ``fields`` changed. A bad name, type or value is an `InputError` naming the field."""
-    if params is not None and not isinstance(params, PlanParams):
-        raise InputError(f"params must be a dualcarry.PlanParams, not {type(params).__name__}")
-    try:
-        if params is None:
-            return PlanParams(**fields)
-        return params.replace(**fields) if fields else params
-    except (TypeError, ValueError) as err:  # the core's checks: unknown name or wrong type, value out of range
-        raise InputError(str(err)) from None
+from ..planfile import PlanDocument
+from ..planparams import make_params
+from .quality import path_figures
 
 
 @dataclass
@@ -59,7 +25,7 @@ class PlanResult:
     (``path_cost``: Table 6.1's sum of the configuration cost, ``parameters.cost``, eq. 6.1 by default, over the
     path's nodes) and the path's formation figures (`PATH_FIGURES`: ``max_deviation`` and ``mean_deviation``
     |d − l| over the nodes, ``path_length``, ``integrated_cost``, ``cost_per_metre``; None without a path);
-    ``parameters`` everything the run used."""
+    ``parameters`` everything the run used. Data only: `dualcarry.pipeline` smooths, times and exports it."""
 
     map: Map
     algorithm: Algorithm
@@ -76,67 +42,9 @@ class PlanResult:
     #: For a failed run, where the way is narrowest against the width the pair needs (None: nothing to say).
     diagnosis: str | None = None
 
-    _documents: dict[tuple[bool, float | None], PlanDocument] = field(
-        default_factory=dict, init=False, repr=False, compare=False
-    )
-
     @property
     def tree(self) -> tuple[np.ndarray, np.ndarray]:
         return self.tree_nodes, self.tree_parents
-
-    def document(self, *, smooth: bool = True, dt: float | None = None) -> PlanDocument:
-        """The plan document exactly as `dualcarry plan` writes it: the path smoothed by shortcutting (seeded with
-        the run's seed; ``smooth=False`` keeps the raw tree path) and sampled every ``dt`` (default the map's
-        ``flight.dt``). Computed once per (smooth, dt); a failed run gives its document without a trajectory."""
-        key = (bool(smooth), None if dt is None else float(dt))
-        if key not in self._documents:
-            from ..trajectories import finish_plan
-
-            self._documents[key] = finish_plan(self.map, to_document(self), smooth=smooth, dt=dt)
-        return self._documents[key]
-
-    @property
-    def smoothed_path(self) -> np.ndarray:
-        """The (K, 4) path after shortcutting, the one the UAVs fly (`document`); ``path`` is the raw tree path."""
-        self._require_path()
-        smoothed = self.document().smoothed_path
-        return self.path if smoothed is None else smoothed
-
-    def trajectory(self, *, smooth: bool = True, dt: float | None = None) -> Trajectory:
-        """Both UAVs' sampled trajectories (`dualcarry.planfile.Trajectory`: ``t``, ``uav1``, ``uav2`` as
-        ``x, y, z, heading``), within the map's speed and acceleration limits; see `document`."""
-        self._require_path()
-        traj = self.document(smooth=smooth, dt=dt).trajectory
-        assert traj is not None  # a successful run is always sampled
-        return traj
-
-    def save(self, path: str | os.PathLike[str], *, smooth: bool = True, dt: float | None = None) -> Path:
-        """Write the plan JSON that `dualcarry plan -o` writes (and `dualcarry export` reads); returns its path."""
-        from ..planfile import save_plan
-
-        return save_plan(self.document(smooth=smooth, dt=dt), Path(path))
-
-    def export(
-        self,
-        out_dir: str | os.PathLike[str] = ".",
-        formats: str | Iterable[str] = "mrs",
-        *,
-        stem: str | None = None,
-        smooth: bool = True,
-        dt: float | None = None,
-    ) -> list[Path]:
-        """Write the trajectories as `dualcarry export` does (``formats``: mrs, csv, json, mcap, a comma list or
-        ``all``) into ``out_dir`` (created when missing) as ``<stem>.*`` (default: the map's name); returns the
-        files written."""
-        from ..trajectories import export
-
-        self._require_path()
-        doc = self.document(smooth=smooth, dt=dt)
-        return export(doc, formats, Path(out_dir), stem or self.map.name, m=self.map)
-
-    def _require_path(self) -> None:
-        if not self.success:
-            raise JobFailed(f"no path found ({self.reason}): there is no trajectory")
 
 
 def plan(
@@ -281,8 +189,6 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
 
 def to_document(result: PlanResult) -> PlanDocument:
     """The plan JSON document (SPEC §3) for ``result``; `dualcarry.planfile.save_plan` writes it."""
-    from .. import __version__
-
     m = result.map
     return PlanDocument(
         map_name=m.name,
@@ -297,5 +203,5 @@ def to_document(result: PlanResult) -> PlanDocument:
         stats=dict(result.stats),
         path=np.asarray(result.path, dtype=float).reshape(-1, 4),
         guide_path=None if result.guide_path is None else np.asarray(result.guide_path, dtype=float),
-        dualcarry_version=__version__,
+        dualcarry_version=_core.__version__,
     )

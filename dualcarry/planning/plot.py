@@ -12,6 +12,7 @@ from matplotlib.collections import LineCollection
 from ..maps.plot import draw_pair, map_figure, map_legend, save_figure
 from ..plotstyle import GOAL_COLOR, GUIDE_COLOR, PAIR_COLOR, START_COLOR, UAV1_COLOR, UAV2_COLOR
 from .core import PlanResult
+from .quality import integrated_cost, max_deviation, summed_length
 
 
 def _tree_segments(nodes: np.ndarray, parents: np.ndarray, k: int) -> np.ndarray:
@@ -30,8 +31,6 @@ def _along(path: np.ndarray, fraction: float) -> np.ndarray:
 
 def _title(result: PlanResult, flown: np.ndarray, smoothed: bool, duration: float | None) -> str:
     """Map, planner, seed; then the figures of the path the UAVs fly (the smoothed one when there is one)."""
-    from ..trajectories.smoothing import integrated_cost, max_deviation, summed_length
-
     m = result.map
     head = (
         f"{m.name}: {result.algorithm}"

@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from .. import __version__
+from .._core import __version__
 from ..errors import InputError
 from ..fileio import atomic_write, check_output
 from . import msgdefs, require_ros, runtime

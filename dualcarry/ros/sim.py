@@ -220,8 +220,8 @@ class Starter:
 
 def run(options: SimNodeOptions) -> None:
     """Fly until SIGINT/SIGTERM (KeyboardInterrupt or Terminated: exit 130 / 143) or ``duration``."""
+    from ..maps import resolve_map
     from ..simulation.runner import Simulation
-    from ..trajectories import resolve_map
 
     doc = load_plan(options.plan)
     flights = [Flight.of(doc, side, str(options.plan)) for side in (1, 2)]

@@ -53,7 +53,7 @@ def simulate(
     plan's). ``progress(simulated, limit)`` is called about once per simulated second. A failed mission is not
     an exception: ``result.ok`` is False and ``result.summary["mission_state"]`` names the state."""
     from ..errors import JobFailed
-    from ..trajectories import resolve_map
+    from ..maps import resolve_map
     from .runner import simulate as run
 
     plan_file = None

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .. import __version__
+from .._core import __version__
 from .engine import EngineOptions, Outcome, run_jobs
 from .runs import PlanRun, auto_batch_size, columns, execute_batch, expand
 from .spec import SweepSpec, load_spec, parse_spec

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .._core import __version__
 from .engine import EngineOptions, Outcome, run_jobs
 
 FLEET_COLUMNS = (

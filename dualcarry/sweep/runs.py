@@ -147,7 +147,7 @@ def expand(spec: SweepSpec) -> list[PlanRun]:
 # ---- one run, in a worker --------------------------------------------------------------------------------------
 
 _maps: dict[str, Any] = {}
-_last_plan: tuple[Any, Any] | None = None  # (key, PlanResult): the flights of one plan follow each other
+_last_plan: tuple[Any, Any] | None = None  # (key, PlanSetup): the flights of one plan follow each other
 
 
 def _load(entry: MapEntry) -> Any:
@@ -166,22 +166,18 @@ def _load(entry: MapEntry) -> Any:
 
 
 def max_distance_error(m: Any, path: np.ndarray) -> float | None:
-    """max |d − l| along a path, exact between its nodes (the core's distance range of each straight motion)."""
-    from .. import _core
+    """max |d − l| along a path, exact between its nodes (`planning.quality.max_deviation`); None without one."""
+    from ..planning.quality import max_deviation
 
-    if len(path) == 0:
-        return None
-    ideal = float(m.formation.ideal_distance)
-    if len(path) == 1:
-        d = float(np.hypot(path[0, 2] - path[0, 0], path[0, 3] - path[0, 1]))
-        return abs(d - ideal)
-    lo, hi = _core.segment_distance_range(np.ascontiguousarray(path[:-1]), np.ascontiguousarray(path[1:]))
-    return float(max(np.max(hi) - ideal, ideal - np.min(lo)))
+    return None if len(path) == 0 else max_deviation(path, float(m.formation.ideal_distance))
 
 
 def _plan(run: PlanRun) -> Any:
+    """The run's planning (`pipeline.PlanSetup`, solved), shared with the flights of the same plan, which fly its
+    plan document."""
     global _last_plan
     from .._core import PlanParams
+    from ..pipeline import PlanSetup
     from ..planning import plan
 
     key = (run.map.label, run.planner.fields, run.seed)
@@ -189,12 +185,13 @@ def _plan(run: PlanRun) -> Any:
         return _last_plan[1]
     fields = dict(run.planner.fields)
     params = PlanParams.for_algorithm(fields.pop("algorithm")).replace(seed=run.seed, **fields)
-    result = plan(_load(run.map), params)
-    _last_plan = (key, result)
-    return result
+    setup = PlanSetup.of(plan(_load(run.map), params))
+    _last_plan = (key, setup)
+    return setup
 
 
-def _plan_columns(run: PlanRun, result: Any) -> dict[str, Any]:
+def _plan_columns(run: PlanRun, setup: Any) -> dict[str, Any]:
+    result = setup.result
     stats = result.stats
     fields = dict(run.planner.fields)
     return {
@@ -213,7 +210,7 @@ def _plan_columns(run: PlanRun, result: Any) -> dict[str, Any]:
     }
 
 
-def _flight_columns(run: PlanRun, result: Any) -> dict[str, Any]:
+def _flight_columns(run: PlanRun, setup: Any) -> dict[str, Any]:
     from ..simulation import SimOptions, Stall, Wind
     from ..simulation.runner import simulate
 
@@ -231,7 +228,7 @@ def _flight_columns(run: PlanRun, result: Any) -> dict[str, Any]:
         "wind_gust": flight.wind[2],
         "sim_seed": flight.seed,
     }
-    if not result.success:
+    if not setup.result.success:
         return out
     options = SimOptions(
         mission=flight.mission,
@@ -243,7 +240,7 @@ def _flight_columns(run: PlanRun, result: Any) -> dict[str, Any]:
         grippers=flight.grippers,
         max_time=flight.max_time,
     )
-    summary = simulate(result.document(), result.map, options).summary
+    summary = simulate(setup.document(), setup.map, options).summary
     within = summary["within_limits"]
     out.update(
         {
@@ -273,10 +270,10 @@ def execute_run(run: PlanRun) -> dict[str, Any]:
         "error": None,
     }
     try:
-        result = _plan(run)
-        row.update(_plan_columns(run, result))
+        setup = _plan(run)
+        row.update(_plan_columns(run, setup))
         if run.flight is not None:
-            row.update(_flight_columns(run, result))
+            row.update(_flight_columns(run, setup))
     except Exception as err:  # noqa: BLE001  # recorded in the row: one bad run must not end a sweep of thousands
         row.update({"success": False, "error": f"{type(err).__name__}: {' '.join(str(err).split())}"})
         row.setdefault("reason", "error")

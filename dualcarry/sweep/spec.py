@@ -15,14 +15,14 @@ from typing import Any
 
 import yaml
 
-from .._core import Algorithm, PlanParams
+from .._core import PlanParams
 from ..errors import InputError
 from ..maps.shipped import missing_map_hint, shipped_path
+from ..planparams import ALGORITHMS
 from ..simulation.params import MISSIONS, parse_uav
 
 #: The map generators a sweep may name (`dualcarry.maps.generate`).
 GENERATORS = ("random",)
-ALGORITHMS = tuple(a.value for a in Algorithm.members())
 _TOP_KEYS = ("name", "seed", "maps", "planners", "seeds", "simulate", "batch_size")
 _SIM_KEYS = ("flights", "mission", "sync", "grippers", "start_offset", "stall", "wind", "max_time")
 _STALL_KEYS = ("uav", "start", "duration", "probability")

@@ -9,15 +9,17 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, JobFailed
+from ..maps import resolve_map
 from ..planfile import PlanDocument, load_plan
 
 if TYPE_CHECKING:
     from ..maps import Flight, Map
+from ..planning.quality import integrated_cost, max_deviation, summed_length, uav_lengths
 from .blending import BlendedPath, blend_corners, polyline
 from .exports import FORMATS, export, parse_formats, read_mrs, write_csv, write_mcap, write_mrs
 from .plot import plot_trajectory
 from .report import format_figures, slowdowns, trajectory_figures
-from .smoothing import SmoothResult, integrated_cost, max_deviation, smooth_path, summed_length, uav_lengths
+from .smoothing import SmoothResult, smooth_path
 from .timing import (
     Sampled,
     configs,
@@ -54,7 +56,6 @@ __all__ = [
     "plot_trajectory",
     "stored_limits",
     "read_mrs",
-    "resolve_map",
     "sample_path",
     "smooth_path",
     "start_heading",
@@ -99,37 +100,6 @@ def _sample_into(m: Map, doc: PlanDocument, flight: Flight) -> None:
         raw_path=doc.flown_path(),
         blended=sampled.path,
     )
-
-
-def resolve_map(doc: PlanDocument, plan_file: str | Path | None = None, map_file: str | Path | None = None) -> Map:
-    """Load the map a plan was made on and verify it is the same file (sha256). Looks at ``map_file`` when
-    given, else at the plan's map path as written, then relative to the plan file's directory, then at the
-    shipped map of the plan's map name."""
-    from .. import load_map
-
-    if map_file is not None:
-        candidates = [Path(map_file)]
-    else:
-        stored = Path(doc.map_file)
-        candidates = [stored]
-        if plan_file is not None and not stored.is_absolute():
-            candidates.append(Path(plan_file).parent / stored)
-    found = next((c for c in candidates if c.is_file()), None)
-    if found is None and map_file is None:  # a shipped map, from another install or version of dualcarry
-        from ..maps.shipped import shipped_path
-
-        shipped = shipped_path(doc.map_name)
-        if shipped is not None and load_map(shipped).sha256 == doc.map_sha256:
-            found = shipped
-    if found is None:
-        raise InputError(f"{candidates[0]}: map file of the plan not found (give it with --map)")
-    # The map's identity is the loader's (its file, and an occupancy map's grid YAML and image too).
-    m = load_map(found)
-    if m.sha256 != doc.map_sha256:
-        raise InputError(
-            f"{found}: map changed since the plan was made (sha256 {m.sha256[:12]}…, plan has {doc.map_sha256[:12]}…)"
-        )
-    return m
 
 
 def plan_stem(plan_file: str | Path) -> str:

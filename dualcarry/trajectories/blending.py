@@ -40,8 +40,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..planning.paths import as_path, drop_repeats
 from . import body as bd
-from .paths import as_path, drop_repeats
 
 if TYPE_CHECKING:
     from ..maps import Map

@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import _core
 from ..errors import JobFailed
+from ..planning.quality import CostLike
 
 if TYPE_CHECKING:
     from ..maps import Map
@@ -35,8 +36,6 @@ SPLITS = 16  # halvings of a segment whose body motion is refused (a part 1/6553
 MAX_TURN = 3.0  # rad: the largest heading change of one segment (unwrapping takes each turn the short way)
 _PIECE = 0.5  # m of change of d, rad of change of θ per quadrature piece of `segment_integrals`
 _MAX_PIECES = 256
-#: A configuration cost kind: a `CostKind`, its name, or None for eq. 6.1.
-CostLike = _core.CostKind | str | None
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _GL_X = (_GL_X + 1) / 2

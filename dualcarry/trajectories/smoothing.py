@@ -17,13 +17,11 @@ turns. It is kept only when
 Cost of a path whose node count changes: the sum of node costs (the planner's ``path_cost``, Table 6.1) is not
 comparable between paths with different node counts, so the path's cost here is the plan's configuration cost
 (``PlanParams.cost``: eq. 6.1 by default) integrated along the path, ``∫ c(q(σ)) dσ``, with σ the mean of the two
-UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). The functions of this
-module (`integrated_cost`, `max_deviation`, `summed_length`, `uav_lengths`) measure a path the way the
-planner made it, straight motions in (x1, y1, x2, y2) (the "before" figures; the integral is the core's
+UAVs' travelled distances (a pure translation by D metres at d = l + e costs c·D). `planning.quality`'s
+measures (`integrated_cost`, `max_deviation`, `summed_length`) measure a path the way the planner made it,
+straight motions in (x1, y1, x2, y2) (the "before" figures; the integral is the core's
 `planning::quality::segment_integrated_cost`, that of the plan's ``cost_per_metre`` statistic too); `body`'s
-measure the body path (the "after" figures). The largest deviation ``max |d − l|`` along a straight 4-D segment
-is exact: d is the norm of an affine function of the segment parameter, convex, so its maximum sits at an end
-and its minimum has a closed form (the core's).
+measure the body path (the "after" figures).
 """
 
 from __future__ import annotations
@@ -34,63 +32,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _core
+from ..planning.paths import as_path, drop_repeats
+from ..planning.quality import CostLike, integrated_cost, max_deviation, summed_length
 from . import body as bd
-from .body import CostLike
-from .paths import as_path, drop_repeats
 
 if TYPE_CHECKING:
     from ..maps import Map
-
-
-def config_cost(d: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
-    """The configuration cost ``cost`` (default eq. 6.1) of UAV distances ``d`` (any shape), by the core
-    (`planning::distance_cost`)."""
-    return np.asarray(_core.distance_cost(np.asarray(d, dtype=np.float64), float(ideal), cost))
-
-
-def uav_lengths(path: ArrayLike) -> tuple[float, float]:
-    """Path lengths (m) of UAV1 and UAV2 along the piecewise-linear 4-D path."""
-    path = as_path(path)
-    delta = np.diff(path, axis=0)
-    return float(np.hypot(delta[:, 0], delta[:, 1]).sum()), float(np.hypot(delta[:, 2], delta[:, 3]).sum())
-
-
-def summed_length(path: ArrayLike) -> float:
-    """Summed UAV path length (m): what smoothing shortens."""
-    return sum(uav_lengths(path))
-
-
-def segment_costs(a: np.ndarray, b: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:
-    """Integrated cost of each straight 4-D segment a[i] -> b[i] (see module docstring)."""
-    a = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
-    b = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
-    return np.asarray(_core.segment_integrated_costs(a, b, float(ideal), cost))
-
-
-def segment_max_deviation(a: np.ndarray, b: np.ndarray, ideal: float) -> np.ndarray:
-    """Exact max |d − l| along each straight segment a[i] -> b[i] (the core's exact distance range)."""
-    a = np.ascontiguousarray(np.atleast_2d(a), dtype=np.float64)
-    b = np.ascontiguousarray(np.atleast_2d(b), dtype=np.float64)
-    dmin, dmax = _core.segment_distance_range(a, b)
-    return np.maximum(dmax - ideal, ideal - dmin)
-
-
-def integrated_cost(path: ArrayLike, ideal: float, cost: CostLike = None) -> float:
-    """The configuration cost ``cost`` (default eq. 6.1) integrated along the path (see module docstring); not
-    Table 6.1's ``path_cost``, the node sum."""
-    path = as_path(path)
-    if len(path) < 2:
-        return 0.0
-    return float(segment_costs(path[:-1], path[1:], ideal, cost).sum())
-
-
-def max_deviation(path: ArrayLike, ideal: float) -> float:
-    """Largest |d − l| anywhere on the path (exact, not only at its nodes)."""
-    path = as_path(path)
-    if len(path) < 2:
-        return float(abs(np.hypot(path[0, 2] - path[0, 0], path[0, 3] - path[0, 1]) - ideal))
-    return float(segment_max_deviation(path[:-1], path[1:], ideal).max())
 
 
 @dataclass

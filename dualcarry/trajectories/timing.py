@@ -51,9 +51,9 @@ from .. import _core
 from ..errors import InputError, JobFailed
 from ..maps.model import Flight
 from ..planfile import Trajectory
+from ..planning.paths import as_path, drop_repeats, start_heading
 from . import body as bd
 from .blending import BlendedPath, bezier_pieces, blend_corners, body_polyline, polyline
-from .paths import as_path, drop_repeats, start_heading
 
 if TYPE_CHECKING:
     from ..maps import Map
