@@ -7,7 +7,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..fileio import atomic_write, check_output
-from .loader import MapError, parse_map
+from .loader import parse_map
+from .yamlnodes import MapError
 from .model import Formation, Map, Pose
 from .occupancy import UNKNOWN_POLICIES
 

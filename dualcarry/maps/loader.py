@@ -1,4 +1,5 @@
-"""Strict map files (SPEC §1): YAML composed into nodes that keep their line numbers, checked key by key.
+"""Strict map files (SPEC §1): YAML composed into nodes that keep their line numbers (`yamlnodes`), checked key by
+key, built into a `Map`; and the map a plan was made on (`resolve_map`).
 
 Every problem is a `MapError` whose message is one line: ``FILE:LINE: KEY.PATH: what is wrong``.
 """
@@ -6,134 +7,22 @@ Every problem is a `MapError` whose message is one line: ``FILE:LINE: KEY.PATH: 
 from __future__ import annotations
 
 import hashlib
-import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
-from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import InputError
 from .model import Circle, Flight, Formation, Map, Polygon, Pose
+from .yamlnodes import MapError, NodeReader, compose_yaml, node_kind
 
 if TYPE_CHECKING:
     from ..planfile import PlanDocument
 
 
-class MapError(InputError):
-    """A map file that cannot be used; the message names the file, the line and the key path."""
-
-
-_SCALARS = SafeConstructor()
-_LINE_BREAKS = {ord(c): repr(c)[1:-1] for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"}
 _FLIGHT_DEFAULTS = Flight()
-
-
-class _Reader:
-    """Walks the composed YAML tree; `fail` raises with the file, a node's line and a key path."""
-
-    def __init__(self, source: str):
-        self.source = source
-
-    def fail(self, node: Node | None, path: str, message: str) -> NoReturn:
-        line = f":{node.start_mark.line + 1}" if node is not None else ""
-        where = f" {path}:" if path else ""
-        text = f"{self.source}{line}:{where} {message}"
-        # One line, whatever the file holds: keys and values are echoed with their line breaks escaped.
-        raise MapError(text.translate(_LINE_BREAKS))
-
-    def mapping(self, node: Node, path: str, required: set[str], optional: set[str]) -> dict[str, tuple[Node, Node]]:
-        if not isinstance(node, MappingNode):
-            self.fail(node, path, f"expected a mapping, got {_kind(node)}")
-        entries: dict[str, tuple[Node, Node]] = {}
-        for key_node, value_node in node.value:
-            key = self.scalar(key_node, path)
-            if not isinstance(key, str):
-                self.fail(key_node, path, f"keys must be names, got {key!r}")
-            child = f"{path}.{key}" if path else key
-            if key in entries:
-                self.fail(key_node, child, "duplicate key")
-            if key not in required | optional:
-                allowed = ", ".join(sorted(required | optional))
-                self.fail(key_node, child, f"unknown key (allowed here: {allowed})")
-            entries[key] = (key_node, value_node)
-        for key in sorted(required - entries.keys()):
-            self.fail(node, f"{path}.{key}" if path else key, "missing required key")
-        return entries
-
-    def scalar(self, node: Node, path: str) -> Any:
-        if not isinstance(node, ScalarNode):
-            self.fail(node, path, f"expected a single value, got {_kind(node)}")
-        try:
-            return _SCALARS.construct_object(node)
-        except (ConstructorError, ValueError) as err:
-            self.fail(node, path, f"unreadable value: {err}")
-
-    def number(self, node: Node, path: str, positive: bool = False) -> float:
-        value = self.scalar(node, path)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(node, path, f"expected a number, got {_describe(value)}")
-        if not math.isfinite(value):
-            self.fail(node, path, f"expected a finite number, got {value}")
-        if positive and value <= 0:
-            self.fail(node, path, f"must be positive, got {value:g}")
-        return float(value)
-
-    def text(self, node: Node, path: str) -> str:
-        value = self.scalar(node, path)
-        if not isinstance(value, str) or not value.strip():
-            self.fail(node, path, f"expected a non-empty text, got {_describe(value)}")
-        return value
-
-    def point(self, node: Node, path: str) -> list[float]:
-        if not isinstance(node, SequenceNode) or len(node.value) != 2:
-            self.fail(node, path, f"expected a point [x, y], got {_kind(node)}")
-        return [self.number(v, f"{path}[{i}]") for i, v in enumerate(node.value)]
-
-    def polygon(self, node: Node, path: str) -> np.ndarray:
-        if not isinstance(node, SequenceNode):
-            self.fail(node, path, f"expected a list of points, got {_kind(node)}")
-        if len(node.value) < 3:
-            self.fail(node, path, f"a polygon needs at least 3 points, got {len(node.value)}")
-        points = np.array([self.point(v, f"{path}[{i}]") for i, v in enumerate(node.value)])
-        crossing = _core_self_intersection(points)
-        if crossing is not None:
-            i, j = crossing
-            self.fail(
-                node,
-                path,
-                f"self-intersecting polygon: edge {i} (points {i}-{(i + 1) % len(points)}) "
-                f"meets edge {j} (points {j}-{(j + 1) % len(points)})",
-            )
-        if _area(points) <= 0:
-            self.fail(node, path, "polygon has no area")
-        return points
-
-
-def _core_self_intersection(points: np.ndarray) -> tuple[int, int] | None:
-    from .. import _core
-
-    return _core.polygon_self_intersection(points.tolist())
-
-
-def _area(points: np.ndarray) -> float:
-    from .. import _core
-
-    return float(_core.polygon_area(points.tolist()))
-
-
-def _kind(node: Node) -> str:
-    if isinstance(node, MappingNode):
-        return "a mapping"
-    if isinstance(node, SequenceNode):
-        return f"a list of {len(node.value)}"
-    return f"{node.value!r}" if isinstance(node, ScalarNode) else "nothing"
-
-
-def _describe(value: Any) -> str:
-    return "nothing" if value is None else f"{type(value).__name__} {value!r}"
 
 
 def load_map(path: str | Path) -> Map:
@@ -187,7 +76,7 @@ def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None)
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
         raise MapError(f"{source}: not UTF-8 text (byte {err.start})") from None
-    reader = _Reader(source)
+    reader = NodeReader(source)
     nodes = compose_yaml(text, source)
     if not nodes or nodes[0] is None:
         raise MapError(f"{source}: empty map file")
@@ -196,20 +85,7 @@ def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None)
     return _build(reader, nodes[0], sha256, file)
 
 
-def compose_yaml(text: str, source: str) -> list[Node]:
-    """The YAML documents of ``text`` as node trees (keeping their lines); a syntax error is a one-line `MapError`."""
-    try:
-        return list(yaml.compose_all(text, Loader=yaml.SafeLoader))
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = " ".join(str(err.problem or err.context or "invalid YAML").split())
-        raise MapError(f"{source}{line}: YAML syntax error: {problem}") from None
-    except yaml.YAMLError as err:
-        raise MapError(f"{source}: YAML error: {' '.join(str(err).split())}") from None
-
-
-def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:
+def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
     # An occupancy-grid map (docs/maps.md) takes its border from the grid instead of 'border'.
     gridded = isinstance(root, MappingNode) and any(
         isinstance(k, ScalarNode) and k.value == "occupancy" for k, _ in root.value
@@ -241,7 +117,7 @@ def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:
         if isinstance(node, ScalarNode) and node.value in ("", "~", "null"):
             node = SequenceNode("tag:yaml.org,2002:seq", [], node.start_mark, node.end_mark)
         if not isinstance(node, SequenceNode):
-            r.fail(node, "obstacles", f"expected a list of obstacles, got {_kind(node)}")
+            r.fail(node, "obstacles", f"expected a list of obstacles, got {node_kind(node)}")
         for i, item in enumerate(node.value):
             obstacles.append(_obstacle(r, item, f"obstacles[{i}]"))
 
@@ -300,7 +176,7 @@ def _line_node(root: Node, line: int) -> Node:
     return ScalarNode("tag:yaml.org,2002:null", "", mark, mark)
 
 
-def _obstacle(r: _Reader, node: Node, path: str) -> Polygon | Circle:
+def _obstacle(r: NodeReader, node: Node, path: str) -> Polygon | Circle:
     entries = r.mapping(node, path, set(), {"polygon", "circle"})
     if len(entries) != 1:
         r.fail(node, path, "an obstacle is exactly one of 'polygon' or 'circle'")
@@ -314,12 +190,12 @@ def _obstacle(r: _Reader, node: Node, path: str) -> Polygon | Circle:
     return Circle(center=center, radius=radius, line=line)
 
 
-def _pose(r: _Reader, node: Node, path: str) -> Pose:
+def _pose(r: NodeReader, node: Node, path: str) -> Pose:
     e = r.mapping(node, path, {"x", "y", "yaw_deg"}, set())
     return Pose(*(r.number(e[k][1], f"{path}.{k}") for k in ("x", "y", "yaw_deg")))
 
 
-def _flight(r: _Reader, node: Node) -> Flight:
+def _flight(r: NodeReader, node: Node) -> Flight:
     keys = ("altitude", "max_speed", "max_acceleration", "dt")
     e = r.mapping(node, "flight", set(), set(keys))
     values = {k: r.number(e[k][1], f"flight.{k}", positive=True) for k in keys if k in e}

@@ -26,6 +26,7 @@ import numpy as np
 from yaml.nodes import MappingNode, Node, SequenceNode
 
 from .. import _core
+from .yamlnodes import MapError, NodeReader, compose_yaml, node_kind
 
 MODES = ("trinary", "scale", "raw")
 UNKNOWN_POLICIES = ("obstacle", "free")
@@ -118,23 +119,8 @@ class OccupancyGrid:
 # The YAML
 
 
-def _fail_type() -> type[Exception]:
-    from .loader import MapError  # the loader imports this module: import late
-
-    return MapError
-
-
-def _reader(source: str) -> Any:
-    from .loader import _Reader
-
-    return _Reader(source)
-
-
 def read_grid_yaml(path: str | Path) -> GridYaml:
     """Parse a map_server YAML; every problem is a `MapError` naming the file, the line and the key."""
-    from .loader import _kind, compose_yaml
-
-    MapError = _fail_type()
     path = Path(path)
     source = str(path)
     try:
@@ -143,7 +129,7 @@ def read_grid_yaml(path: str | Path) -> GridYaml:
         raise MapError(f"{source}: cannot read occupancy grid YAML: {err.strerror or err}") from None
     except UnicodeDecodeError as err:
         raise MapError(f"{source}: not UTF-8 text (byte {err.start})") from None
-    r = _reader(source)
+    r = NodeReader(source)
     documents = compose_yaml(text, source)
     if len(documents) > 1:
         r.fail(documents[1], "", "an occupancy grid YAML holds one document, found more")
@@ -151,7 +137,7 @@ def read_grid_yaml(path: str | Path) -> GridYaml:
     if root is None:
         raise MapError(f"{source}: empty occupancy grid YAML")
     if not isinstance(root, MappingNode):
-        r.fail(root, "", f"expected a mapping of map_server keys, got {_kind(root)}")
+        r.fail(root, "", f"expected a mapping of map_server keys, got {node_kind(root)}")
     # map_server reads the keys it knows and ignores the rest; so does this reader.
     entries: dict[str, tuple[Node, Node]] = {}
     for key_node, value_node in root.value:
@@ -175,7 +161,7 @@ def read_grid_yaml(path: str | Path) -> GridYaml:
     resolution = r.number(entries["resolution"][1], "resolution", positive=True)
     onode = entries["origin"][1]
     if not (isinstance(onode, SequenceNode) and len(onode.value) == 3):
-        r.fail(onode, "origin", f"expected [x, y, yaw], got {_kind(onode)}")
+        r.fail(onode, "origin", f"expected [x, y, yaw], got {node_kind(onode)}")
     origin = tuple(r.number(v, f"origin[{i}]") for i, v in enumerate(onode.value))
 
     thresholds = {}
@@ -259,7 +245,6 @@ def read_image(path: Path, where: str = "image") -> tuple[np.ndarray, np.ndarray
     has none, as GraphicsMagick hands them to map_server. Raises `MapError` naming ``where``."""
     from PIL import Image, UnidentifiedImageError
 
-    MapError = _fail_type()
     try:
         raw = path.read_bytes()
     except OSError as err:
@@ -358,7 +343,6 @@ def combined_sha256(map_sha256: str, grid: OccupancyGrid) -> str:
 
 def load_occupancy(path: str | Path, unknown: str = "obstacle") -> OccupancyGrid:
     """Read a map_server YAML and its image; ``unknown`` says whether unknown cells are obstacles or free."""
-    MapError = _fail_type()
     if unknown not in UNKNOWN_POLICIES:
         raise MapError(f"unknown must be one of {', '.join(UNKNOWN_POLICIES)}, not {unknown!r}")
     params = read_grid_yaml(path)
@@ -371,7 +355,7 @@ def load_occupancy(path: str | Path, unknown: str = "obstacle") -> OccupancyGrid
     return OccupancyGrid(params=params, values=values, unknown=unknown, sha256=digest)
 
 
-def occupancy_from_node(r: Any, node: Node, base: Path) -> OccupancyGrid:
+def occupancy_from_node(r: NodeReader, node: Node, base: Path) -> OccupancyGrid:
     """The map file's ``occupancy`` value: a map_server YAML path (relative to the map file's folder) or a
     mapping ``{file: PATH, unknown: obstacle|free}``."""
     unknown = "obstacle"
