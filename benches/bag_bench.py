@@ -28,7 +28,7 @@ import numpy as np
 
 from dualcarry import _core
 from dualcarry.analysis import scan_log, synth
-from dualcarry.analysis.reading import ROS1_ODOM, ROS2_ODOM
+from dualcarry.analysis.channels import ROS1_ODOM, ROS2_ODOM
 from dualcarry.analysis.synth_bags import write_bag
 
 

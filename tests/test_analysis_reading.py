@@ -330,14 +330,14 @@ def test_every_shared_mcap_file_reads_without_a_crash(tmp_path):
 
 
 def test_progress_is_reported_on_large_logs(tmp_path, monkeypatch):
-    from dualcarry.analysis import reading
+    from dualcarry.analysis import mcapscan
 
     path, *_ = _flight(tmp_path)
     calls = []
     scan_log(path, progress=lambda done, total: calls.append((done, total)))
     assert calls == []  # a small log: no progress
-    monkeypatch.setattr(reading, "PROGRESS_MIN_BYTES", 0)
-    monkeypatch.setattr(reading, "PROGRESS_STEP", 4096)
+    monkeypatch.setattr(mcapscan, "PROGRESS_MIN_BYTES", 0)
+    monkeypatch.setattr(mcapscan, "PROGRESS_STEP", 4096)
     scan_log(path, progress=lambda done, total: calls.append((done, total)))
     size = path.stat().st_size
     assert len(calls) > 3 and calls[-1] == (size, size)

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
+from .channels import FlightLog
 from .metrics import (
     Aligned,
     Analysis,
@@ -26,7 +27,7 @@ from .metrics import (
     distance_stats,
     gripper_events,
 )
-from .reading import FlightLog, read_log, scan_log
+from .reading import read_log, scan_log
 
 if TYPE_CHECKING:  # the maps and the plan file load only when an analysis needs them
     from ..maps import Formation, Map

@@ -5,7 +5,7 @@ the MCAP reader's topic discovery, time rules, damage report and fast path (docs
 metadata and SQLite storage. The messages themselves never become Python objects: each ROS 1 chunk is
 decompressed and its records walked by the Rust scanner (`FlightLogScanner.scan_ros1`), and SQLite rows are
 handed to it in batches (`add_batch`), so Odometry and PoseStamped are decoded in Rust from their ROS 1 or CDR
-bytes. Every pose channel's first message is still cross-checked with the reference decoders (`reading._collect`).
+bytes. Every pose channel's first message is still cross-checked with the reference decoders (`channels.collect`).
 
 Damage, as rosbags meets it and as it is recovered here:
 
@@ -31,20 +31,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..logtopics import GRIPPER_STATUS_TYPES
-from .reading import (
+from .channels import (
     IGNORE,
-    POSE_TYPES,
-    RAW,
+    PROGRESS_STEP,
     ChannelInfo,
+    ChannelPass,
     Damage,
     LogScan,
     PoseColumns,
     PoseTrack,
-    _check_undecodable,
-    _collect,
-    _Pass,
+    check_undecodable,
+    collect,
 )
+from .mcapscan import scan_mcap
 
 ROS1_MAGIC = b"#ROSBAG V"
 SQLITE_MAGIC = b"SQLite format 3\x00"
@@ -77,7 +76,7 @@ def scan_bag(
     """One pass over a ROS 1 bag, a rosbag2 folder or a ``.db3`` file (``kind`` from `log_kind`)."""
     if kind == "rosbag2":
         return _scan_folder(path, time, progress)
-    p = _BagPass(path, progress)
+    p = BagPass(path, progress)
     try:
         if kind == "ros1":
             _read_ros1(p)
@@ -88,7 +87,7 @@ def scan_bag(
         p.close()
 
 
-class _BagPass(_Pass):
+class BagPass(ChannelPass):
     """The MCAP pass's bookkeeping (channel infos and kinds, schemas, raw messages, damage, the Rust scanner) fed
     from a bag. The scanner keys messages by the bag's own ids (ROS 1 connection ids; per file and topic id for
     SQLite), which `native` maps to one channel per topic and type: two ROS 1 connections of one topic (two
@@ -135,11 +134,7 @@ class _BagPass(_Pass):
         cid = len(self.channel_of) + 1
         self.channel_of[key] = cid
         info = ChannelInfo(cid, topic, type_name, encoding)
-        kind = IGNORE
-        if (encoding, type_name) in POSE_TYPES:
-            kind, info.role = POSE_TYPES[(encoding, type_name)], "pose"
-        elif type_name in GRIPPER_STATUS_TYPES and encoding in ("cdr", "ros1"):
-            kind, info.role = RAW, "gripper"
+        self.register(info)
         schema_id = 0
         if msgdef is not None:
             schema_id = cid
@@ -148,8 +143,6 @@ class _BagPass(_Pass):
         elif info.role == "other":  # no definition anywhere: said once, not as "schema cannot be decoded"
             info.role, info.note = "skipped", "the log holds no message definition for it"
         self.channels[cid] = Channel(id=cid, topic=topic, message_encoding=encoding, schema_id=schema_id, metadata={})
-        self.info[cid] = info
-        self.kinds[cid] = kind
         return cid
 
     def bind(self, native_id: int, topic: str, type_name: str, encoding: str, msgdef: str | None) -> None:
@@ -162,7 +155,7 @@ class _BagPass(_Pass):
         super().take_raw([(self.native[n], t, d) for n, t, d in messages if n in self.native])
 
     def report_progress(self, done: int) -> None:
-        if self.progress is not None and done - self.done_bytes >= 4 * 2**20:
+        if self.progress is not None and done - self.done_bytes >= PROGRESS_STEP:
             self.done_bytes = done
             self.progress(done, max(self.size, done))
 
@@ -211,8 +204,8 @@ class _BagPass(_Pass):
         self.damage.messages_lost = None if self.messages_lost_unknown else self.messages_lost_known
         if self.progress is not None:
             self.progress(1, 1)
-        _check_undecodable(self)
-        return _collect(self, time)
+        check_undecodable(self)
+        return collect(self, time)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -267,7 +260,7 @@ def _decompress_ros1(compression: str, data: bytes, partial: bool) -> bytes:
     raise ValueError(f"unsupported chunk compression {compression!r}")
 
 
-def _read_ros1(p: _BagPass) -> None:
+def _read_ros1(p: BagPass) -> None:
     from rosbags.rosbag1 import Reader, ReaderError
     from rosbags.typesys.msg import denormalize_msgtype
 
@@ -314,7 +307,7 @@ def _read_ros1(p: _BagPass) -> None:
         reader.close()
 
 
-def _read_ros1_linear(p: _BagPass) -> None:
+def _read_ros1_linear(p: BagPass) -> None:
     """Walks a ROS 1 bag's records from the start: connection records register, chunks are scanned (a chunk cut
     by the end of the file as far as it decompresses), everything else is skipped."""
     p.expected_known = False
@@ -407,7 +400,7 @@ def _sqlite_topics(reader: Any) -> list[_Topic]:
     ]
 
 
-def _open_sqlite(p: _BagPass, path: Path, opened: Any = None) -> tuple[Any, list[_Topic], int | None]:
+def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[_Topic], int | None]:
     """(connection, topics as `_sqlite_topics` gives them, expected count or None). ``opened``: a Sqlite3Reader
     rosbags already opened (a rosbag2 folder's storage)."""
     import apsw
@@ -457,7 +450,7 @@ def _definition(type_name: str, msgdef: str | None) -> str | None:
     return None
 
 
-def _read_sqlite(p: _BagPass, path: Path, compressed_messages: bool, opened: Any = None) -> None:
+def _read_sqlite(p: BagPass, path: Path, compressed_messages: bool, opened: Any = None) -> None:
     """Every row of a rosbag2 SQLite file's messages table, in rowid order, to the scanner in batches. A damaged
     page stops the query: the rows before it are kept and the query resumes a little further on, a few times."""
     import apsw
@@ -514,7 +507,7 @@ class _SqliteRows:
     row by row (skipping rows a damaged page garbled) when they are not."""
 
     def __init__(
-        self, p: _BagPass, path: Path, ids: dict[int, int], decompress: Callable[[bytes], bytes] | None
+        self, p: BagPass, path: Path, ids: dict[int, int], decompress: Callable[[bytes], bytes] | None
     ) -> None:
         self.p, self.path, self.ids, self.decompress = p, path, ids, decompress
         self.last = 0
@@ -567,7 +560,7 @@ class _SqliteRows:
             self.p.take_raw(raw)
 
 
-def _native_id(p: _BagPass, path: Path, tid: int) -> int:
+def _native_id(p: BagPass, path: Path, tid: int) -> int:
     """A scanner id for (file, topic id): rosbag2 split files number their topics each on their own."""
     return p.sqlite_ids.setdefault((str(path), int(tid)), len(p.sqlite_ids) + 1)
 
@@ -600,7 +593,7 @@ def _scan_folder(path: Path, time: str, progress: Callable[[int, int], None] | N
     mcap_files = [f for f in files if f not in sqlite_files]
     try:
         if sqlite_files:
-            p = _BagPass(path, progress)
+            p = BagPass(path, progress)
             try:
                 for f in sqlite_files:
                     _read_sqlite(p, f, compressed_messages=message_mode, opened=opened.get(f))
@@ -608,9 +601,7 @@ def _scan_folder(path: Path, time: str, progress: Callable[[int, int], None] | N
             finally:
                 p.close()
         for f in mcap_files:
-            from .reading import scan_log
-
-            scans.append(scan_log(f, time=time, progress=progress))
+            scans.append(scan_mcap(f, time=time, progress=progress))
     finally:
         if reader is not None:
             reader.close()

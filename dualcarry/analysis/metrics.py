@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, JobFailed
-from .reading import FlightLog, GripperTrack
+from .channels import FlightLog, GripperTrack
 
 if TYPE_CHECKING:
     from ..maps import Map

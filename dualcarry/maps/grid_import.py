@@ -8,9 +8,9 @@ from pathlib import Path
 from ..errors import InputError
 from ..fileio import atomic_write, check_output
 from .loader import parse_map
-from .yamlnodes import MapError
 from .model import Formation, Map, Pose
 from .occupancy import UNKNOWN_POLICIES
+from .yamlnodes import MapError
 
 
 def _number(value: float) -> str:
