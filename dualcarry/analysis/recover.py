@@ -1,12 +1,12 @@
-"""`dualcarry recover`: a complete MCAP file from one that did not close (a recording killed outright, a file cut
-or damaged in transit): every record that can still be read, copied into a new file with its summary and footer.
+"""`dualcarry recover`: a complete MCAP file from one that did not close (a recording killed outright, a file cut or
+damaged in transit): every record that can still be read, copied into a new file with its summary and footer.
 
-The damaged file is read by the flight-log pass (`reading._Pass`: a chunk that fails to decompress or its CRC is
-skipped, a chunk cut by the end of the file is decompressed as far as it goes, the pass stops at a record whose
-framing is broken), with its chunks' records parsed here instead of scanned for poses. The header's profile and
-library, the schemas, the channels (their metadata included), the messages (log and publish time, sequence,
-data), the metadata records and the attachments are written, in the order read, by the `mcap` library's writer;
-the result is read back with the library's indexed reader (summary and footer) before it is kept.
+The damaged file is read by the flight-log scan's MCAP pass (`mcapscan.McapPass`: a chunk that fails to decompress
+or its CRC is skipped, a chunk cut by the end of the file is decompressed as far as it goes, the pass stops at a
+record whose framing is broken), with its chunks' records parsed here instead of scanned for poses. The header's
+profile and library, the schemas, the channels (their metadata included), the messages (log and publish time,
+sequence, data), the metadata records and the attachments are written, in the order read, by the `mcap` library's
+writer; the result is read back with the library's indexed reader (summary and footer) before it is kept.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from .. import __version__
 from ..errors import InputError, JobFailed
 from ..fileio import atomic_write
 from ..recording import final_path
-from .reading import Damage, _Pass
+from .channels import Damage
+from .mcapscan import McapPass
 
 
 @dataclass
@@ -59,7 +60,7 @@ class Recovery:
         return f"{self.source}: {self.messages} messages on {self.channels} channels recovered{lost} ({state})"
 
 
-class _Salvage(_Pass):
+class _Salvage(McapPass):
     """The flight-log pass, copying every record into ``writer`` instead of scanning poses."""
 
     def __init__(self, path: Path, writer: Any):

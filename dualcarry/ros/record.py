@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from .. import __version__
+from .._core import __version__
 from ..errors import InputError
 from ..fileio import check_output
 from ..recording import ChunkedWriter, recording_file

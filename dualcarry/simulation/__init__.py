@@ -55,7 +55,7 @@ def simulate(
     an exception: ``result.ok`` is False and ``result.summary["mission_state"]`` names the state. ``log``: write
     the flight log (ROS 2 MCAP) there as the run goes (docs/simulation.md, "The log")."""
     from ..errors import JobFailed
-    from ..trajectories import resolve_map
+    from ..maps import resolve_map
     from .runner import simulate as run
 
     plan_file = None
