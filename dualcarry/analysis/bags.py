@@ -267,7 +267,9 @@ def _read_ros1(p: BagPass) -> None:
     reader = Reader(p.path)
     try:
         reader.open()
-    except (ReaderError, struct.error) as err:  # struct.error: an index record cut short (rosbags reads it unguarded)
+    # struct.error: an index record cut short; AssertionError: an index record whose size disagrees with its count
+    # (rosbags reads both unguarded)
+    except (ReaderError, struct.error, AssertionError) as err:
         why = " ".join(str(err.args[0] if err.args else err).split())
         if "magic" in why or "not supported" in why or "empty" in why:
             raise InputError(f"{p.path}: not a readable ROS 1 bag ({why})") from None
@@ -388,13 +390,14 @@ _Row = tuple[Any, Any, Any, Any]  # (id, topic id, timestamp, data) as SQLite re
 def _sqlite_topics(reader: Any) -> list[_Topic]:
     """(topic id, topic, type, serialization format, ros2msg definition or None) of an open Sqlite3Reader."""
     idl = {m["name"] for m in reader.msgtypes if m.get("encoding") == "ros2idl"}
+    # SQLite keeps whatever type a value was written with: a BLOB in a text column comes back as bytes.
     return [
         (
             c.id,
-            c.topic,
-            c.msgtype,
-            getattr(c.ext, "serialization_format", "cdr"),
-            None if c.msgtype in idl else (c.msgdef.data or None),
+            text_column(c.topic),
+            text_column(c.msgtype),
+            text_column(getattr(c.ext, "serialization_format", "cdr")),
+            None if c.msgtype in idl else (text_column(c.msgdef.data) if c.msgdef.data else None),
         )
         for c in reader.connections
     ]
@@ -424,7 +427,7 @@ def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[
         db.execute("PRAGMA writable_schema=ON")  # read the pages a truncated file still has
         # Text read as bytes and decoded here: a damaged page's text need not be UTF-8 (apsw would raise).
         rows = [
-            (i, *map(_text, rest))
+            (i, *map(text_column, rest))
             for i, *rest in db.execute(
                 "SELECT id, CAST(name AS BLOB), CAST(type AS BLOB), CAST(serialization_format AS BLOB) FROM topics"
             )
@@ -438,14 +441,14 @@ def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[
             "SELECT CAST(topic_type AS BLOB), CAST(encoding AS BLOB), CAST(encoded_message_definition AS BLOB) "
             "FROM message_definitions"
         ):
-            if _text(encoding) == "ros2msg" and text:
-                msgdefs[_text(name)] = _text(text)
+            if text_column(encoding) == "ros2msg" and text:
+                msgdefs[text_column(name)] = text_column(text)
     except apsw.Error:  # older bags have no definitions table, or it is damaged: known types still decode
         pass
     return db, [(i, t, ty, f, msgdefs.get(ty)) for i, t, ty, f in rows], None
 
 
-def _text(value: Any) -> str:
+def text_column(value: Any) -> str:
     """A text column read as bytes (or NULL): decoded, with what is not UTF-8 replaced."""
     if value is None:
         return ""

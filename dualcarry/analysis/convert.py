@@ -20,6 +20,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..fileio import atomic_write, check_output
+from .bags import text_column
 
 #: QoS profile rosbag2 records for a plain reliable, volatile topic (what `ros2 bag record` writes).
 _DEFAULT_QOS = (
@@ -108,7 +109,8 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
     try:
         reader = Reader(source)
         reader.open()
-    except (ReaderError, OSError, struct.error) as err:  # struct.error: an index record cut short
+    # struct.error: an index record cut short; AssertionError: an index whose size disagrees with its count
+    except (ReaderError, OSError, struct.error, AssertionError) as err:
         raise _unreadable(source, err) from None
     try:
         for conn in reader.connections:  # the bag's own definitions for the types the stores lack
@@ -129,8 +131,9 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
                     schemas[name] = writer.register_schema(name, "ros2msg", _schema_text(name, dst).encode())
                 latched = getattr(conn.ext, "latching", None)
                 qos = _DEFAULT_QOS.replace("durability: 2", "durability: 1") if latched else _DEFAULT_QOS
+                topic = text_column(conn.topic)
                 channels[conn.id] = writer.register_channel(
-                    conn.topic, "cdr", schemas[name], metadata={"offered_qos_profiles": qos}
+                    topic, "cdr", schemas[name], metadata={"offered_qos_profiles": qos}
                 )
                 if not is_same_wireformat(src, dst, name, name) and name not in result.migrated:
                     result.migrated.append(name)
@@ -138,7 +141,7 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
                     converters[conn.id] = generate_message_converter(
                         src, dst, name, name, {}, src_is2=False, dst_is2=True
                     )
-                result.topics[conn.topic] = name
+                result.topics[topic] = name
             try:
                 for i, (conn, stamp, raw) in enumerate(reader.messages()):
                     data = bytes(converters[conn.id](raw))
@@ -177,23 +180,24 @@ def _from_rosbag2(source: Path, output: Path, result: Conversion, progress: Prog
             channels: dict[int, int] = {}
             schemas: dict[str, int] = {}
             for conn in reader.connections:
-                name = conn.msgtype
+                name = text_column(conn.msgtype)
                 if name not in schemas:
                     if conn.msgdef.data and conn.msgdef.format.name == "MSG":
-                        text = conn.msgdef.data
+                        text = text_column(conn.msgdef.data)
                     elif name in store.fielddefs:
                         text = _schema_text(name, store)
                     else:
                         text = ""
                     schemas[name] = writer.register_schema(name, "ros2msg", text.encode())
                 qos = list(getattr(conn.ext, "offered_qos_profiles", None) or [])
+                topic = text_column(conn.topic)
                 channels[conn.id] = writer.register_channel(
-                    conn.topic,
+                    topic,
                     "cdr",
                     schemas[name],
                     metadata={"offered_qos_profiles": dump_qos_v8(qos) or _DEFAULT_QOS},
                 )
-                result.topics[conn.topic] = name
+                result.topics[topic] = name
             try:
                 for i, (conn, stamp, raw) in enumerate(reader.messages()):
                     writer.add_message(channels[conn.id], log_time=stamp, data=bytes(raw), publish_time=stamp)

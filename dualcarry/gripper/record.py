@@ -194,7 +194,10 @@ def _decode(
 
         dec = cdr_decoders.get(schema.id)
         if dec is None:
-            dec = DecoderFactory().decoder_for("cdr", schema)
+            try:
+                dec = DecoderFactory().decoder_for("cdr", schema)
+            except Exception as err:  # the ros2msg parser raises classes of its own (InvalidValue...) on a bad text
+                raise ValueError(f"its schema {schema.name!r} does not parse ({type(err).__name__}: {err})") from None
             if dec is None:
                 raise ValueError(f"schema encoding {schema.encoding!r} is not ros2msg")
             cdr_decoders[schema.id] = dec
