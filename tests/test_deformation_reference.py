@@ -1,5 +1,5 @@
 """Every forced map forces a deformation and can be passed (issue #21), on the lattice of
-benches/deformation_reference.py: over a fixed seed range of each forced kind, the optimistic lattice (rounding
+benches/deformation_reference.py: on seed 0 of each forced kind, the optimistic lattice (rounding
 in the pair's favour) cannot connect start and goal at the ideal distance (so the lower bound is > 0), and the
 inflated lattice connects them closed up to 5 cm above the minimum distance with a path that the world's exact
 motion check and the independent checker both pass."""
@@ -19,7 +19,7 @@ from dualcarry.maps.generate import FORCED_KINDS, generated_map
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
 import deformation_reference as dref  # noqa: E402
 
-SEEDS = range(2)  # the fixed range: seeds 0 and 1 of every forced kind
+SEEDS = range(1)  # the fixed range: seed 0 of every forced kind (a minute of CPU each; the bench covers more)
 
 
 def _forces_and_passes(m: dc.Map) -> None:
