@@ -111,15 +111,19 @@ def test_asymmetric_cost_changes_the_planner_not_only_the_report():
     # (a generated tight bend) shows the transition test weighing the two kinds differently.
     from dualcarry.maps.generate import generated_map
 
-    changed = 0
-    for seed in (100, 101, 103, 104):
+    # A contiguous seed range; a bend that lets the pair through within 5 cm of l (the transition test's two
+    # kinds then price nearly the same path) is no case for this test, but at least three of the six must force.
+    forced = changed = 0
+    for seed in range(100, 106):
         m = generated_map("bend", seed)
         thesis = dc.plan(m, algorithm="trrt-path", seed=1)
         asym = dc.plan(m, algorithm="trrt-path", seed=1, cost="asymmetric")
-        assert thesis.success and asym.success
-        assert thesis.stats["max_deviation"] > 0.05  # the bend forced a deviation
-        changed += not np.array_equal(thesis.path, asym.path)
-    assert changed == 4, "the transition test saw the same costs"
+        assert thesis.success and asym.success, f"bend-{seed}"
+        if thesis.stats["max_deviation"] > 0.05 + 1e-9:
+            forced += 1
+            changed += not np.array_equal(thesis.path, asym.path)
+    assert forced >= 3, f"only {forced} of the bends forced a deviation"
+    assert changed == forced, "the transition test saw the same costs"
 
 
 def test_failed_run_has_no_figures():

@@ -1,19 +1,17 @@
 """Issue #10: the body expansion keeps the pair in formation, and T-RRT-Path plans maps nobody tuned on.
 
-The generated-map test draws fresh seeds at every run (printed on failure, so a failure can be replayed with
+The generated-map test plans a fixed range of seeds (the label names the map, so a failure replays with
 `generated_map(kind, seed)`); benches/quality_bench.py gives the success rate over hundreds of such maps.
 """
 
 from __future__ import annotations
-
-import secrets
 
 import numpy as np
 import pytest
 
 import dualcarry as dc
 from dualcarry import _core
-from dualcarry.maps.generate import KINDS, generated_map
+from dualcarry.maps.generate import FORCED_KINDS, KINDS, generated_map
 
 STEP = dc.PlanParams().step
 
@@ -47,13 +45,18 @@ def m_feasible_ends(m: dc.Map) -> bool:
     return bool(np.all(m.feasible(np.array([m.start_config, m.goal_config]))))
 
 
-@pytest.mark.parametrize("kind", ["door", "slalom", "star", "fresh"])
-def test_trrt_path_plans_fresh_generated_maps_feasibly(kind: str) -> None:
-    seed = secrets.randbelow(10**9)
-    # "bend" is the stress kind (bends that force the pair to close up: 97.5-100% over 40 seeds); every other
-    # kind planned 360 of 360 fresh maps in benches/quality_bench.py.
-    others = [k for k in KINDS if k != "bend"]
-    chosen = others[seed % len(others)] if kind == "fresh" else kind
+#: A fixed seed range, the same at every run (the suite run twice draws the same maps and plans).
+SEEDS = range(7000, 7003)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("kind", ["door", "slalom", "star", "other"])
+def test_trrt_path_plans_generated_maps_feasibly(kind: str, seed: int) -> None:
+    # "bend" is the stress kind (bends that force the pair to close up: 97.5-100% over 40 seeds), and the forced
+    # kinds have their own tests; every other kind planned 360 of 360 maps in benches/quality_bench.py. "other"
+    # takes the rest of those kinds in turn.
+    others = [k for k in KINDS if k != "bend" and k not in ("door", "slalom", "star") and k not in FORCED_KINDS]
+    chosen = others[seed % len(others)] if kind == "other" else kind
     m = generated_map(chosen, seed)
     r = dc.plan(m, algorithm="trrt-path", seed=seed % 1000, max_nodes=10_000)
     check_path(m, r, f"generated_map({chosen!r}, {seed}), plan seed {seed % 1000}")
