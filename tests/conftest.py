@@ -3,8 +3,14 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from dualcarry.maps.shipped import SHIPPED_DIR
+
+# Property tests draw the same examples at every run (issue #23: the suite run twice runs the same tests with the
+# same seeds); a test's own @settings inherit this profile. No example database: nothing carries between runs.
+settings.register_profile("dualcarry", derandomize=True, database=None)
+settings.load_profile("dualcarry")
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The shipped maps (package data); commands also take them by name (`dualcarry plan forest`).
