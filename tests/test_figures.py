@@ -14,6 +14,7 @@ from conftest import run_cli
 import dualcarry as dc
 from dualcarry import _core
 from dualcarry.numfmt import figure
+from dualcarry.pipeline import finish
 from dualcarry.planfile import load_plan
 from dualcarry.planning import bench
 from dualcarry.planning.figures import FIGURES, STAGES, figures_sentence, figures_table
@@ -246,7 +247,7 @@ def test_the_summary_and_the_plot_title_print_the_same_figures(planned, depot):
         cells = row.split()
         assert cells[-3:] == [figure(figures[s][key]) for s in STAGES], row
     r = dc.plan(dc.load_map(depot), algorithm=a)  # the same run in this process
-    again = r.document()
+    again = finish(r)
     assert again.stats["figures"] == figures
     title = _title(r, again)
     assert figures_sentence(figures["flown"]) in title and "flown" in title
@@ -254,7 +255,7 @@ def test_the_summary_and_the_plot_title_print_the_same_figures(planned, depot):
 
 def test_bench_and_a_sweep_row_give_the_same_figures(planned, depot):
     a, _, doc, _ = planned
-    summary = bench.run_bench([depot], [a], runs=1, jobs=1, first_seed=doc.seed, flown=True)
+    summary = bench.run_bench([depot], [a], runs=1, jobs=1, first_seed=doc.seed, flown=finish)
     (cell,) = summary["cells"]
     assert cell["figures"] == doc.stats["figures"]
     spec = parse_spec(
@@ -309,7 +310,7 @@ def test_figures_zero_up_to_rounding_are_zero_and_print_as_zero():
     raw = r.stats["figures"]["raw"]
     # every node at d = l: the body motions keep it exactly, the rounding of the nodes' distances is no figure
     assert (raw["max_deviation"], raw["integrated_cost"], r.stats["path_cost"]) == (0.0, 0.0, 0.0)
-    doc = r.document()
+    doc = finish(r)
     smoothed = doc.stats["figures"]["smoothed"]
     assert smoothed["max_deviation"] == 0.0 and smoothed["integrated_cost"] == 0.0
     assert doc.extra["smoothing"]["integrated_cost_after"] == 0.0
@@ -328,7 +329,7 @@ def test_figures_zero_up_to_rounding_are_zero_and_print_as_zero():
 def test_plan_files_of_the_previous_version_still_load_and_export(tmp_path):
     # a plan file as the previous version wrote it: no figures in its stats
     m = dc.load_map("without-obstacles")
-    doc = dc.plan(m, seed=1).document()
+    doc = finish(dc.plan(m, seed=1))
     data = doc.to_dict()
     del data["stats"]["figures"]
     for key in ("flown",):

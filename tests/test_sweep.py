@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 import dualcarry as dc
 from dualcarry.cli import main
+from dualcarry.pipeline import finish
 from dualcarry.sweep import engine, expand, parse_spec
 from dualcarry.sweep.report import read_results, summarize, wilson_interval
 from dualcarry.sweep.runs import FIGURE_COLUMNS, TIMING_COLUMNS, columns, execute_batch, run_seed
@@ -154,7 +155,7 @@ def test_a_run_with_trajectories_gives_the_figures_of_dualcarry_plan():
         "maps: [two-corners]\nplanners: [{algorithm: trrt-path}]\nseeds: [3]\ntrajectories: true\n", "s.yaml"
     )
     (row,) = execute_batch(expand(spec))
-    figures = dc.plan(dc.load_map("two-corners"), seed=3).document().stats["figures"]
+    figures = finish(dc.plan(dc.load_map("two-corners"), seed=3)).stats["figures"]
     assert {name for name, _ in FIGURE_COLUMNS} <= set(row)
     for name, _ in FIGURE_COLUMNS:
         stage, _, figure = name.partition("_")

@@ -9,7 +9,7 @@ from typing import Any
 import click
 
 from ..errors import JobFailed
-from ..planning.core import ALGORITHMS, COSTS, GUIDES
+from ..planparams import ALGORITHMS, COSTS, GUIDES
 from ..trajectories.exports import FORMATS
 from .options import (
     MAP,
@@ -145,8 +145,10 @@ def plan_command(
       dualcarry plan forest -a rrt-path --param step=0.2 --param guide_resolution=0.25
       dualcarry plan two-corners --cost asymmetric --json
     """
-    from .. import load_map, plan
+    from ..maps import load_map
+    from ..pipeline import finish
     from ..planfile import save_plan
+    from ..planning import plan
     from ..trajectories import export, parse_formats, plan_stem
 
     formats = parse_formats(export_formats) if export_formats else []
@@ -179,7 +181,7 @@ def plan_command(
         limit = result.stats["stop"] in ("node limit", "iteration limit")
         message = f"no path found: {'stopped by the ' if limit else ''}{result.reason}"
         raise JobFailed(message + (f"; {result.diagnosis}" if result.diagnosis else ""))
-    doc = result.document(smooth=not no_smooth)
+    doc = finish(result, smooth=not no_smooth)
     traj = doc.trajectory
     assert traj is not None  # a plan that found a path is always sampled
     duration = float(traj.t[-1])
@@ -274,6 +276,7 @@ def bench_command(
     import sys
 
     from ..errors import InputError
+    from ..pipeline import finish
     from ..planning.bench import THESIS_MAPS, format_figures_table, format_quality_table, format_table, run_bench
 
     if any(word.partition("=")[0].strip() in ("algorithm", "seed") for word in param_words):
@@ -286,10 +289,18 @@ def bench_command(
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
         with click.progressbar(length=total, label="planning", file=sys.stderr) as bar:
             summary = run_bench(
-                chosen, params, runs=runs, jobs=jobs, progress=bar.update, first_seed=first_seed, flown=flown
+                chosen,
+                params,
+                runs=runs,
+                jobs=jobs,
+                progress=bar.update,
+                first_seed=first_seed,
+                flown=finish if flown else None,
             )
     else:
-        summary = run_bench(chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=flown)
+        summary = run_bench(
+            chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=finish if flown else None
+        )
     if as_json:
         emit_json(summary, indent=1)
     else:

@@ -18,7 +18,8 @@ from ..errors import InputError
 from ..maps import load_map
 from ..maps.shipped import resolve_map_path
 from ..numfmt import figure
-from .core import ALGORITHMS, make_params, plan
+from ..planparams import ALGORITHMS, make_params
+from .core import PlanResult, plan
 from .figures import FIGURE_LABELS, FIGURES, STAGE_LABELS, STAGES
 
 THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two-corners")
@@ -56,11 +57,6 @@ THESIS_TABLE: dict[str, dict[str, tuple[float, float, float, float, float]]] = {
 }
 
 
-def resolve_map(name_or_path: str | Path) -> Path:
-    """A map file, or the name of a shipped map (``narrow-passage-1``)."""
-    return resolve_map_path(name_or_path)
-
-
 _MAPS: dict[str, Any] = {}
 
 
@@ -70,9 +66,15 @@ def _single_threaded() -> None:
     os.environ["RAYON_NUM_THREADS"] = "1"
 
 
-def _run(task: tuple[str, PlanParams, bool]) -> tuple[tuple[str, str, int], dict[str, Any]]:
+#: What makes a run's plan document (`dualcarry.pipeline.finish`, given by the layer above: planning knows nothing
+#: of trajectories); a module-level function, so that it reaches the worker processes.
+Finish = Callable[[PlanResult], Any]
+
+
+def _run(task: tuple[str, PlanParams, Finish | None]) -> tuple[tuple[str, str, int], dict[str, Any]]:
     """One benchmark run (in a worker process: the planner itself is single-threaded); with ``flown`` its path is
-    smoothed and timed as `dualcarry plan` does, for the smoothed and flown figures (not part of the times)."""
+    smoothed and timed as `dualcarry plan` does (``flown(result)``, the plan document), for the smoothed and flown
+    figures (not part of the times)."""
     path, params, flown = task
     m = _MAPS.get(path)
     if m is None:
@@ -80,7 +82,7 @@ def _run(task: tuple[str, PlanParams, bool]) -> tuple[tuple[str, str, int], dict
     r = plan(m, params)
     stats = {k: r.stats[k] for k in (*METRICS, *QUALITY)}
     stats["success"] = r.success
-    stats["figures"] = r.document().stats["figures"] if flown and r.success else r.stats["figures"]
+    stats["figures"] = flown(r).stats["figures"] if flown is not None and r.success else r.stats["figures"]
     return (m.name, params.algorithm.value, params.seed), stats
 
 
@@ -96,7 +98,7 @@ def run_bench(
     progress: Callable[[int], None] | None = None,
     *,
     first_seed: int = 1,
-    flown: bool = False,
+    flown: Finish | None = None,
 ) -> dict[str, Any]:
     """Run every (map, planner, seed first_seed .. first_seed + runs - 1) and summarise it as Table 6.1 with the
     thesis beside it.
@@ -104,8 +106,9 @@ def run_bench(
     ``params``: one entry per planner, a `PlanParams` or an algorithm's name (its documented defaults); each
     run is its entry with the run's seed. Runs are spread over ``jobs`` processes (default: the machine's cores,
     at most 2 here); each run's timing is that of one single-threaded planner. ``progress(n)`` is called after
-    every n finished runs. Every run reports its raw path's figures; with ``flown`` each path is also smoothed and
-    timed as `dualcarry plan` does (seconds per run), for the smoothed and flown figures.
+    every n finished runs. Every run reports its raw path's figures; with ``flown`` (`dualcarry.pipeline.finish`)
+    each path is also smoothed and timed as `dualcarry plan` does (seconds per run), for the smoothed and flown
+    figures.
     """
     base = [p if isinstance(p, PlanParams) else make_params(algorithm=p) for p in params]
     algorithms = [p.algorithm.value for p in base]
@@ -114,7 +117,7 @@ def run_bench(
     if first_seed < 0:
         raise InputError(f"the first seed must be a non-negative integer, not {first_seed}")
     seeds = list(range(first_seed, first_seed + runs))
-    paths = [str(resolve_map(m)) for m in maps]
+    paths = [str(resolve_map_path(m)) for m in maps]
     for p in paths:  # bad files fail here, with their one-line error, before any worker starts
         _MAPS[p] = load_map(p)
     tasks = [(p, b.replace(seed=seed), flown) for p in paths for b in base for seed in seeds]

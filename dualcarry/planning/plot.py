@@ -46,12 +46,10 @@ def _title(result: PlanResult, document: PlanDocument | None) -> str:
 
 def plot_plan(result: PlanResult, output: str | Path, pairs: int = 12, document: PlanDocument | None = None) -> Path:
     """Write the plot of ``result`` to ``output`` (PNG, atomically): the tree, the guiding path, the planner's raw
-    path (thin) and the flown trajectories of ``document`` (bold; default ``result.document()``, the plan as
+    path (thin) and the flown trajectories of ``document`` (bold; the plan as
     `dualcarry plan` makes it) with ``pairs`` drawings of the pair at even times along them. A failed run shows
     its tree."""
     m = result.map
-    if document is None and result.success:
-        document = result.document()
     traj = document.trajectory if document is not None else None
     fig, ax = map_figure(m, title=_title(result, document))
     extra: list[Artist] = []

@@ -43,8 +43,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
+from ..planning.paths import as_path, drop_repeats
 from . import body as bd
-from .paths import as_path, drop_repeats
 
 if TYPE_CHECKING:
     from ..maps import Map

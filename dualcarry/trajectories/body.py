@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import _core
 from ..errors import JobFailed
+from ..planning.quality import CostLike
 
 if TYPE_CHECKING:
     from ..maps import Map
@@ -45,8 +46,6 @@ __all__ = [
 
 #: rad: the largest heading change of one straight body motion (the core's `curve::MAX_TURN`).
 MAX_TURN: float = _core.BODY_MAX_TURN
-#: A configuration cost kind: a `CostKind`, its name, or None for eq. 6.1.
-CostLike = _core.CostKind | str | None
 
 
 def _rows(a: np.ndarray) -> np.ndarray:

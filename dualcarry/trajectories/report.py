@@ -22,8 +22,8 @@ import numpy as np
 
 from .. import _core
 from ..planfile import Trajectory
+from ..planning.quality import CostLike
 from .blending import TimedPath
-from .body import CostLike
 from .timing import configs, limit_violations
 
 if TYPE_CHECKING:

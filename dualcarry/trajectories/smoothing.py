@@ -22,8 +22,8 @@ motion by the core's `planning::quality::straight_body_integrals` (`body.straigh
 the plan's raw and smoothed figures too. Before and after are the same measure: the planner's path as the
 trajectory layer flies it (its segments as straight body motions) and the shortcut path.
 
-`uav_lengths`, `summed_length` and `max_deviation` measure a polyline of straight motions in (x1, y1, x2, y2)
-(a tracker's straight lines between two samples, a map-less path).
+`planning.quality`'s `uav_lengths`, `summed_length` and `max_deviation` measure a polyline of straight motions in
+(x1, y1, x2, y2) (a tracker's straight lines between two samples, a map-less path).
 """
 
 from __future__ import annotations
@@ -35,36 +35,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
+from ..planning.paths import as_path, drop_repeats
+from ..planning.quality import CostLike
 from . import body as bd
-from .body import CostLike
-from .paths import as_path, drop_repeats
 
 if TYPE_CHECKING:
     from ..maps import Map
-
-
-def uav_lengths(path: ArrayLike) -> tuple[float, float]:
-    """Path lengths (m) of UAV1 and UAV2 along the piecewise-linear 4-D path."""
-    path = as_path(path)
-    delta = np.diff(path, axis=0)
-    return float(np.hypot(delta[:, 0], delta[:, 1]).sum()), float(np.hypot(delta[:, 2], delta[:, 3]).sum())
-
-
-def summed_length(path: ArrayLike) -> float:
-    """Summed UAV path length (m) along the piecewise-linear 4-D path."""
-    return sum(uav_lengths(path))
-
-
-def max_deviation(path: ArrayLike, ideal: float) -> float:
-    """Largest |d − l| anywhere on the piecewise-linear 4-D path (exact, not only at its nodes: the core's
-    distance range of each straight motion)."""
-    path = as_path(path)
-    if len(path) < 2:
-        return float(abs(np.hypot(path[0, 2] - path[0, 0], path[0, 3] - path[0, 1]) - ideal))
-    a = np.ascontiguousarray(path[:-1])
-    b = np.ascontiguousarray(path[1:])
-    dmin, dmax = _core.segment_distance_range(a, b)
-    return float(max(np.max(dmax) - ideal, ideal - np.min(dmin)))
 
 
 def _body_deviation(b: np.ndarray, ideal: float) -> float:
