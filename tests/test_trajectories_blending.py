@@ -10,6 +10,7 @@ import dualcarry as dc
 from dualcarry.errors import InputError
 from dualcarry.maps.generate import random_map
 from dualcarry.maps.loader import parse_map
+from dualcarry.planning.quality import max_deviation
 from dualcarry.trajectories import (
     blend_corners,
     configs,
@@ -20,7 +21,6 @@ from dualcarry.trajectories import (
     time_optimal,
     trajectory_figures,
 )
-from dualcarry.trajectories.smoothing import max_deviation
 from dualcarry.trajectories.timing import interval_pieces
 
 GENERATED = [0, 2, 5, 7, 9]
