@@ -44,6 +44,10 @@ pub use edt::{
 pub use polygon::{area as polygon_area, self_intersection as polygon_self_intersection};
 
 pub use world::body::{bodies_of_path, body_of, config_of, Body, BodyMotion};
+pub use world::curve::{
+    uav_lengths, BlendOptions, BlendStats, BodyCurve, CLEARANCE_TOLERANCE, MAX_TURN as BODY_MAX_TURN,
+    SPLITS as BODY_SPLITS,
+};
 pub use world::{
     lerp, segment_min_distance, uav_distance, BezierMotion, CellRect, Config, Formation, GridFrame, GridSpec,
     Infeasibility, Obstacle, Part, World, WorldSpec, CONTACT_TOLERANCE, MAX_ADVANCEMENT_STEPS, MAX_GRID_CELLS,
@@ -57,6 +61,10 @@ pub use grid::{
     GuideMethod, GuideOptions, GuidePath, GuideSearch, Narrowest, OccupancyGrid,
 };
 
+pub use planning::quality::{
+    body_motion_integrals, coordinate_scale, curve_figures, curve_integrated_cost, polyline_figures, rounding_limits,
+    straight_body_integrals, zero_if_rounding, Figures, RoundingLimits, ROUNDING,
+};
 pub use planning::{
     config_cost, deviation_cost, distance_cost, path_cost, path_statistics, plan, segment_integrated_cost, Algorithm,
     ConfigSpace, CostKind, PathStatistics, PlanOutcome, PlanParams, Problem, StopReason, TransitionKind,

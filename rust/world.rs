@@ -10,7 +10,7 @@
 //! compound, the configuration checks and explanations), `clearance` (the lattice of exact clearances that
 //! settles most checks without the BVH), `motion` (continuous checks of straight and curved motions by
 //! conservative advancement), `bezier` (quadratic Bézier motions in configuration space), `body` (the pair
-//! in body coordinates and its motions), `grid` (worlds of occupancy grids).
+//! in body coordinates and its motions), `curve` (the blended body curve a plan flies), `grid` (worlds of occupancy grids).
 
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::Isometry;
@@ -23,6 +23,7 @@ use crate::error::CoreError;
 mod bezier;
 pub mod body;
 mod clearance;
+pub mod curve;
 pub mod grid;
 mod motion;
 mod spec;

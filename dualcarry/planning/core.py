@@ -14,7 +14,7 @@ from ..grid import GuideSearch, guide_search, narrowest_place, narrowest_way
 from ..maps import Map
 from ..planfile import PlanDocument
 from ..planparams import make_params
-from .quality import path_figures
+from .figures import PATH_FIGURES, STAGES, path_figures
 
 
 @dataclass
@@ -23,9 +23,10 @@ class PlanResult:
     ``tree_parents`` (N,) (-1 for the root) the whole search tree; ``guide_path`` (G, 2) the guiding path the
     run followed (None for RRT and T-RRT); ``stats`` as Table 6.1 names them plus the run's counters
     (``path_cost``: Table 6.1's sum of the configuration cost, ``parameters.cost``, eq. 6.1 by default, over the
-    path's nodes) and the path's formation figures (`PATH_FIGURES`: ``max_deviation`` and ``mean_deviation``
-    |d − l| over the nodes, ``path_length``, ``integrated_cost``, ``cost_per_metre``; None without a path);
-    ``parameters`` everything the run used. Data only: `dualcarry.pipeline` smooths, times and exports it."""
+    path's nodes), the raw path's figures (`PATH_FIGURES`, and ``figures["raw"]``: `FIGURES` of the path with
+    each edge flown as a straight body motion; None without a path; `dualcarry.pipeline.finish` adds the smoothed
+    and flown ones to the plan document's stats) and ``parameters`` everything the run used. Data only:
+    `dualcarry.pipeline` smooths, times and exports it."""
 
     map: Map
     algorithm: Algorithm
@@ -103,14 +104,15 @@ def plan(
             reason = f"iteration limit ({p.max_iterations} iterations)"
         diagnosis = _diagnose(m, narrowest_point, given_guide=guide_path is not None and guided)
     path = out["path"]
+    figures = path_figures(m, path if out["success"] else None, p.cost)
     stats = {
         "prepare_time": prepare_time,
         "plan_time": out["plan_time"],
         "total_time": prepare_time + out["plan_time"],
         "tree_nodes": int(len(out["tree_nodes"])),
         "path_nodes": int(len(path)),
-        "path_cost": float(out["path_cost"]) if out["success"] else None,
-        **path_figures(path if out["success"] else None, m.formation.ideal_distance, p.cost),
+        "path_cost": figures.pop("path_cost"),
+        **{k: figures[k] for k in PATH_FIGURES},
         "iterations": int(out["iterations"]),
         "rejected_samples": int(out["rejected_infeasible"] + out["rejected_transition"] + out["rejected_no_motion"]),
         "rejected_infeasible": int(out["rejected_infeasible"]),
@@ -121,6 +123,7 @@ def plan(
         "guide_index": int(out["guide_index"]) if guided else None,
         "stop": out["stop"],
         "seed": p.seed,
+        "figures": figures["figures"],
     }
     stats.update({f"guide_{k}": v for k, v in guide_info.items()})
     parents = out["tree_parents"].astype(np.int64)
@@ -163,12 +166,12 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
         "total_time": prepare_time,
         "tree_nodes": 0,
         "path_nodes": 0,
-        "path_cost": None,
-        **path_figures(None, m.formation.ideal_distance),
+        **{k: v for k, v in path_figures(m, None).items() if k != "figures"},
         "iterations": 0,
         "rejected_samples": 0,
         "stop": "no guiding path",
         "seed": p.seed,
+        "figures": dict.fromkeys(STAGES),
     }
     return PlanResult(
         map=m,

@@ -1,8 +1,8 @@
 """A 4-D path's measures (x1, y1, x2, y2 of the pair, straight motions between the nodes), the figures of the
-core's `planning::quality` for Python: the formation figures of `PlanResult.stats` (`path_figures`), the
-configuration cost integrated along the path (`integrated_cost`; not Table 6.1's ``path_cost``, the node sum),
-the exact largest deviation from the ideal distance (`max_deviation`) and the UAVs' lengths. Every formula is the
-core's; smoothing measures the planner's path with these ("before") and the body path with `trajectories.body`.
+core's `planning::quality` for Python (the raw, smoothed and flown figures of `PlanResult.stats` are
+`planning.figures`'s): the configuration cost integrated along the path (`integrated_cost`; not Table 6.1's
+``path_cost``, the node sum), the exact largest deviation from the ideal distance (`max_deviation`) and the UAVs'
+lengths. Every formula is the core's; the trajectory layer measures a polyline of samples with these.
 
 The integrated cost is ``∫ c(q(σ)) dσ`` with σ the mean of the two UAVs' travelled distances (a pure translation
 by D metres at d = l + e costs c·D), under the plan's cost kind (``PlanParams.cost``, eq. 6.1 by default). The
@@ -12,8 +12,6 @@ segment parameter, convex, so its maximum sits at an end and its minimum has a c
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -22,20 +20,6 @@ from .paths import as_path
 
 #: A configuration cost kind: a `CostKind`, its name, or None for eq. 6.1.
 CostLike = _core.CostKind | str | None
-
-#: The path's formation figures in `PlanResult.stats` (docs/planning.md, "Path quality"), as
-#: `_core.path_statistics` names them ("length" becomes "path_length").
-PATH_FIGURES = ("max_deviation", "mean_deviation", "path_length", "integrated_cost", "cost_per_metre")
-
-
-def path_figures(path: np.ndarray | None, ideal_distance: float, cost: Any = None) -> dict[str, float | None]:
-    """`PATH_FIGURES` of ``path`` ((K, 4); None or empty: all None) under cost ``cost`` (default eq. 6.1), by the
-    core (`planning::path_statistics`)."""
-    if path is None or len(path) == 0:
-        return dict.fromkeys(PATH_FIGURES)
-    s = _core.path_statistics(np.ascontiguousarray(path, dtype=np.float64), float(ideal_distance), cost)
-    s["path_length"] = s.pop("length")
-    return {k: float(s[k]) for k in PATH_FIGURES}
 
 
 def config_cost(d: np.ndarray, ideal: float, cost: CostLike = None) -> np.ndarray:

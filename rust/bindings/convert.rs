@@ -2,8 +2,8 @@
 //! then runs inside `py.detach`, the interpreter released); output arrays are built from the owned result.
 //! Every binding module converts through these.
 
-use numpy::ndarray::Array2;
-use numpy::{Element, IntoPyArray, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{Element, IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -92,4 +92,21 @@ pub(crate) fn rows_to_py<'py, T: Element + Copy, const K: usize>(
     rows: &[[T; K]],
 ) -> PyResult<Bound<'py, PyArray2<T>>> {
     grid_to_py(py, rows.len(), K, rows.iter().flatten().copied().collect())
+}
+
+/// Triples of rows as an (N, 3, K) array: a motion's start, control point and end, or a position and its two
+/// derivatives.
+pub(crate) fn triples_to_py<'py, const K: usize>(
+    py: Python<'py>,
+    triples: &[[[f64; K]; 3]],
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let flat: Vec<f64> = triples.iter().flatten().flatten().copied().collect();
+    let a = Array3::from_shape_vec((triples.len(), 3, K), flat).map_err(|e| CoreError::Shape(e.to_string()))?;
+    Ok(a.into_pyarray(py))
+}
+
+/// Body motions as an (N, 3, 4) array of start, control point and end.
+pub(crate) fn body_motions_to_py<'py>(py: Python<'py>, motions: &[BodyMotion]) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let triples: Vec<[Config; 3]> = motions.iter().map(|m| [m.start, m.control, m.end]).collect();
+    triples_to_py(py, &triples)
 }
