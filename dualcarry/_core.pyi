@@ -97,6 +97,9 @@ class _PlanParamsFields(TypedDict, total=False):
     cost: CostKind | str
     max_turn: float
     distance_step: float
+    time_limit: float | None
+    refine_rounds: int
+    integrated_cost_weight: float
     # END GENERATED fields
 
 class PlanParams:
@@ -207,6 +210,23 @@ class PlanParams:
         """When the map refuses the motion at the ideal distance, the UAV distance changes by at most this (m) from
         its node's toward the sample's in one expansion, so the pair closes up or stretches only as far as the
         map forces it. Default 0.05, allowed (0, inf)."""
+    @property
+    def time_limit(self) -> float | None:
+        """Anytime refinement (`refine.rs`): after the first solution, keep improving the path under the objective
+        J = length + `integrated_cost_weight` · ∫ c dσ until this many seconds after the search began (s; None:
+        the first solution, unless `refine_rounds` asks for rounds). Never turns a found path into a failure:
+        the first search runs to its own limits. Default None, allowed (0, inf) or None."""
+    @property
+    def refine_rounds(self) -> int:
+        """Anytime refinement: at most this many rounds (0: no limit with `time_limit`, no refinement without it).
+        The plan's stats record the rounds a run completed; the same seed and that many rounds give the same
+        path, with or without a time limit. Default 0, allowed [0, 18446744073709551615]."""
+    @property
+    def integrated_cost_weight(self) -> float:
+        """Anytime refinement: λ of the objective J = length + λ · ∫ c dσ (length in metres, ∫ c dσ the
+        configuration cost integrated along the path, cost · m): at 1, a metre flown at 0.1 m from l (c = 1)
+        weighs as much as a metre of path (docs/planning.md, "Anytime refinement"). Default 1.0, allowed [0,
+        inf)."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...
@@ -303,6 +323,7 @@ def plan(
     guide: list[list[float]] | None,
     params: PlanParams,
 ) -> dict[str, Any]: ...
+def path_objective(path: NDArray[np.float64], ideal_distance: float, params: PlanParams) -> float: ...
 def guiding_path(
     world: World, start: tuple[float, float], goal: tuple[float, float], params: PlanParams
 ) -> dict[str, Any]: ...

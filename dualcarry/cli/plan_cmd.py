@@ -48,6 +48,17 @@ _cost_option = click.option(
     "[default: thesis].",
 )
 
+#: ``--time-limit`` on plan and bench: the `PlanParams.time_limit` field (checked by the core, which names it).
+_time_limit_option = click.option(
+    "--time-limit",
+    type=float,
+    default=None,
+    metavar="SECONDS",
+    help="Keep refining the first path until this many seconds after the search began (the objective "
+    'length + integrated_cost_weight * integrated cost; docs/planning.md, "Anytime refinement")  '
+    "[default: the first path].",
+)
+
 
 def _written(write: Callable[[], Path], path: Path, what: str) -> Path:
     from ..errors import InputError
@@ -69,6 +80,20 @@ def _stats_lines(stats: dict[str, Any]) -> list[str]:
     return out
 
 
+def _refined_line(stats: dict[str, Any]) -> str | None:
+    """What the anytime refinement did, first solution -> final (None: the run did not refine)."""
+    progress = stats.get("best_cost_progress") or []
+    if not stats.get("refine_rounds") or not progress:
+        return None
+    a, b = progress[0], progress[-1]
+    return (
+        f"  refined: {stats['refine_rounds']} rounds, {len(progress) - 1} improvements; objective "
+        f"{a['objective']:.4g} -> {b['objective']:.4g}, max |d - l| {a['max_deviation']:.4f} -> "
+        f"{b['max_deviation']:.4f} m, integrated cost {a['integrated_cost']:.4g} -> {b['integrated_cost']:.4g}, "
+        f"length {a['length']:.2f} -> {b['length']:.2f} m (first path after {a['time'] * 1e3:.1f} ms)"
+    )
+
+
 def _list_params(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
     if value and not ctx.resilient_parsing:
         click.echo(describe_params())
@@ -87,6 +112,7 @@ def _list_params(ctx: click.Context, _param: click.Parameter, value: bool) -> No
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the run  [default: 1].")
 @click.option("--max-nodes", type=click.IntRange(min=2), default=None, help="Tree size limit  [default: 10000].")
 @_cost_option
+@_time_limit_option
 @param_options
 @click.option(
     "--list-params",
@@ -114,6 +140,7 @@ def plan_command(
     seed: int | None,
     max_nodes: int | None,
     cost: str | None,
+    time_limit: float | None,
     param_words: tuple[str, ...],
     params_file: Path | None,
     output: Path | None,
@@ -133,7 +160,12 @@ def plan_command(
     way is narrowest, exit status 1; no plan file is written (the --plot shows the tree where it got stuck).
 
     Planner parameters: the algorithm's documented defaults, then --params FILE, then each --param NAME=VALUE,
-    then --guide, --seed, --max-nodes and --cost; --list-params lists them (docs/planning.md).
+    then --guide, --seed, --max-nodes, --cost and --time-limit; --list-params lists them (docs/planning.md).
+
+    --time-limit SECONDS keeps improving the first path until that many seconds after the search began (its
+    deformation, the cost integrated along it and its length, under one objective); the statistics give the
+    best objective over time (best_cost_progress) and the rounds run (refine_rounds, which as a parameter
+    repeats the run exactly).
 
     \b
     Example:
@@ -141,13 +173,23 @@ def plan_command(
       dualcarry plan my-hall.yaml -o runs/hall.plan.json --export mrs,csv
       dualcarry plan forest -a rrt-path --param step=0.2 --param guide_resolution=0.25
       dualcarry plan two-corners --cost asymmetric --json
+      dualcarry plan narrow-passage-2 --time-limit 1
     """
     from .. import load_map, plan
     from ..planfile import save_plan
     from ..trajectories import export, parse_formats, plan_stem
 
     formats = parse_formats(export_formats) if export_formats else []
-    params = build_params(algorithm, param_words, params_file, guide=guide, seed=seed, max_nodes=max_nodes, cost=cost)
+    params = build_params(
+        algorithm,
+        param_words,
+        params_file,
+        guide=guide,
+        seed=seed,
+        max_nodes=max_nodes,
+        cost=cost,
+        time_limit=time_limit,
+    )
     algorithm = params.algorithm.value
     m = load_map(map_file)
     output = check_file(output or Path(Path(map_file).stem + ".plan.json"), "plan")
@@ -199,7 +241,12 @@ def plan_command(
             }
         )
     else:
-        say("\n".join([f"{m.name}: {algorithm}: path found"] + _stats_lines(result.stats)))
+        refined = _refined_line(result.stats)
+        say(
+            "\n".join(
+                [f"{m.name}: {algorithm}: path found"] + _stats_lines(result.stats) + ([refined] if refined else [])
+            )
+        )
         if smoothing:
             say(
                 f"  smoothed: {smoothing['nodes_before']} -> {smoothing['nodes_after']} nodes, summed UAV "
@@ -226,6 +273,7 @@ def plan_command(
 @click.option("--max-nodes", type=click.IntRange(min=2), default=None, help="Tree size limit  [default: 10000].")
 @click.option("--guide", type=choice(GUIDES), default=None, help="Guiding path search  [default: dijkstra].")
 @_cost_option
+@_time_limit_option
 @param_options
 @click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: cores, max 2).")
 @json_option("Print the summary as JSON on stdout.")
@@ -237,6 +285,7 @@ def bench_command(
     max_nodes: int | None,
     guide: str | None,
     cost: str | None,
+    time_limit: float | None,
     param_words: tuple[str, ...],
     params_file: Path | None,
     jobs: int | None,
@@ -248,24 +297,34 @@ def bench_command(
     |d - l|, the cost per metre and the success rate.
 
     Seeds --seed .. --seed + RUNS - 1; each planner with its documented defaults changed by --params, --param,
-    --guide, --max-nodes and --cost (which cannot set the algorithm or the seed). With --cost asymmetric the
-    costs are not the thesis's eq. 6.1 and no ratio against Table 6.1 is given.
+    --guide, --max-nodes, --cost and --time-limit (which cannot set the algorithm or the seed). With --cost
+    asymmetric the costs are not the thesis's eq. 6.1 and no ratio against Table 6.1 is given. With
+    --time-limit (or --param refine_rounds=N) every run refines its first path, and a third table sets the
+    first path's figures beside the refined ones.
 
     \b
     Example:
       dualcarry bench --runs 20
       dualcarry bench narrow-passage-2 -a rrt-path -a trrt-path --json
       dualcarry bench narrow-passage-1 -a trrt-path --seed 51 --runs 50 --param step=0.2
+      dualcarry bench two-corners -a trrt-path --runs 10 --time-limit 0.5
     """
     import sys
 
     from ..errors import InputError
-    from ..planning.bench import THESIS_MAPS, format_quality_table, format_table, run_bench
+    from ..planning.bench import (
+        THESIS_MAPS,
+        format_quality_table,
+        format_refinement_table,
+        format_table,
+        run_bench,
+    )
 
     if any(word.partition("=")[0].strip() in ("algorithm", "seed") for word in param_words):
         raise InputError("bench sets the algorithm and the seed itself: use -a/--algorithm and --seed")
     params = [
-        build_params(a, param_words, params_file, guide=guide, max_nodes=max_nodes, cost=cost) for a in algorithms
+        build_params(a, param_words, params_file, guide=guide, max_nodes=max_nodes, cost=cost, time_limit=time_limit)
+        for a in algorithms
     ]
     chosen = maps or THESIS_MAPS
     total = len(chosen) * len(params) * runs
@@ -277,4 +336,7 @@ def bench_command(
     if as_json:
         emit_json(summary, indent=1)
     else:
-        say(format_table(summary) + "\n\n" + format_quality_table(summary))
+        refinement = format_refinement_table(summary)
+        say(
+            format_table(summary) + "\n\n" + format_quality_table(summary) + (f"\n\n{refinement}" if refinement else "")
+        )

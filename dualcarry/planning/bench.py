@@ -23,6 +23,19 @@ THESIS_MAPS = ("without-obstacles", "narrow-passage-1", "narrow-passage-2", "two
 METRICS = ("prepare_time", "total_time", "tree_nodes", "path_nodes", "path_cost")
 #: The path's formation figures each run reports (`PlanResult.stats`), medians over the successful runs.
 QUALITY = ("max_deviation", "mean_deviation", "cost_per_metre")
+#: The anytime refinement's figures (`PlanParams.time_limit`, `refine_rounds`): the first solution's and the
+#: refined path's, medians over the successful runs. The first solution's come from the run's best-cost progress.
+REFINEMENT = (
+    "refine_rounds",
+    "first_solution_time",
+    "first_objective",
+    "objective",
+    "first_max_deviation",
+    "first_integrated_cost",
+    "integrated_cost",
+    "first_path_length",
+    "path_length",
+)
 #: The cost kind of Table 6.1's path costs (eq. 6.1); a run with another cost gets no ratio against them.
 THESIS_COST = "thesis"
 
@@ -75,7 +88,15 @@ def _run(task: tuple[str, PlanParams]) -> tuple[tuple[str, str, int], dict[str, 
     if m is None:
         m = _MAPS[path] = load_map(path)
     r = plan(m, params)
-    stats = {k: r.stats[k] for k in (*METRICS, *QUALITY)}
+    stats = {
+        k: r.stats[k] for k in (*METRICS, *QUALITY, "objective", "refine_rounds", "integrated_cost", "path_length")
+    }
+    progress = r.stats["best_cost_progress"]
+    first = progress[0] if progress else {}
+    stats["first_solution_time"] = first.get("time")
+    for k in ("objective", "max_deviation", "integrated_cost"):
+        stats[f"first_{k}"] = first.get(k)
+    stats["first_path_length"] = first.get("length")
     stats["success"] = r.success
     return (m.name, params.algorithm.value, params.seed), stats
 
@@ -162,7 +183,7 @@ def summarise(
             # Times and tree sizes over every run (a failed run took its time too); path figures over successes.
             for k in ("prepare_time", "total_time", "tree_nodes"):
                 cell[k] = _median([r[k] for r in rs])
-            for k in ("path_nodes", "path_cost", *QUALITY):
+            for k in ("path_nodes", "path_cost", *QUALITY, *REFINEMENT):
                 cell[k] = _median([r[k] for r in ok])
             thesis = THESIS_TABLE.get(a, {}).get(name)
             cell["thesis"] = dict(zip(METRICS, thesis)) if thesis else None
@@ -325,5 +346,44 @@ def format_quality_table(summary: dict[str, Any]) -> str:
         return "  ".join(parts).rstrip()
 
     lines = [f"path quality: medians over the successful runs of {summary['runs']} seeds (thesis: Table 6.1)"]
+    lines += [line(header)] + [line(r) for r in rows]
+    return "\n".join(lines)
+
+
+def format_refinement_table(summary: dict[str, Any]) -> str | None:
+    """One row per (planner, map) whose runs refined their first path: the medians over the successful runs of
+    the refinement rounds, the first solution's time, and the first path's objective, max |d − l|, integrated
+    cost and length beside the refined path's (None when no run refined)."""
+    cells = [c for c in summary["cells"] if c.get("refine_rounds")]
+    if not cells:
+        return None
+    header = ("planner", "map", "rounds", "first at", "objective", "max |d-l|", "integrated cost", "length")
+
+    def pair(a: float | None, b: float | None, fmt: str) -> str:
+        return "-" if a is None or b is None else f"{a:{fmt}} -> {b:{fmt}}"
+
+    rows = [
+        (
+            c["algorithm"],
+            c["map"],
+            f"{c['refine_rounds']:.0f}",
+            _fmt(c["first_solution_time"], "time"),
+            pair(c["first_objective"], c["objective"], ".4g"),
+            pair(c["first_max_deviation"], c["max_deviation"], ".3f"),
+            pair(c["first_integrated_cost"], c["integrated_cost"], ".4g"),
+            pair(c["first_path_length"], c["path_length"], ".2f"),
+        )
+        for c in cells
+    ]
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+
+    def line(cells: tuple[str, ...]) -> str:
+        parts = [f"{v:<{w}}" if i < 2 else f"{v:>{w}}" for i, (v, w) in enumerate(zip(cells, widths))]
+        return "  ".join(parts).rstrip()
+
+    lines = [
+        f"anytime refinement: medians over the successful runs of {summary['runs']} seeds, first path -> refined "
+        "(objective = length + integrated_cost_weight * integrated cost)"
+    ]
     lines += [line(header)] + [line(r) for r in rows]
     return "\n".join(lines)

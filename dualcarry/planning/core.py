@@ -27,6 +27,16 @@ COSTS = tuple(c.value for c in CostKind.members())
 #: `_core.path_statistics` names them ("length" becomes "path_length").
 PATH_FIGURES = ("max_deviation", "mean_deviation", "path_length", "integrated_cost", "cost_per_metre")
 
+#: The columns of one point of ``stats["best_cost_progress"]`` (docs/planning.md, "Anytime refinement"): the
+#: seconds since the search began, the objective J = length + integrated_cost_weight * integrated_cost, and the
+#: path's figures, as the core's `planning::refine::Progress` orders them.
+PROGRESS_COLUMNS = ("time", "objective", "length", "integrated_cost", "max_deviation")
+
+
+def progress_points(progress: np.ndarray) -> list[dict[str, float]]:
+    """The core's (P, 5) progress rows as one dict per improvement (`PROGRESS_COLUMNS`)."""
+    return [dict(zip(PROGRESS_COLUMNS, map(float, row))) for row in np.asarray(progress).reshape(-1, 5)]
+
 
 def path_figures(path: np.ndarray | None, ideal_distance: float, cost: Any = None) -> dict[str, float | None]:
     """`PATH_FIGURES` of ``path`` ((K, 4); None or empty: all None) under cost ``cost`` (default eq. 6.1), by the
@@ -214,6 +224,10 @@ def plan(
         "stop": out["stop"],
         "seed": p.seed,
     }
+    progress = progress_points(out["progress"])
+    stats["objective"] = progress[-1]["objective"] if progress else None
+    stats["refine_rounds"] = int(out["refine_rounds"])
+    stats["best_cost_progress"] = progress
     stats.update({f"guide_{k}": v for k, v in guide_info.items()})
     parents = out["tree_parents"].astype(np.int64)
     parents[parents == np.iinfo(np.uint32).max] = -1
@@ -249,7 +263,7 @@ def _diagnose(m: Map, narrowest_point: tuple[float, float] | None, given_guide: 
 
 def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
     prepare_time = found.prepare_time
-    stats = {
+    stats: dict[str, Any] = {
         "prepare_time": prepare_time,
         "plan_time": 0.0,
         "total_time": prepare_time,
@@ -261,6 +275,9 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
         "rejected_samples": 0,
         "stop": "no guiding path",
         "seed": p.seed,
+        "objective": None,
+        "refine_rounds": 0,
+        "best_cost_progress": [],
     }
     return PlanResult(
         map=m,

@@ -1,13 +1,13 @@
 //! `_core.plan`: the planners of `crate::planning` for `dualcarry.planning`.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::bindings::world::PyWorld;
+use crate::bindings::world::{rows, PyWorld};
 
 use crate::bindings::params::PyPlanParams;
-use crate::planning::{self, PlanOutcome, Problem};
+use crate::planning::{self, path_statistics, refine, Config, PlanOutcome, Problem};
 
 fn rows_to_array<'py, const K: usize>(py: Python<'py>, rows: &[[f64; K]]) -> PyResult<Bound<'py, PyAny>> {
     let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
@@ -31,6 +31,10 @@ fn outcome_dict<'py>(py: Python<'py>, out: &PlanOutcome) -> PyResult<Bound<'py, 
     d.set_item("final_temperature", out.final_temperature)?;
     d.set_item("c_max", out.c_max)?;
     d.set_item("plan_time", out.plan_time)?;
+    d.set_item("refine_rounds", out.refine_rounds)?;
+    let progress: Vec<[f64; 5]> =
+        out.progress.iter().map(|p| [p.time, p.objective, p.length, p.integrated_cost, p.max_deviation]).collect();
+    d.set_item("progress", rows_to_array(py, &progress)?)?;
     Ok(d)
 }
 
@@ -54,7 +58,24 @@ fn plan<'py>(
     outcome_dict(py, &out)
 }
 
+/// The anytime refinement's objective of `path` ((K, 4), start to goal) for the ideal distance `ideal_distance`
+/// under `params` (its `cost` and `integrated_cost_weight`): J = length + λ · ∫ c dσ (m), as
+/// `planning::refine::objective` gives it for the plan's `objective` and `best_cost_progress`.
+#[pyfunction]
+fn path_objective<'py>(
+    py: Python<'py>,
+    path: PyReadonlyArray2<'py, f64>,
+    ideal_distance: f64,
+    params: PyRef<'py, PyPlanParams>,
+) -> PyResult<f64> {
+    let nodes: Vec<Config> = rows(&path, "path")?;
+    let (kind, weight) = (params.inner.cost, params.inner.integrated_cost_weight);
+    let stats = py.detach(move || path_statistics(&nodes, ideal_distance, kind))?;
+    Ok(refine::objective(&stats, weight))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(path_objective, m)?)?;
     Ok(())
 }

@@ -10,6 +10,7 @@
 
 pub mod params;
 pub mod quality;
+pub mod refine;
 pub mod sampling;
 pub mod transition;
 pub mod tree;
@@ -43,6 +44,10 @@ pub trait ConfigSpace {
     fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
         self.motion_feasible(a, b)
     }
+    /// The straight motion a → b in body coordinates (centre, heading the short way, UAV distance each
+    /// linear: how the trajectories fly a segment, docs/trajectories.md), checked continuously, both ends
+    /// included. The anytime refinement (`refine.rs`) keeps every edge feasible both ways.
+    fn body_motion_feasible(&self, a: &Config, b: &Config) -> bool;
     /// xmin, ymin, xmax, ymax of the map.
     fn bounds(&self) -> [f64; 4];
 }
@@ -56,6 +61,9 @@ impl ConfigSpace for World {
     }
     fn motion_feasible_from_feasible(&self, a: &Config, b: &Config) -> bool {
         World::motion_feasible_from_feasible(self, a, b)
+    }
+    fn body_motion_feasible(&self, a: &Config, b: &Config) -> bool {
+        World::body_motion_feasible(self, &refine::straight_body_motion(a, b))
     }
     fn bounds(&self) -> [f64; 4] {
         World::bounds(self)
@@ -92,6 +100,8 @@ pub enum StopReason {
     GoalReached,
     NodeLimit,
     IterationLimit,
+    /// A refinement's re-planning search ran into the run's time limit (never the run's own stop).
+    TimeLimit,
 }
 
 impl StopReason {
@@ -100,6 +110,7 @@ impl StopReason {
             StopReason::GoalReached => "goal reached",
             StopReason::NodeLimit => "node limit",
             StopReason::IterationLimit => "iteration limit",
+            StopReason::TimeLimit => "time limit",
         }
     }
 }
@@ -126,8 +137,13 @@ pub struct PlanOutcome {
     pub guide_index: usize,
     pub final_temperature: f64,
     pub c_max: f64,
-    /// Seconds spent in the search loop.
+    /// Seconds spent in the search loop and the refinement after it.
     pub plan_time: f64,
+    /// Refinement rounds completed (0 without refinement); `PlanParams::refine_rounds` = this repeats the run.
+    pub refine_rounds: usize,
+    /// The best path's objective over time, one point per improvement, the first solution first (empty
+    /// without a path; `refine::Progress`).
+    pub progress: Vec<refine::Progress>,
 }
 
 /// The default c_max: the cost under `kind` at the distance limits (the dearer of min and max; under eq. 6.1 the
@@ -173,12 +189,24 @@ fn centre(q: &Config) -> [f64; 2] {
 
 /// Run one planner. `guide` (object-centre points from start to goal) is required by the guided planners and
 /// ignored by the others. Start and goal must be feasible (the map loader checks them); an infeasible start
-/// is an input error.
+/// is an input error. With `time_limit` or `refine_rounds` the first path is then refined (`refine.rs`).
 pub fn plan<S: ConfigSpace + ?Sized>(
     space: &S,
     problem: &Problem,
     guide: Option<&[[f64; 2]]>,
     params: &PlanParams,
+) -> Result<PlanOutcome, CoreError> {
+    let first = search(space, problem, guide, params, None)?;
+    Ok(refine::refine(space, problem, guide, params, first))
+}
+
+/// The search of `plan` up to its first solution; a `deadline` stops it early (`StopReason::TimeLimit`).
+fn search<S: ConfigSpace + ?Sized>(
+    space: &S,
+    problem: &Problem,
+    guide: Option<&[[f64; 2]]>,
+    params: &PlanParams,
+    deadline: Option<Instant>,
 ) -> Result<PlanOutcome, CoreError> {
     params.validate()?;
     check_problem(problem)?;
@@ -235,6 +263,10 @@ pub fn plan<S: ConfigSpace + ?Sized>(
             }
             if iterations >= params.max_iterations {
                 stop = StopReason::IterationLimit;
+                break;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                stop = StopReason::TimeLimit;
                 break;
             }
             iterations += 1;
@@ -369,6 +401,8 @@ pub fn plan<S: ConfigSpace + ?Sized>(
         final_temperature: transition.temperature(),
         c_max,
         plan_time,
+        refine_rounds: 0,
+        progress: Vec::new(),
     })
 }
 

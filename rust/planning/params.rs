@@ -127,6 +127,26 @@ typed_params! {
         /// (m) from its node's toward the sample's in one expansion, so the pair closes up or stretches only
         /// as far as the map forces it.
         distance_step: f64 = 0.05, Range::above(0.0);
+        /// Anytime refinement (`refine.rs`): after the first solution, keep improving the path under the
+        /// objective J = length + `integrated_cost_weight` · ∫ c dσ until this many seconds after the search
+        /// began (s; None: the first solution, unless `refine_rounds` asks for rounds). Never turns a found path
+        /// into a failure: the first search runs to its own limits.
+        time_limit: Option<f64> = None, Range::above(0.0);
+        /// Anytime refinement: at most this many rounds (0: no limit with `time_limit`, no refinement without
+        /// it). The plan's stats record the rounds a run completed; the same seed and that many rounds give
+        /// the same path, with or without a time limit.
+        refine_rounds: usize = 0, Range::ANY;
+        /// Anytime refinement: λ of the objective J = length + λ · ∫ c dσ (length in metres, ∫ c dσ the
+        /// configuration cost integrated along the path, cost · m): at 1, a metre flown at 0.1 m from l
+        /// (c = 1) weighs as much as a metre of path (docs/planning.md, "Anytime refinement").
+        integrated_cost_weight: f64 = 1.0, Range::at_least(0.0);
+    }
+}
+
+impl PlanParams {
+    /// Does this run refine its first solution (a time limit, or a number of rounds)?
+    pub fn refines(&self) -> bool {
+        self.time_limit.is_some() || self.refine_rounds > 0
     }
 }
 

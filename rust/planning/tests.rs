@@ -53,6 +53,16 @@ impl ConfigSpace for BoxSpace {
         })
     }
 
+    fn body_motion_feasible(&self, a: &Config, b: &Config) -> bool {
+        let motion = refine::straight_body_motion(a, b);
+        let (lo, hi) = motion.distance_range();
+        if lo < self.min_d || hi > self.max_d {
+            return false;
+        }
+        let n = 200;
+        (0..=n).all(|i| self.config_feasible(&motion.at(i as f64 / n as f64)))
+    }
+
     fn bounds(&self) -> [f64; 4] {
         self.bounds
     }
