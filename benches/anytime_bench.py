@@ -3,17 +3,18 @@
 
     python3 benches/anytime_bench.py [--map-seeds 1000-1002] [--seeds 10] [--first-seed 1]
         [--kinds acute,hairpin,...] [--algorithms trrt-path,rrt-path] [--time-limit 1] [--rounds N]
-        [--param NAME=VALUE ...] [--jobs 1] [--json FILE] [--by-map] [--from-json FILE]
+        [--maps MAP ...] [--param NAME=VALUE ...] [--jobs 1] [--json FILE] [--by-map] [--from-json FILE]
 
 Maps: `dualcarry.maps.generate.generated_map(kind, map_seed)` for each kind of `FORCED_KINDS` and each map seed
-(seeds 0–999 are the tuning set, seeds ≥ 1000 are held out). On each map every planner runs with planner seeds
-first-seed .. first-seed + seeds − 1, its documented defaults and `time_limit` (or `refine_rounds` with
---rounds). Per (kind, planner): successes, the median over successful runs of the first solution's and the
-refined path's max |d − l|, integrated cost and length (from the run's `best_cost_progress`: its first point is
-the first solution), the share of runs that lowered max |d − l| and the integrated cost, the median rounds and
-improvements, and the refined paths failing the independent check (every node feasible, every edge passing the
-world's exact continuous checks as a straight 4-D motion and as a straight body motion, each UAV at most one
-step per edge); --by-map gives one row per map. A time-limited run's rounds depend on the machine's load: quote `uptime` with the figures; its
+(seeds 0–999 are the tuning set, seeds ≥ 1000 are held out), or with --maps the map files (or shipped names) given,
+one row each. On each map every planner runs with planner seeds first-seed .. first-seed + seeds − 1, its
+documented defaults and `time_limit` (or `refine_rounds` with --rounds). Per kind (per map with --by-map) and
+planner: successes, the median over successful runs of the first solution's and the refined path's max |d − l|,
+integrated cost and length (from the run's `best_cost_progress`, whose first point is the first solution), how many
+runs lowered max |d − l| and the integrated cost, the median rounds and improvements, and the refined paths that
+fail a check (every node feasible, every edge passing the world's exact continuous checks and the independent
+checker of tests/reference_geometry.py, as a straight 4-D motion and as a straight body motion; each UAV at most
+one step per edge). A time-limited run's rounds depend on the machine's load: quote `uptime` with the figures; its
 round count (`--param refine_rounds=N`) repeats it exactly.
 """
 
@@ -26,22 +27,29 @@ import os
 import statistics
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference_geometry import Geometry  # noqa: E402
+
 import dualcarry as dc  # noqa: E402
 from dualcarry import _core  # noqa: E402
 from dualcarry.maps.generate import FORCED_KINDS, generated_map  # noqa: E402
 
 FIGURES = ("max_deviation", "integrated_cost", "length")
-_MAPS: dict[Any, Any] = {}
+#: A generated map (kind, map seed) or a map file's path.
+MapKey = tuple[str, int] | str
+_MAPS: dict[MapKey, tuple[dc.Map, Geometry]] = {}
 
 
-def path_problems(m: Any, path: np.ndarray, step: float, tolerance: float) -> list[str]:
-    """What is wrong with a refined path, checked independently of the planner (empty: nothing)."""
+def path_problems(m: Any, geometry: Geometry, path: np.ndarray, step: float, tolerance: float) -> list[str]:
+    """What is wrong with a refined path (empty: nothing): by the world's exact checks, which the refinement
+    used, and by the independent checker (tests/reference_geometry.py), which shares no code with them."""
     out = []
     if not np.array_equal(path[0], m.start_config) or not np.array_equal(path[-1], m.goal_config):
         out.append("ends moved")
@@ -54,19 +62,26 @@ def path_problems(m: Any, path: np.ndarray, step: float, tolerance: float) -> li
         a, b = bodies[:-1], bodies[1:]
         if not np.all(m.body_motion_feasible(a, (a + b) / 2, b)):
             out.append("infeasible body edge")
+        ok, why = geometry.path_feasible(path)
+        if not ok:
+            out.append(f"independent checker: {why}")
+        if not np.all(geometry.body_motion_feasible(a, b)):
+            out.append("independent checker: infeasible body edge")
         moves = np.maximum(np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T))
         if moves.max() > max(step, tolerance) + 1e-9:
             out.append(f"a UAV moved {moves.max():.3f} m in one edge")
     return out
 
 
-def run_one(task: tuple[tuple[str, int], dc.PlanParams]) -> dict[str, Any]:
+def run_one(task: tuple[MapKey, dc.PlanParams]) -> dict[str, Any]:
     key, params = task
     if key not in _MAPS:
-        _MAPS[key] = generated_map(*key)
-    m = _MAPS[key]
+        m = dc.load_map(key) if isinstance(key, str) else generated_map(*key)
+        _MAPS[key] = (m, Geometry.from_map(m))
+    m, geometry = _MAPS[key]
     r = dc.plan(m, params)
-    row: dict[str, Any] = {"kind": key[0], "map_seed": key[1], "algorithm": params.algorithm.value}
+    kind, map_seed = (m.name, None) if isinstance(key, str) else key
+    row: dict[str, Any] = {"kind": kind, "map_seed": map_seed, "algorithm": params.algorithm.value}
     row.update(seed=params.seed, success=r.success, plan_time=r.stats["plan_time"])
     if r.success:
         progress = r.stats["best_cost_progress"]
@@ -77,7 +92,7 @@ def run_one(task: tuple[tuple[str, int], dc.PlanParams]) -> dict[str, Any]:
             first_time=first["time"],
             rounds=r.stats["refine_rounds"],
             improvements=len(progress) - 1,
-            problems=path_problems(m, r.path, params.step, params.goal_tolerance),
+            problems=path_problems(m, geometry, r.path, params.step, params.goal_tolerance),
         )
     return row
 
@@ -88,7 +103,10 @@ def _median(values: list[float]) -> float | None:
 
 def summarise(rows: list[dict[str, Any]], by_map: bool = False) -> list[dict[str, Any]]:
     """One cell per (kind, planner), or per (map, planner) with ``by_map``."""
-    name = (lambda r: f"{r['kind']}-{r['map_seed']}") if by_map else (lambda r: r["kind"])
+
+    def name(r: dict[str, Any]) -> str:
+        return f"{r['kind']}-{r['map_seed']}" if by_map and r["map_seed"] is not None else r["kind"]
+
     cells = []
     for where in dict.fromkeys(map(name, rows)):
         for algorithm in dict.fromkeys(r["algorithm"] for r in rows):
@@ -157,6 +175,7 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=10, help="planner seeds per map")
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--kinds", default=",".join(FORCED_KINDS))
+    ap.add_argument("--maps", nargs="*", default=[], metavar="MAP", help="map files (or shipped names) instead")
     ap.add_argument("--algorithms", default="trrt-path,rrt-path")
     ap.add_argument("--time-limit", type=float, default=1.0)
     ap.add_argument("--rounds", type=int, default=None, help="refine_rounds instead of the time limit")
@@ -174,13 +193,15 @@ def main() -> int:
     from dualcarry.cli.params_opt import build_params
 
     refinement = {"refine_rounds": args.rounds, "time_limit": None} if args.rounds else {"time_limit": args.time_limit}
+    keys: list[MapKey] = list(args.maps) or [
+        (kind, map_seed) for kind in args.kinds.split(",") for map_seed in _seeds(args.map_seeds)
+    ]
     tasks = []
-    for kind in args.kinds.split(","):
-        for map_seed in _seeds(args.map_seeds):
-            for algorithm in args.algorithms.split(","):
-                base = build_params(algorithm, tuple(args.param), None)
-                for seed in range(args.first_seed, args.first_seed + args.seeds):
-                    tasks.append(((kind, map_seed), base.replace(seed=seed, **refinement)))
+    for key in keys:
+        for algorithm in args.algorithms.split(","):
+            base = build_params(algorithm, tuple(args.param), None)
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
+                tasks.append((key, base.replace(seed=seed, **refinement)))
     started = time.perf_counter()
     if args.jobs > 1:
         with multiprocessing.get_context("fork").Pool(args.jobs) as pool:
