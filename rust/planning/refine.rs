@@ -349,7 +349,8 @@ impl<S: ConfigSpace + ?Sized> Refiner<'_, S> {
         for w in path.windows(2) {
             cumulative.push(cumulative.last().unwrap() + edge_length(&w[0], &w[1]));
         }
-        if !(*cumulative.last().unwrap() > 0.0) {
+        let total = *cumulative.last().unwrap();
+        if total.is_nan() || total <= 0.0 {
             return None;
         }
         let (a, b) = (self.draw_point(&cumulative), self.draw_point(&cumulative));
@@ -614,7 +615,7 @@ pub fn refine<S: ConfigSpace + ?Sized>(
         guide,
         params,
         first_iterations: first.iterations,
-        rng: Pcg64Mcg::seed_from_u64(mix(params.seed ^ 0x5EED_0F_AE11_7153)),
+        rng: Pcg64Mcg::seed_from_u64(mix(params.seed ^ 0x005E_ED0F_AE11_7153)),
         deadline: None,
     };
     let first_time = first.plan_time;
