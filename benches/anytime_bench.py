@@ -4,6 +4,7 @@
     python3 benches/anytime_bench.py [--map-seeds 1000-1002] [--seeds 10] [--first-seed 1]
         [--kinds acute,hairpin,...] [--algorithms trrt-path,rrt-path] [--time-limit 1] [--rounds N]
         [--maps MAP ...] [--param NAME=VALUE ...] [--jobs 1] [--json FILE] [--by-map] [--from-json FILE]
+        [--no-independent-check]
 
 Maps: `dualcarry.maps.generate.generated_map(kind, map_seed)` for each kind of `FORCED_KINDS` and each map seed
 (seeds 0–999 are the tuning set, seeds ≥ 1000 are held out), or with --maps the map files (or shipped names) given,
@@ -45,11 +46,14 @@ FIGURES = ("max_deviation", "integrated_cost", "length")
 #: A generated map (kind, map seed) or a map file's path.
 MapKey = tuple[str, int] | str
 _MAPS: dict[MapKey, tuple[dc.Map, Geometry]] = {}
+#: Set by --no-independent-check: the world's exact checks only.
+_INDEPENDENT = [True]
 
 
-def path_problems(m: Any, geometry: Geometry, path: np.ndarray, step: float, tolerance: float) -> list[str]:
+def path_problems(m: Any, geometry: Geometry | None, path: np.ndarray, step: float, tolerance: float) -> list[str]:
     """What is wrong with a refined path (empty: nothing): by the world's exact checks, which the refinement
-    used, and by the independent checker (tests/reference_geometry.py), which shares no code with them."""
+    used, and (``geometry`` given) by the independent checker (tests/reference_geometry.py), which shares no code
+    with them (4-11 s a path on a loaded machine: it advances conservatively along edges that touch walls)."""
     out = []
     if not np.array_equal(path[0], m.start_config) or not np.array_equal(path[-1], m.goal_config):
         out.append("ends moved")
@@ -62,11 +66,12 @@ def path_problems(m: Any, geometry: Geometry, path: np.ndarray, step: float, tol
         a, b = bodies[:-1], bodies[1:]
         if not np.all(m.body_motion_feasible(a, (a + b) / 2, b)):
             out.append("infeasible body edge")
-        ok, why = geometry.path_feasible(path)
-        if not ok:
-            out.append(f"independent checker: {why}")
-        if not np.all(geometry.body_motion_feasible(a, b)):
-            out.append("independent checker: infeasible body edge")
+        if geometry is not None:
+            ok, why = geometry.path_feasible(path)
+            if not ok:
+                out.append(f"independent checker: {why}")
+            if not np.all(geometry.body_motion_feasible(a, b)):
+                out.append("independent checker: infeasible body edge")
         moves = np.maximum(np.hypot(*(path[1:, :2] - path[:-1, :2]).T), np.hypot(*(path[1:, 2:] - path[:-1, 2:]).T))
         if moves.max() > max(step, tolerance) + 1e-9:
             out.append(f"a UAV moved {moves.max():.3f} m in one edge")
@@ -92,7 +97,9 @@ def run_one(task: tuple[MapKey, dc.PlanParams]) -> dict[str, Any]:
             first_time=first["time"],
             rounds=r.stats["refine_rounds"],
             improvements=len(progress) - 1,
-            problems=path_problems(m, geometry, r.path, params.step, params.goal_tolerance),
+            problems=path_problems(
+                m, geometry if _INDEPENDENT[0] else None, r.path, params.step, params.goal_tolerance
+            ),
         )
     return row
 
@@ -182,6 +189,7 @@ def main() -> int:
     ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--json", default=None, help="write every run's row here")
+    ap.add_argument("--no-independent-check", action="store_true", help="the world's exact checks only (quicker)")
     ap.add_argument("--by-map", action="store_true", help="one row per map instead of per kind")
     ap.add_argument("--from-json", default=None, help="summarise the rows of an earlier --json instead of running")
     args = ap.parse_args()
@@ -193,6 +201,7 @@ def main() -> int:
     from dualcarry.cli.params_opt import build_params
 
     refinement = {"refine_rounds": args.rounds, "time_limit": None} if args.rounds else {"time_limit": args.time_limit}
+    _INDEPENDENT[0] = not args.no_independent_check
     keys: list[MapKey] = list(args.maps) or [
         (kind, map_seed) for kind in args.kinds.split(",") for map_seed in _seeds(args.map_seeds)
     ]
