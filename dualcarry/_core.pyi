@@ -97,6 +97,12 @@ class _PlanParamsFields(TypedDict, total=False):
     cost: CostKind | str
     max_turn: float
     distance_step: float
+    tighten_rounds: int
+    tighten_tolerance: float
+    tighten_stall: float
+    relax_sweeps: int
+    guide_bend: float
+    guide_patience: int
     # END GENERATED fields
 
 class PlanParams:
@@ -207,6 +213,31 @@ class PlanParams:
         """When the map refuses the motion at the ideal distance, the UAV distance changes by at most this (m) from
         its node's toward the sample's in one expansion, so the pair closes up or stretches only as far as the
         map forces it. Default 0.05, allowed (0, inf)."""
+    @property
+    def tighten_rounds(self) -> int:
+        """T-RRT planners: after the first path, at most this many tightening rounds, each a search within a
+        narrower band of UAV distances (bisection on max |d − l|); 0: the first path as it is. Default 8,
+        allowed [0, 1000]."""
+    @property
+    def tighten_tolerance(self) -> float:
+        """Tightening stops when the band that failed and the best path's max |d − l| are this close (m). Default
+        0.02, allowed (0, inf)."""
+    @property
+    def tighten_stall(self) -> float:
+        """A tightening round gives up after this many times the first search's longest run of samples without
+        progress (the guiding index moving on, or a node nearer the goal). Default 2.0, allowed (0, inf)."""
+    @property
+    def relax_sweeps(self) -> int:
+        """T-RRT planners: sweeps of the squeeze relaxation over the final path (0: none). Default 3, allowed [0,
+        1000]."""
+    @property
+    def guide_bend(self) -> float:
+        """Guided planners: a narrow stretch of the guiding path counts as a bend where it turns by more than this
+        (rad) within half the ideal distance on either side of a point. Default 0.5, allowed [0, inf)."""
+    @property
+    def guide_patience(self) -> int:
+        """Guided planners: the guiding index steps back by one when this many samples in a row add no node.
+        Default 1000, allowed [1, 18446744073709551615]."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...

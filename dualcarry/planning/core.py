@@ -211,6 +211,10 @@ def plan(
         "final_temperature": float(out["final_temperature"]),
         "c_max": float(out["c_max"]),
         "guide_index": int(out["guide_index"]) if guided else None,
+        "first_deviation": None if out["first_deviation"] is None else float(out["first_deviation"]),
+        "tightening_rounds": int(out["tightening_rounds"]),
+        "tightening_floor": float(out["tightening_floor"]),
+        "relaxed_moves": int(out["relaxed_moves"]),
         "stop": out["stop"],
         "seed": p.seed,
     }

@@ -31,6 +31,10 @@ fn outcome_dict<'py>(py: Python<'py>, out: &PlanOutcome) -> PyResult<Bound<'py, 
     d.set_item("final_temperature", out.final_temperature)?;
     d.set_item("c_max", out.c_max)?;
     d.set_item("plan_time", out.plan_time)?;
+    d.set_item("first_deviation", out.first_deviation)?;
+    d.set_item("tightening_rounds", out.tightening_rounds)?;
+    d.set_item("tightening_floor", out.tightening_floor)?;
+    d.set_item("relaxed_moves", out.relaxed_moves)?;
     Ok(d)
 }
 

@@ -10,6 +10,7 @@
 
 pub mod params;
 pub mod quality;
+pub mod relax;
 pub mod sampling;
 pub mod transition;
 pub mod tree;
@@ -45,6 +46,17 @@ pub trait ConfigSpace {
     }
     /// xmin, ymin, xmax, ymax of the map.
     fn bounds(&self) -> [f64; 4];
+    /// Whether the pair at UAV distance `d` could spin about `centre`: nothing lies within its reach there.
+    /// The guiding path's headings turn where it can (`sampling::guide_yaws`). A space that cannot say
+    /// answers true everywhere (every turn then counts alike).
+    fn room_to_spin(&self, _centre: [f64; 2], _d: f64) -> bool {
+        true
+    }
+    /// Metres from the pair at the feasible `q` to the nearest obstacle or border edge (0 when it touches one),
+    /// for the squeeze relaxation (`relax`); None from a space that cannot say (the relaxation then does nothing).
+    fn pair_clearance(&self, _q: &Config) -> Option<f64> {
+        None
+    }
 }
 
 impl ConfigSpace for World {
@@ -59,6 +71,15 @@ impl ConfigSpace for World {
     }
     fn bounds(&self) -> [f64; 4] {
         World::bounds(self)
+    }
+    fn room_to_spin(&self, centre: [f64; 2], d: f64) -> bool {
+        // The pair's reach from its centre: half its length plus a UAV's radius, or the object's corner.
+        let f = self.formation();
+        let reach = (0.5 * d + f.uav_radius).max(norm(0.5 * d, 0.5 * f.object_width));
+        self.clearance(centre) >= reach
+    }
+    fn pair_clearance(&self, q: &Config) -> Option<f64> {
+        Some(self.pair_distance(q))
     }
 }
 
@@ -128,6 +149,15 @@ pub struct PlanOutcome {
     pub c_max: f64,
     /// Seconds spent in the search loop.
     pub plan_time: f64,
+    /// The first path's largest |d − l| along its motions (before tightening; None without a path).
+    pub first_deviation: Option<f64>,
+    /// Tightening rounds run.
+    pub tightening_rounds: usize,
+    /// The widest band |d − l| in which a tightening round found no path (or the start's or goal's own deviation,
+    /// which every path has).
+    pub tightening_floor: f64,
+    /// Node moves of the squeeze relaxation that stood.
+    pub relaxed_moves: usize,
 }
 
 /// The default c_max: the cost under `kind` at the distance limits (the dearer of min and max; under eq. 6.1 the
@@ -171,6 +201,363 @@ fn centre(q: &Config) -> [f64; 2] {
     [0.5 * (q[0] + q[2]), 0.5 * (q[1] + q[3])]
 }
 
+/// The UAV distances a search may use: the formation's whole band for the first search, a narrower one around
+/// the ideal distance for a tightening round.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Band {
+    lo: f64,
+    hi: f64,
+    /// Narrower than the formation's limits (the motion check keeps those already).
+    narrowed: bool,
+}
+
+impl Band {
+    fn whole(problem: &Problem) -> Band {
+        Band { lo: problem.min_distance, hi: problem.max_distance, narrowed: false }
+    }
+
+    /// Every distance within `deviation` of the ideal one (and within the formation's limits).
+    fn around(problem: &Problem, deviation: f64) -> Band {
+        let l = problem.ideal_distance;
+        Band {
+            lo: (l - deviation).max(problem.min_distance),
+            hi: (l + deviation).min(problem.max_distance),
+            narrowed: true,
+        }
+    }
+
+    /// Does the straight motion a → b stay within the band? (b is already within it: the expansion chose its
+    /// distance so; the UAV distance along a straight motion is largest at an end and smallest in closed form.)
+    fn holds_motion(&self, a: &Config, b: &Config) -> bool {
+        !self.narrowed || crate::world::segment_min_distance(a, b) >= self.lo
+    }
+}
+
+/// The largest |d − l| along the straight motion a → b (at an end, or where the chord of a turn dips).
+pub fn edge_deviation(a: &Config, b: &Config, ideal_distance: f64) -> f64 {
+    let dmin = crate::world::segment_min_distance(a, b);
+    (uav_distance(a) - ideal_distance).abs().max((uav_distance(b) - ideal_distance).abs()).max(ideal_distance - dmin)
+}
+
+/// The largest |d − l| along a path's straight motions (its one node's for a path without motion).
+pub fn path_deviation(path: &[Config], ideal_distance: f64) -> f64 {
+    match path {
+        [] => 0.0,
+        [q] => (uav_distance(q) - ideal_distance).abs(),
+        _ => path.windows(2).map(|w| edge_deviation(&w[0], &w[1], ideal_distance)).fold(0.0, f64::max),
+    }
+}
+
+/// The guiding path as the guided planners follow it: the resampled points and, at each, what it asks of the
+/// pair's heading (docs/planning.md, "The guide's headings").
+struct Course {
+    points: Vec<[f64; 2]>,
+    /// The heading along the path (UAV 1 toward UAV 2), its ends chosen for the least turning (`guide_yaws`).
+    yaws: Vec<f64>,
+    kinds: Vec<HeadingKind>,
+}
+
+/// What a guiding point asks of the pair's heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HeadingKind {
+    /// Face the guide's way (UAV 2 ahead): where the pair could spin about the point, and near the goal.
+    Directed,
+    /// Lie along the guide, either end first: a narrow, straight stretch, where the pair cannot turn round.
+    Axis,
+    /// A narrow bend: face the guide's way through it (turning with the way), or lie along the way out of it
+    /// (`exit`, either end first: at an acute corner the pair turns by the smaller angle, one end into the
+    /// corner's tip, and goes on with the other end first).
+    Bend { exit: f64 },
+}
+
+impl Course {
+    fn new<S: ConfigSpace + ?Sized>(
+        space: &S,
+        problem: &Problem,
+        points: Vec<[f64; 2]>,
+        params: &PlanParams,
+    ) -> Course {
+        let l = problem.ideal_distance;
+        let yaw = |q: &Config| (q[3] - q[1]).atan2(q[2] - q[0]);
+        let yaws = guide_yaws(&points, yaw(&problem.start), yaw(&problem.goal), l);
+        let end = points.last().copied().unwrap_or([0.0; 2]);
+        let chords = sampling::guide_chords(&points, 0.5 * l);
+        let roomy = |p: &[f64; 2]| norm(p[0] - end[0], p[1] - end[1]) < l || space.room_to_spin(*p, l);
+        let mut kinds: Vec<HeadingKind> = points
+            .iter()
+            .zip(&chords)
+            .map(|(p, c)| {
+                if roomy(p) {
+                    HeadingKind::Directed
+                } else if c.1 <= params.guide_bend {
+                    HeadingKind::Axis
+                } else {
+                    HeadingKind::Bend { exit: f64::NAN }
+                }
+            })
+            .collect();
+        // A bend's way out: the heading at the first point after it that is not a bend (the goal's at the end).
+        let mut exit = yaw(&problem.goal);
+        for i in (0..kinds.len()).rev() {
+            match &mut kinds[i] {
+                HeadingKind::Bend { exit: e } => *e = exit,
+                _ => exit = yaws[i],
+            }
+        }
+        Course { points, yaws, kinds }
+    }
+
+    /// The heading an aligned sample at point `i` takes (before its spread) and whether it is ordered.
+    fn aligned(&self, i: usize, rng: &mut Pcg64Mcg) -> (f64, bool) {
+        match self.kinds[i] {
+            HeadingKind::Directed => (self.yaws[i], true),
+            HeadingKind::Axis => (self.yaws[i], false),
+            HeadingKind::Bend { exit } => {
+                if rng.random::<f64>() < 0.5 {
+                    (self.yaws[i], true)
+                } else {
+                    (exit, false)
+                }
+            }
+        }
+    }
+
+    /// May the guiding index move on from point `i` now that `q` joined the tree?
+    fn passed(&self, i: usize, q: &Config, params: &PlanParams) -> bool {
+        let c = centre(q);
+        let g = self.points[i];
+        if !(i + 1 < self.points.len() && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance) {
+            return false;
+        }
+        let axis_gap = |yaw: f64| {
+            let g = yaw_gap(q, yaw);
+            g.min(std::f64::consts::PI - g)
+        };
+        let tol = params.guide_yaw_tolerance;
+        match self.kinds[i] {
+            HeadingKind::Directed => yaw_gap(q, self.yaws[i]) <= tol,
+            HeadingKind::Axis => axis_gap(self.yaws[i]) <= tol,
+            HeadingKind::Bend { exit } => yaw_gap(q, self.yaws[i]) <= tol || axis_gap(exit) <= tol,
+        }
+    }
+}
+
+/// How one search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SearchEnd {
+    /// The goal joined the tree as this node.
+    Goal(usize),
+    NodeLimit,
+    IterationLimit,
+    /// A tightening round made no progress for its allowance of samples.
+    Stalled,
+}
+
+/// What may stop a search besides the goal.
+#[derive(Debug, Clone, Copy)]
+struct Limits {
+    nodes: usize,
+    iterations: usize,
+    /// Samples without progress (the guiding index moving on, or a node nearer the goal than any before).
+    stall: usize,
+}
+
+/// The state shared by the first search and the tightening rounds: the one random generator and the counters.
+struct Search<'a, S: ConfigSpace + ?Sized> {
+    space: &'a S,
+    problem: &'a Problem,
+    params: &'a PlanParams,
+    course: Option<&'a Course>,
+    rng: Pcg64Mcg,
+    c_max: f64,
+    iterations: usize,
+    rejected_infeasible: usize,
+    rejected_transition: usize,
+    rejected_no_motion: usize,
+    /// The longest run of samples without progress in the last search.
+    longest_stall: usize,
+}
+
+impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
+    /// Grow `tree` toward the goal within `band` from guiding index `guide_index` until the goal is reached or
+    /// a limit stops it.
+    fn grow(
+        &mut self,
+        tree: &mut Tree,
+        band: Band,
+        guide_index: &mut usize,
+        transition: &mut TransitionTest,
+        limits: Limits,
+    ) -> SearchEnd {
+        let (space, problem, params) = (self.space, self.problem, self.params);
+        let algorithm = params.algorithm;
+        let l = problem.ideal_distance;
+        let cost = params.cost;
+        let c_max = self.c_max;
+        let bounds = space.bounds();
+        let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
+        let goal_distance = uav_distance(&problem.goal);
+        let goal_cost = config_cost(&problem.goal, l, cost);
+        let spread = params.sample_distance_spread;
+        let sample_lo = (l + (problem.min_distance - l) * spread).max(band.lo);
+        let sample_hi = (l + (problem.max_distance - l) * spread).min(band.hi);
+        let start_iterations = self.iterations;
+        let mut last_progress = self.iterations;
+        let mut nearest_goal = tree.nearest_to_target().map_or(f64::INFINITY, |(_, d)| d);
+        let mut last_growth = self.iterations;
+        self.longest_stall = 0;
+
+        // A start already within tolerance of the goal connects directly.
+        if within_tolerance(tree.node(0), &problem.goal, params.goal_tolerance) {
+            if let Some(g) = connect_goal(space, tree, 0, problem, cost, band) {
+                return SearchEnd::Goal(g);
+            }
+        }
+        loop {
+            let stalled = self.iterations - last_progress;
+            self.longest_stall = self.longest_stall.max(stalled);
+            if tree.len() >= limits.nodes {
+                return SearchEnd::NodeLimit;
+            }
+            if self.iterations - start_iterations >= limits.iterations {
+                return SearchEnd::IterationLimit;
+            }
+            if stalled >= limits.stall {
+                return SearchEnd::Stalled;
+            }
+            self.iterations += 1;
+            // The guiding index steps back when the tree has not grown for `guide_patience` samples: the node
+            // that moved it on may be a dead end, and the samples around the earlier point grow the tree anew.
+            if self.course.is_some() && *guide_index > 0 && self.iterations - last_growth > params.guide_patience {
+                *guide_index -= 1;
+                last_growth = self.iterations;
+            }
+            let rng = &mut self.rng;
+
+            let sample = if rng.random::<f64>() < params.goal_bias {
+                Sample::Goal
+            } else {
+                let aligned = rng.random::<f64>() < params.aligned_share;
+                let (region, orientation) = match self.course {
+                    Some(course) => {
+                        let i = *guide_index;
+                        let region = Region::Disc { center: course.points[i], radius: params.guide_radius };
+                        let orientation = if aligned {
+                            let (yaw, ordered) = course.aligned(i, rng);
+                            Orientation::Along { yaw, spread: params.aligned_spread, ordered }
+                        } else {
+                            Orientation::Uniform
+                        };
+                        (region, orientation)
+                    }
+                    None => {
+                        let orientation = if aligned {
+                            Orientation::TowardGoal {
+                                goal: centre(&problem.goal),
+                                goal_yaw,
+                                zone: l,
+                                spread: params.aligned_spread,
+                            }
+                        } else {
+                            Orientation::Uniform
+                        };
+                        (Region::Bounds(bounds), orientation)
+                    }
+                };
+                sample_pair(rng, region, sample_lo, sample_hi, orientation)
+            };
+            let (near, target, ordered) = match sample {
+                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal, true),
+                Sample::Ordered(a) => (tree.nearest(&a).0, a, true),
+                // The nearer of the two assignments, in one query of the mirrored index.
+                Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
+                    (i, false, _) => (i, a, false),
+                    (i, true, _) => (i, b, false),
+                },
+            };
+            let q_near = *tree.node(near);
+            // Within the goal zone (the object's centre within l of the goal's) the goal sample aims at the goal's
+            // own UAV distance (a load put down closed up, say: the goal is reached only within `goal_tolerance`
+            // of each UAV's position); every other sample, and the goal sample farther away, at l.
+            let toward_goal = matches!(sample, Sample::Goal) && {
+                let (c, g) = (centre(&q_near), centre(&problem.goal));
+                norm(c[0] - g[0], c[1] - g[1]) < l
+            };
+            let aim = if toward_goal { goal_distance } else { l };
+            let mut expansion = Expansion::NoMotion;
+            for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
+                let d = d.clamp(band.lo, band.hi);
+                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
+                if q_new == q_near {
+                    continue;
+                }
+                let c_new = config_cost(&q_new, l, cost);
+                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear)
+                // collision check changes no outcome, only the work. The later choices lie no nearer l.
+                if algorithm.uses_transition_test() && c_new > c_max {
+                    expansion = Expansion::AboveCMax;
+                    break;
+                }
+                // q_near is a tree node: the start and every node passed this check, so it is feasible.
+                if band.holds_motion(&q_near, &q_new) && space.motion_feasible_from_feasible(&q_near, &q_new) {
+                    expansion = Expansion::Feasible(q_new, c_new);
+                    break;
+                }
+                expansion = Expansion::Infeasible;
+            }
+            let (q_new, c_new) = match expansion {
+                Expansion::Feasible(q, c) => (q, c),
+                Expansion::NoMotion => {
+                    self.rejected_no_motion += 1;
+                    continue;
+                }
+                Expansion::AboveCMax => {
+                    self.rejected_transition += 1;
+                    continue;
+                }
+                Expansion::Infeasible => {
+                    self.rejected_infeasible += 1;
+                    continue;
+                }
+            };
+            // The goal's own deviation is the goal's demand, not the planner's choice: a step toward it within the
+            // goal zone that costs no more than the goal itself passes without the transition test (which would
+            // otherwise refuse the climb to a goal far from l almost always, docs/planning.md "Ends off l").
+            let demanded = toward_goal && c_new <= goal_cost;
+            if algorithm.uses_transition_test()
+                && !demanded
+                && !transition.accept(near, tree.cost(near), c_new, &mut self.rng)
+            {
+                self.rejected_transition += 1;
+                continue;
+            }
+            let deviation = tree.deviation(near).max(edge_deviation(&q_near, &q_new, l));
+            let new = tree.add(q_new, c_new, near, deviation, *guide_index as u32);
+            last_growth = self.iterations;
+            transition.added(new, near, tree.cost(near), c_new);
+
+            if let Some(course) = self.course {
+                if course.passed(*guide_index, &q_new, params) {
+                    *guide_index += 1;
+                    tree.mark_guide(new, *guide_index as u32);
+                    last_progress = self.iterations;
+                }
+            }
+            if let Some((_, d)) = tree.nearest_to_target() {
+                if d < nearest_goal {
+                    nearest_goal = d;
+                    last_progress = self.iterations;
+                }
+            }
+            if within_tolerance(&q_new, &problem.goal, params.goal_tolerance) {
+                if let Some(g) = connect_goal(space, tree, new, problem, cost, band) {
+                    return SearchEnd::Goal(g);
+                }
+            }
+        }
+    }
+}
+
 /// Run one planner. `guide` (object-centre points from start to goal) is required by the guided planners and
 /// ignored by the others. Start and goal must be feasible (the map loader checks them); an infeasible start
 /// is an input error.
@@ -205,170 +592,109 @@ pub fn plan<S: ConfigSpace + ?Sized>(
     let l = problem.ideal_distance;
     let cost = params.cost;
     let c_max = params.c_max.unwrap_or_else(|| default_c_max(problem, cost));
-    let mut rng = Pcg64Mcg::seed_from_u64(params.seed);
-    let mut transition = TransitionTest::new(params, c_max);
-    let bounds = space.bounds();
-    let capacity = params.max_nodes.min(1 << 16);
-    let mut tree = Tree::new(problem.start, config_cost(&problem.start, l, cost), capacity);
-    tree.track_target(problem.goal);
-
-    let goal_yaw = (problem.goal[3] - problem.goal[1]).atan2(problem.goal[2] - problem.goal[0]);
-    let goal_distance = uav_distance(&problem.goal);
-    let start_yaw = (problem.start[3] - problem.start[1]).atan2(problem.start[2] - problem.start[0]);
-    let yaws = if guide.is_empty() { Vec::new() } else { guide_yaws(&guide, start_yaw, goal_yaw, l) };
-    let mut guide_index = 0usize;
-    let mut iterations = 0usize;
-    let (mut rej_infeasible, mut rej_transition, mut rej_still) = (0usize, 0usize, 0usize);
-    let mut goal_node: Option<usize> = None;
-    let mut stop = StopReason::IterationLimit;
-
-    // A start already within tolerance of the goal connects directly.
-    if within_tolerance(&problem.start, &problem.goal, params.goal_tolerance) {
-        goal_node = connect_goal(space, &mut tree, 0, problem, cost);
-    }
-
-    if goal_node.is_none() {
-        loop {
-            if tree.len() >= params.max_nodes {
-                stop = StopReason::NodeLimit;
-                break;
-            }
-            if iterations >= params.max_iterations {
-                stop = StopReason::IterationLimit;
-                break;
-            }
-            iterations += 1;
-
-            let sample = if rng.random::<f64>() < params.goal_bias {
-                Sample::Goal
-            } else {
-                let aligned = rng.random::<f64>() < params.aligned_share;
-                let (region, orientation) = if algorithm.guided() {
-                    let region = Region::Disc { center: guide[guide_index], radius: params.guide_radius };
-                    let orientation = if aligned {
-                        Orientation::Along { yaw: yaws[guide_index], spread: params.aligned_spread }
-                    } else {
-                        Orientation::Uniform
-                    };
-                    (region, orientation)
-                } else {
-                    let orientation = if aligned {
-                        Orientation::TowardGoal {
-                            goal: centre(&problem.goal),
-                            goal_yaw,
-                            zone: l,
-                            spread: params.aligned_spread,
-                        }
-                    } else {
-                        Orientation::Uniform
-                    };
-                    (Region::Bounds(bounds), orientation)
-                };
-                let spread = params.sample_distance_spread;
-                let lo = l + (problem.min_distance - l) * spread;
-                let hi = l + (problem.max_distance - l) * spread;
-                sample_pair(&mut rng, region, lo, hi, orientation)
-            };
-            let (near, target, ordered) = match sample {
-                Sample::Goal => (tree.nearest_to_target().expect("the goal is tracked").0, problem.goal, true),
-                Sample::Ordered(a) => (tree.nearest(&a).0, a, true),
-                // The nearer of the two assignments, in one query of the mirrored index.
-                Sample::Unordered([a, b]) => match tree.nearest_either(&a) {
-                    (i, false, _) => (i, a, false),
-                    (i, true, _) => (i, b, false),
-                },
-            };
-            let q_near = *tree.node(near);
-            // The goal sample aims at the goal's own UAV distance (a load put down closed up, say: the goal is
-            // reached only within `goal_tolerance` of each UAV's position); every other sample at l.
-            let aim = if matches!(sample, Sample::Goal) { goal_distance } else { l };
-            let mut expansion = Expansion::NoMotion;
-            for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
-                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
-                if q_new == q_near {
-                    continue;
-                }
-                let c_new = config_cost(&q_new, l, cost);
-                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear) collision
-                // check changes no outcome, only the work. The later choices lie no nearer l than this one.
-                if algorithm.uses_transition_test() && c_new > c_max {
-                    expansion = Expansion::AboveCMax;
-                    break;
-                }
-                // q_near is a tree node: the start and every node passed this check, so q_near is feasible.
-                if space.motion_feasible_from_feasible(&q_near, &q_new) {
-                    expansion = Expansion::Feasible(q_new, c_new);
-                    break;
-                }
-                expansion = Expansion::Infeasible;
-            }
-            let (q_new, c_new) = match expansion {
-                Expansion::Feasible(q, c) => (q, c),
-                Expansion::NoMotion => {
-                    rej_still += 1;
-                    continue;
-                }
-                Expansion::AboveCMax => {
-                    rej_transition += 1;
-                    continue;
-                }
-                Expansion::Infeasible => {
-                    rej_infeasible += 1;
-                    continue;
-                }
-            };
-            if algorithm.uses_transition_test() && !transition.accept(near, tree.cost(near), c_new, &mut rng) {
-                rej_transition += 1;
-                continue;
-            }
-            let new = tree.add(q_new, c_new, near);
-            transition.added(new, near, tree.cost(near), c_new);
-
-            if algorithm.guided() {
-                let c = centre(&q_new);
-                let g = guide[guide_index];
-                if guide_index + 1 < guide.len()
-                    && norm(c[0] - g[0], c[1] - g[1]) < params.guide_tolerance
-                    && yaw_gap(&q_new, yaws[guide_index]) <= params.guide_yaw_tolerance
-                {
-                    guide_index += 1;
-                }
-            }
-            if within_tolerance(&q_new, &problem.goal, params.goal_tolerance) {
-                goal_node = connect_goal(space, &mut tree, new, problem, cost);
-                if goal_node.is_some() {
-                    break;
-                }
-            }
-        }
-    }
-
-    let plan_time = clock.elapsed().as_secs_f64();
-    let (success, path) = match goal_node {
-        Some(i) => {
-            stop = StopReason::GoalReached;
-            (true, tree.path_to(i))
-        }
-        None => (false, Vec::new()),
+    let course = (!guide.is_empty()).then(|| Course::new(space, problem, guide, params));
+    let mut search = Search {
+        space,
+        problem,
+        params,
+        course: course.as_ref(),
+        rng: Pcg64Mcg::seed_from_u64(params.seed),
+        c_max,
+        iterations: 0,
+        rejected_infeasible: 0,
+        rejected_transition: 0,
+        rejected_no_motion: 0,
+        longest_stall: 0,
     };
+    let capacity = params.max_nodes.min(1 << 16);
+    let mut tree = Tree::new(
+        problem.start,
+        config_cost(&problem.start, l, cost),
+        capacity,
+        (uav_distance(&problem.start) - l).abs(),
+    );
+    tree.track_target(problem.goal);
+    let mut transition = TransitionTest::new(params, c_max);
+    let mut guide_index = 0usize;
+    let first_limits = Limits { nodes: params.max_nodes, iterations: params.max_iterations, stall: usize::MAX };
+    let end = search.grow(&mut tree, Band::whole(problem), &mut guide_index, &mut transition, first_limits);
+    let first_stall = search.longest_stall;
+    let mut final_temperature = transition.temperature();
+
+    let mut best = match end {
+        SearchEnd::Goal(g) => Some(tree.path_to(g)),
+        _ => None,
+    };
+    let first_deviation = best.as_ref().map(|p| path_deviation(p, l));
+    let mut rounds = 0usize;
+    // The least deviation any path needs (the start's and the goal's own) and the narrowest band that failed.
+    let mut floor = (uav_distance(&problem.start) - l).abs().max((uav_distance(&problem.goal) - l).abs());
+    if let (Some(mut bound), true) = (first_deviation, algorithm.uses_transition_test()) {
+        // Tightening (docs/planning.md): bisection on the band of UAV distances, each round a search within the
+        // narrower band grown from the part of the tree that lies within it.
+        let stall = ((first_stall.max(1) as f64) * params.tighten_stall).ceil() as usize;
+        let mut spent = 0usize;
+        while rounds < params.tighten_rounds && bound - floor > params.tighten_tolerance {
+            if spent >= params.max_iterations {
+                break;
+            }
+            rounds += 1;
+            let trial = 0.5 * (floor + bound);
+            let (mut round, origin) = tree.within(trial);
+            let mut index = round.guide_mark_max() as usize;
+            let mut test =
+                TransitionTest::new(params, c_max.min(deviation_cost(trial, cost).max(deviation_cost(-trial, cost))));
+            let limits = Limits { nodes: params.max_nodes, iterations: params.max_iterations - spent, stall };
+            let before = search.iterations;
+            let end = search.grow(&mut round, Band::around(problem, trial), &mut index, &mut test, limits);
+            spent += search.iterations - before;
+            final_temperature = test.temperature();
+            match end {
+                SearchEnd::Goal(g) => {
+                    let path = round.path_to(g);
+                    bound = path_deviation(&path, l).min(trial);
+                    best = Some(path);
+                }
+                _ => floor = trial,
+            }
+            tree.absorb(&round, &origin);
+            guide_index = guide_index.max(index);
+        }
+    }
+
+    let mut relaxed = 0;
+    if let (Some(path), true) = (best.as_mut(), algorithm.uses_transition_test()) {
+        relaxed = relax::relax_squeezes(space, path, l, params);
+    }
+    let plan_time = clock.elapsed().as_secs_f64();
+    let success = best.is_some();
+    let stop = match end {
+        _ if success => StopReason::GoalReached,
+        SearchEnd::NodeLimit => StopReason::NodeLimit,
+        _ => StopReason::IterationLimit,
+    };
+    let path = best.unwrap_or_default();
     let path_cost = path_cost(&path, l, cost);
-    let tree_parents = tree.parents().to_vec();
     Ok(PlanOutcome {
         success,
         stop,
         path,
         path_cost,
         tree_nodes: tree.nodes().to_vec(),
-        tree_parents,
-        guide,
-        iterations,
-        rejected_infeasible: rej_infeasible,
-        rejected_transition: rej_transition,
-        rejected_no_motion: rej_still,
+        tree_parents: tree.parents().to_vec(),
+        guide: course.as_ref().map(|c| c.points.clone()).unwrap_or_default(),
+        iterations: search.iterations,
+        rejected_infeasible: search.rejected_infeasible,
+        rejected_transition: search.rejected_transition,
+        rejected_no_motion: search.rejected_no_motion,
         guide_index,
-        final_temperature: transition.temperature(),
+        final_temperature,
         c_max,
         plan_time,
+        first_deviation,
+        tightening_rounds: rounds,
+        tightening_floor: floor,
+        relaxed_moves: relaxed,
     })
 }
 
@@ -406,13 +732,17 @@ fn connect_goal<S: ConfigSpace + ?Sized>(
     from: usize,
     problem: &Problem,
     kind: CostKind,
+    band: Band,
 ) -> Option<usize> {
     let q = *tree.node(from);
     if q == problem.goal {
         return Some(from);
     }
-    if space.motion_feasible_from_feasible(&q, &problem.goal) {
-        Some(tree.add(problem.goal, config_cost(&problem.goal, problem.ideal_distance, kind), from))
+    if band.holds_motion(&q, &problem.goal) && space.motion_feasible_from_feasible(&q, &problem.goal) {
+        let l = problem.ideal_distance;
+        let deviation = tree.deviation(from).max(edge_deviation(&q, &problem.goal, l));
+        let mark = tree.guide_mark(from);
+        Some(tree.add(problem.goal, config_cost(&problem.goal, l, kind), from, deviation, mark))
     } else {
         None
     }

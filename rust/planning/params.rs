@@ -127,6 +127,21 @@ typed_params! {
         /// (m) from its node's toward the sample's in one expansion, so the pair closes up or stretches only
         /// as far as the map forces it.
         distance_step: f64 = 0.05, Range::above(0.0);
+        /// T-RRT planners: after the first path, at most this many tightening rounds, each a search within a
+        /// narrower band of UAV distances (bisection on max |d − l|); 0: the first path as it is.
+        tighten_rounds: usize = 8, Range::closed(0.0, 1000.0);
+        /// Tightening stops when the band that failed and the best path's max |d − l| are this close (m).
+        tighten_tolerance: f64 = 0.02, Range::above(0.0);
+        /// A tightening round gives up after this many times the first search's longest run of samples without
+        /// progress (the guiding index moving on, or a node nearer the goal).
+        tighten_stall: f64 = 2.0, Range::above(0.0);
+        /// T-RRT planners: sweeps of the squeeze relaxation over the final path (0: none).
+        relax_sweeps: usize = 3, Range::closed(0.0, 1000.0);
+        /// Guided planners: a narrow stretch of the guiding path counts as a bend where it turns by more than
+        /// this (rad) within half the ideal distance on either side of a point.
+        guide_bend: f64 = 0.5, Range::at_least(0.0);
+        /// Guided planners: the guiding index steps back by one when this many samples in a row add no node.
+        guide_patience: usize = 1000, Range::at_least(1.0);
     }
 }
 

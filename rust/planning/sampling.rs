@@ -50,8 +50,9 @@ pub enum Sample {
 pub enum Orientation {
     /// Uniform over [0, π), the pair unordered.
     Uniform,
-    /// Ordered (UAV2 ahead along the yaw), the yaw uniform within `yaw ± spread`.
-    Along { yaw: f64, spread: f64 },
+    /// Along `yaw`, uniform within `yaw ± spread`; ordered (UAV2 ahead along the yaw) or, with `ordered` false,
+    /// either way round (the axis only).
+    Along { yaw: f64, spread: f64, ordered: bool },
     /// Lengthwise toward the goal (unordered, within ± spread); within `zone` of the goal centre, ordered
     /// like the goal.
     TowardGoal { goal: [f64; 2], goal_yaw: f64, zone: f64, spread: f64 },
@@ -79,7 +80,7 @@ pub fn sample_pair(
     let jitter = 2.0 * rng.random::<f64>() - 1.0;
     let (yaw, ordered) = match orientation {
         Orientation::Uniform => (PI * rng.random::<f64>(), false),
-        Orientation::Along { yaw, spread } => (yaw + spread * jitter, true),
+        Orientation::Along { yaw, spread, ordered } => (yaw + spread * jitter, ordered),
         Orientation::TowardGoal { goal, goal_yaw, zone, spread } => {
             let (dx, dy) = (goal[0] - center[0], goal[1] - center[1]);
             if norm(dx, dy) < zone {
@@ -220,6 +221,41 @@ pub fn resample_guide(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
     out
 }
 
+/// At each guiding point, the direction of the chord from the point `window` of arc length behind it to the point
+/// `window` ahead (the ends of the path where it is shorter; `window` 0: the segment to the next point), and how
+/// much the path bends over that stretch (the angle between its halves, rad).
+pub fn guide_chords(guide: &[[f64; 2]], window: f64) -> Vec<(f64, f64)> {
+    let n = guide.len();
+    let dir = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+    if n < 2 {
+        return vec![(0.0, 0.0); n];
+    }
+    let mut arc = vec![0.0; n];
+    for i in 1..n {
+        arc[i] = arc[i - 1] + (guide[i][0] - guide[i - 1][0]).hypot(guide[i][1] - guide[i - 1][1]);
+    }
+    (0..n)
+        .map(|i| {
+            if window <= 0.0 {
+                let (p, q) = if i + 1 < n { (guide[i], guide[i + 1]) } else { (guide[i - 1], guide[i]) };
+                return (dir(p, q), 0.0);
+            }
+            // the last point at least `window` behind (else the first), the first at least `window` ahead (else
+            // the last)
+            let back = arc.partition_point(|&s| s <= arc[i] - window).saturating_sub(1);
+            let back = if arc[i] - arc[back] >= window { back } else { 0 };
+            let ahead = arc.partition_point(|&s| s < arc[i] + window).min(n - 1);
+            let bend = if back < i && i < ahead {
+                let d = (dir(guide[i], guide[ahead]) - dir(guide[back], guide[i])).rem_euclid(2.0 * PI);
+                d.min(2.0 * PI - d)
+            } else {
+                0.0
+            };
+            (dir(guide[back], guide[ahead]), bend)
+        })
+        .collect()
+}
+
 /// The orientation the pair should have at each guiding point: along the path (the object carried lengthwise,
 /// which is how it fits through passages), and the goal's orientation within `goal_zone` of the goal. Along
 /// the path each point may face either way; the ends are chosen (two-state dynamic programme) so that the
@@ -227,14 +263,14 @@ pub fn resample_guide(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
 pub fn guide_yaws(guide: &[[f64; 2]], start_yaw: f64, goal_yaw: f64, goal_zone: f64) -> Vec<f64> {
     let n = guide.len();
     let end = guide[n - 1];
+    let chords = guide_chords(guide, 0.5 * goal_zone);
     let axis: Vec<Option<f64>> = (0..n)
         .map(|i| {
             let p = guide[i];
             if n < 2 || (p[0] - end[0]).hypot(p[1] - end[1]) < goal_zone {
                 return None; // the goal's own orientation
             }
-            let (a, b) = if i + 1 < n { (p, guide[i + 1]) } else { (guide[i - 1], p) };
-            Some((b[1] - a[1]).atan2(b[0] - a[0]))
+            Some(chords[i].0)
         })
         .collect();
     let turn = |a: f64, b: f64| {
@@ -358,5 +394,25 @@ mod tests {
             assert!(d <= 0.5 + 1e-9, "{d}");
         }
         assert_eq!(g.len(), 8); // 0, .5, 1 | (1,.5) (1,1) (1,1.5) (1,2) end
+    }
+
+    #[test]
+    fn guide_chords_see_bends_over_their_window() {
+        // Straight: no bend, the chord along the line.
+        let line: Vec<[f64; 2]> = (0..11).map(|i| [0.5 * i as f64, 0.0]).collect();
+        for (chord, bend) in guide_chords(&line, 1.5) {
+            assert!(chord.abs() < 1e-12 && bend.abs() < 1e-12);
+        }
+        // An L (along +x to (5, 0), then +y): the corner's window sees the whole right angle, a point 2 m before
+        // it none; the chord at the corner runs diagonally.
+        let mut l: Vec<[f64; 2]> = (0..=10).map(|i| [0.5 * i as f64, 0.0]).collect();
+        l.extend((1..=10).map(|i| [5.0, 0.5 * i as f64]));
+        let c = guide_chords(&l, 1.5);
+        assert!((c[10].1 - 0.5 * PI).abs() < 1e-12, "{:?}", c[10]);
+        assert!((c[10].0 - 0.25 * PI).abs() < 1e-12);
+        assert!(c[6].1.abs() < 1e-12, "{:?}", c[6]);
+        // Window 0: the segment to the next point.
+        let c0 = guide_chords(&l, 0.0);
+        assert!(c0[9].0.abs() < 1e-12 && (c0[10].0 - 0.5 * PI).abs() < 1e-12);
     }
 }

@@ -14,6 +14,17 @@ struct BoxSpace {
 }
 
 impl BoxSpace {
+    /// Metres from `p` (inside the bounds) to the bounds' edges or the nearest box.
+    fn point_distance(&self, p: [f64; 2]) -> f64 {
+        let [x0, y0, x1, y1] = self.bounds;
+        let edge = (p[0] - x0).min(x1 - p[0]).min(p[1] - y0).min(y1 - p[1]);
+        self.boxes.iter().fold(edge, |m, b| {
+            let dx = (b[0] - p[0]).max(0.0).max(p[0] - b[2]);
+            let dy = (b[1] - p[1]).max(0.0).max(p[1] - b[3]);
+            m.min(dx.hypot(dy))
+        })
+    }
+
     fn point_clear(&self, p: [f64; 2], r: f64) -> bool {
         let [x0, y0, x1, y1] = self.bounds;
         if p[0] - r < x0 || p[0] + r > x1 || p[1] - r < y0 || p[1] + r > y1 {
@@ -55,6 +66,23 @@ impl ConfigSpace for BoxSpace {
 
     fn bounds(&self) -> [f64; 4] {
         self.bounds
+    }
+
+    /// A lower bound: the discs' distances exactly, the object's at points 2 cm apart less half that spacing.
+    fn pair_clearance(&self, q: &Config) -> Option<f64> {
+        let mut room =
+            (self.point_distance([q[0], q[1]]) - self.radius).min(self.point_distance([q[2], q[3]]) - self.radius);
+        let n = (uav_distance(q) / 0.02).ceil() as usize;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let p = [q[0] + (q[2] - q[0]) * t, q[1] + (q[3] - q[1]) * t];
+            room = room.min(self.point_distance(p) - self.half_width - 0.01);
+        }
+        Some(room.max(0.0))
+    }
+
+    fn room_to_spin(&self, centre: [f64; 2], d: f64) -> bool {
+        self.point_distance(centre) >= (0.5 * d + self.radius).max((0.5 * d).hypot(self.half_width))
     }
 }
 
@@ -193,8 +221,7 @@ fn the_asymmetric_cost_prices_the_path_and_sets_c_max() {
     let (space, problem, guide) = wall(1.6);
     let problem = Problem { goal: pair(17.0, 5.0, 0.0, 2.4), ..problem };
     let l = problem.ideal_distance;
-    // T-RRT-Path is left out: it does not reach a goal this far from l (docs/planning.md, "Limits").
-    for algorithm in [Algorithm::Rrt, Algorithm::RrtPath, Algorithm::Trrt] {
+    for algorithm in [Algorithm::Rrt, Algorithm::RrtPath, Algorithm::Trrt, Algorithm::TrrtPath] {
         let thesis = params(algorithm, 5);
         let asymmetric = PlanParams { cost: CostKind::Asymmetric, ..thesis.clone() };
         let (a, b) = (
@@ -291,4 +318,115 @@ fn trrt_path_crosses_narrow_passage_1_on_the_collision_world() {
         // It went through the gap: some node has its object centre inside the wall's x range.
         assert!(out.path.iter().any(|q| (19.0..=21.0).contains(&centre(q)[0])));
     }
+}
+
+/// A corridor `width` wide from one room to another with a right-angle elbow (outer corner at (14, 3 − w/2)),
+/// built exactly: the pair at its ideal distance (3 m) cannot turn the elbow when `width` is 1.5 m (the ladder
+/// chord of a 90° corner, 2·(w − r − h·cos 45°)/sin 45°, is 2.71 m), so every path closes up by ~0.3 m or more.
+fn elbow(width: f64) -> (crate::world::World, Problem, Vec<[f64; 2]>) {
+    use crate::world::{Formation, World, WorldSpec};
+    let (lo, hi) = (3.0 - width / 2.0, 3.0 + width / 2.0);
+    let x = 14.0 - width; // the vertical leg's left wall
+    let border = vec![
+        [0.0, 0.0],
+        [7.0, 0.0],
+        [7.0, lo],
+        [14.0, lo],
+        [14.0, 13.0],
+        [20.0, 13.0],
+        [20.0, 20.0],
+        [10.0, 20.0],
+        [10.0, 13.0],
+        [x, 13.0],
+        [x, hi],
+        [7.0, hi],
+        [7.0, 7.0],
+        [0.0, 7.0],
+    ];
+    let world = World::new(WorldSpec {
+        border,
+        obstacles: vec![],
+        formation: Formation {
+            ideal_distance: 3.0,
+            min_distance: 2.2,
+            max_distance: 3.4,
+            uav_radius: 0.4,
+            object_width: 0.4,
+        },
+    })
+    .unwrap();
+    let problem = Problem::on_world(&world, pair(3.5, 3.0, 0.0, 3.0), pair(15.0, 16.5, 0.0, 3.0));
+    let guide = vec![[3.5, 3.0], [14.0 - width / 2.0, 3.0], [14.0 - width / 2.0, 14.0], [15.0, 16.5]];
+    (world, problem, guide)
+}
+
+/// Ends, feasibility of every node and motion in the exact world, one step per UAV per motion.
+fn check_world_path(world: &crate::world::World, problem: &Problem, out: &PlanOutcome, params: &PlanParams) {
+    assert!(out.success, "no path: {:?}", out.stop);
+    assert_eq!(out.path[0], problem.start);
+    assert_eq!(*out.path.last().unwrap(), problem.goal);
+    for w in out.path.windows(2) {
+        assert!(world.motion_feasible(&w[0], &w[1]));
+        assert!(sampling::longest_uav_move(&w[0], &w[1]) <= params.step.max(params.goal_tolerance) + 1e-9);
+    }
+    assert!(
+        (out.path_cost - path_cost(&out.path, problem.ideal_distance, params.cost)).abs()
+            <= 1e-9 * (1.0 + out.path_cost)
+    );
+}
+
+#[test]
+fn tightening_and_relaxation_never_deform_more_than_the_first_path() {
+    let (world, problem, guide) = elbow(1.5);
+    let l = problem.ideal_distance;
+    let mut gained = 0;
+    for seed in 0..4 {
+        let p = params(Algorithm::TrrtPath, seed);
+        let out = plan(&world, &problem, Some(&guide), &p).unwrap();
+        check_world_path(&world, &problem, &out, &p);
+        let first = out.first_deviation.unwrap();
+        let last = path_deviation(&out.path, l);
+        assert!(first > 0.25, "seed {seed}: the elbow forces a squeeze, the first path has {first}");
+        assert!(last <= first + 1e-12, "seed {seed}: {last} after {first}");
+        // A round that failed says no search found a path in its band, not that none exists: the relaxation
+        // may end below the floor, never the floor above the first path.
+        assert!(out.tightening_floor <= first, "seed {seed}: floor {} above {first}", out.tightening_floor);
+        gained += (last < first - 0.01) as usize;
+        // Without tightening and relaxation the same seed gives the first path itself.
+        let bare = PlanParams { tighten_rounds: 0, relax_sweeps: 0, ..p.clone() };
+        let alone = plan(&world, &problem, Some(&guide), &bare).unwrap();
+        assert!((path_deviation(&alone.path, l) - first).abs() < 1e-12 && alone.tightening_rounds == 0);
+    }
+    assert!(gained >= 2, "tightening and relaxation lowered the deformation on {gained} of 4 seeds");
+}
+
+#[test]
+fn cost_blind_planners_are_neither_tightened_nor_relaxed() {
+    let (world, problem, guide) = elbow(1.5);
+    let p = params(Algorithm::RrtPath, 1);
+    let out = plan(&world, &problem, Some(&guide), &p).unwrap();
+    check_world_path(&world, &problem, &out, &p);
+    assert_eq!((out.tightening_rounds, out.relaxed_moves), (0, 0));
+    assert_eq!(out.first_deviation, Some(path_deviation(&out.path, problem.ideal_distance)));
+}
+
+#[test]
+fn trrt_planners_reach_a_start_and_a_goal_closed_up() {
+    // The load picked up and put down 0.6 m closed up (eq. 6.1: cost 1296 at both ends).
+    let (space, problem, guide) = wall(1.6);
+    let problem = Problem { start: pair(3.0, 5.0, 0.0, 2.4), goal: pair(17.0, 5.0, 0.0, 2.4), ..problem };
+    for algorithm in [Algorithm::Trrt, Algorithm::TrrtPath] {
+        for seed in 0..3 {
+            let p = params(algorithm, seed);
+            let out = plan(&space, &problem, Some(&guide), &p).unwrap();
+            check_path(&space, &problem, &out, &p);
+            // No path deviates less than its ends; tightening never asks a round for less.
+            assert!(out.tightening_floor >= 0.6 - 1e-9, "{algorithm:?} seed {seed}: {}", out.tightening_floor);
+        }
+    }
+    // A goal stretched to the limit (3.4 m, 0.4 m over l).
+    let stretched = Problem { goal: pair(17.0, 5.0, 0.0, 3.4), ..problem };
+    let p = params(Algorithm::TrrtPath, 1);
+    let out = plan(&space, &stretched, Some(&guide), &p).unwrap();
+    check_path(&space, &stretched, &out, &p);
 }

@@ -34,14 +34,35 @@ pub fn distance_cost(d: f64, ideal_distance: f64, kind: CostKind) -> f64 {
 ///   only slackens it. Both branches and their first three derivatives meet at d = l.
 #[inline]
 pub fn deviation_cost(deviation: f64, kind: CostKind) -> f64 {
-    let scale = match kind {
-        CostKind::Thesis => 10.0,
-        CostKind::Asymmetric if deviation >= 0.0 => 10.0,
-        CostKind::Asymmetric => 5.0,
-    };
-    let e = deviation * scale;
+    let e = deviation * cost_scale(deviation >= 0.0, kind);
     let e2 = e * e;
     e2 * e2
+}
+
+/// The factor on the deviation inside [`deviation_cost`]'s fourth power, farther apart (`stretched`) or closer.
+#[inline]
+fn cost_scale(stretched: bool, kind: CostKind) -> f64 {
+    match kind {
+        CostKind::Thesis => 10.0,
+        CostKind::Asymmetric if stretched => 10.0,
+        CostKind::Asymmetric => 5.0,
+    }
+}
+
+/// How far the pair may close in (m, ≥ 0) at a configuration cost of `cost` under `kind`: the inverse of
+/// [`deviation_cost`] for d < l.
+pub fn closing_at_cost(cost: f64, kind: CostKind) -> f64 {
+    cost.max(0.0).sqrt().sqrt() / cost_scale(false, kind)
+}
+
+/// Is a move from cost `c_near` to `c_new` level (to rounding)? Algorithm 4 counts a level move as uphill: below
+/// T it passes and cools T to its cost (kept), above T it was refused and heated T. The T-RRT planners let a level
+/// move above T pass without touching T instead (`TransitionTest::accept`): the pair holding a squeeze the map
+/// forces is no climb, and refusing it starved the tree in a forced corner, where the climb's T is soon cooled
+/// again by the level moves at d = l elsewhere (docs/planning.md, "Forced deformation").
+#[inline]
+pub fn level(c_near: f64, c_new: f64) -> bool {
+    (c_new - c_near).abs() <= 1e-9 * (1.0 + c_near)
 }
 
 /// The configuration cost of `q` under `kind`.
@@ -125,7 +146,7 @@ impl TransitionTest {
             return false;
         }
         let t = self.node_temperature[near];
-        if c_new < c_near || c_new < t {
+        if c_new < c_near || c_new < t || level(c_near, c_new) {
             return true;
         }
         self.node_temperature[near] = t * self.ratio;
@@ -142,6 +163,8 @@ impl TransitionTest {
         }
         if c_new < self.temperature {
             self.temperature = c_new.max(self.floor);
+            true
+        } else if level(c_near, c_new) {
             true
         } else {
             self.temperature *= self.ratio;
@@ -214,6 +237,17 @@ mod tests {
     }
 
     #[test]
+    fn closing_at_cost_inverts_the_cost() {
+        for kind in [CostKind::Thesis, CostKind::Asymmetric] {
+            for e in [0.0, 0.05, 0.3, 0.8] {
+                assert!((closing_at_cost(deviation_cost(-e, kind), kind) - e).abs() < 1e-12, "{kind:?} {e}");
+            }
+        }
+        assert!((closing_at_cost(4096.0, CostKind::Thesis) - 0.8).abs() < 1e-12);
+        assert!((closing_at_cost(256.0, CostKind::Asymmetric) - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
     fn thesis_test_follows_algorithm_4() {
         let params = PlanParams { initial_temperature: 1.0, min_temperature: 0.0, ..PlanParams::default() };
         let mut t = TransitionTest::new(&params, 100.0);
@@ -227,6 +261,14 @@ mod tests {
         assert!(!t.accept(0, 0.1, 0.6, &mut rng), "uphill above T");
         assert!((t.temperature() - 0.5 * THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
         assert!((2f64.powf(0.8) - THESIS_TEMPERATURE_RATIO).abs() < 1e-15);
+        // A level move (to rounding) above T passes and leaves T alone: holding a forced squeeze is no climb.
+        let before = t.temperature();
+        assert!(t.accept(0, 81.0, 81.0 * (1.0 + 1e-12), &mut rng), "level");
+        assert_eq!(t.temperature(), before);
+        assert!(!t.accept(0, 81.0, 81.0 * (1.0 + 1e-6), &mut rng), "a real climb is uphill");
+        // Below T a level move cools T to its cost, as Algorithm 4's uphill branch does.
+        assert!(t.accept(0, 0.2, 0.2, &mut rng));
+        assert_eq!(t.temperature(), 0.2);
         // T = 0 would never recover; the floor keeps the increase working.
         assert!(t.accept(0, 0.0, 0.0, &mut rng));
         assert_eq!(t.temperature(), MIN_TEMPERATURE);

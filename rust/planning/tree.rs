@@ -131,6 +131,10 @@ pub struct Tree {
     nodes: Vec<Config>,
     parents: Vec<u32>,
     costs: Vec<f64>,
+    /// The largest |d − l| along each node's path from the root (motions included).
+    deviations: Vec<f64>,
+    /// The guiding index once each node had joined (0 for unguided planners).
+    guide_marks: Vec<u32>,
     plain: Index,
     mirrored: Index,
     /// A fixed query point (the goal) and its nearest node so far, kept up to date as nodes are added.
@@ -138,14 +142,65 @@ pub struct Tree {
 }
 
 impl Tree {
-    pub fn new(root: Config, root_cost: f64, capacity: usize) -> Tree {
-        let mut nodes = Vec::with_capacity(capacity);
-        nodes.push(root);
-        let mut parents = Vec::with_capacity(capacity);
-        parents.push(NO_PARENT);
-        let mut costs = Vec::with_capacity(capacity);
-        costs.push(root_cost);
-        Tree { nodes, parents, costs, plain: Index::new(false), mirrored: Index::new(true), target: None }
+    /// A tree of one node, `root`, whose UAV distance deviates `root_deviation` from the ideal one.
+    pub fn new(root: Config, root_cost: f64, capacity: usize, root_deviation: f64) -> Tree {
+        let mut tree = Tree::empty(capacity);
+        tree.push(root, root_cost, NO_PARENT, root_deviation, 0);
+        tree
+    }
+
+    fn empty(capacity: usize) -> Tree {
+        Tree {
+            nodes: Vec::with_capacity(capacity),
+            parents: Vec::with_capacity(capacity),
+            costs: Vec::with_capacity(capacity),
+            deviations: Vec::with_capacity(capacity),
+            guide_marks: Vec::with_capacity(capacity),
+            plain: Index::new(false),
+            mirrored: Index::new(true),
+            target: None,
+        }
+    }
+
+    fn push(&mut self, q: Config, cost: f64, parent: u32, deviation: f64, mark: u32) {
+        self.nodes.push(q);
+        self.parents.push(parent);
+        self.costs.push(cost);
+        self.deviations.push(deviation);
+        self.guide_marks.push(mark);
+    }
+
+    /// The nodes whose whole path from the root keeps |d − l| ≤ `deviation`, as a tree of their own (the root
+    /// always), and for each of its nodes the index it has here. The tracked target is tracked there too.
+    pub fn within(&self, deviation: f64) -> (Tree, Vec<usize>) {
+        let mut tree = Tree::empty(self.nodes.capacity());
+        let mut origin = Vec::new();
+        let mut here_to_there = vec![u32::MAX; self.nodes.len()];
+        for i in 0..self.nodes.len() {
+            let parent = self.parents[i];
+            let kept_parent = parent == NO_PARENT || here_to_there[parent as usize] != u32::MAX;
+            if i == 0 || (kept_parent && self.deviations[i] <= deviation) {
+                let p = if parent == NO_PARENT { NO_PARENT } else { here_to_there[parent as usize] };
+                here_to_there[i] = origin.len() as u32;
+                tree.push(self.nodes[i], self.costs[i], p, self.deviations[i], self.guide_marks[i]);
+                origin.push(i);
+            }
+        }
+        if let Some((target, _, _)) = self.target {
+            tree.track_target(target);
+        }
+        (tree, origin)
+    }
+
+    /// Take in the nodes `round` added after the first `origin.len()`, which it holds as `within` gave it them.
+    pub fn absorb(&mut self, round: &Tree, origin: &[usize]) {
+        let kept = origin.len();
+        let offset = self.nodes.len();
+        for j in kept..round.len() {
+            let p = round.parents[j] as usize;
+            let parent = if p < kept { origin[p] } else { offset + (p - kept) };
+            self.add(round.nodes[j], round.costs[j], parent, round.deviations[j], round.guide_marks[j]);
+        }
     }
 
     /// Keep track of the node nearest to `target` as nodes are added (`nearest_to_target`).
@@ -189,12 +244,31 @@ impl Tree {
         &self.parents
     }
 
-    /// Add a node under `parent`; returns its index.
-    pub fn add(&mut self, q: Config, cost: f64, parent: usize) -> usize {
+    /// The largest |d − l| along node `i`'s path from the root.
+    pub fn deviation(&self, i: usize) -> f64 {
+        self.deviations[i]
+    }
+
+    /// The guiding index once node `i` had joined.
+    pub fn guide_mark(&self, i: usize) -> u32 {
+        self.guide_marks[i]
+    }
+
+    /// Node `i` moved the guiding index on to `mark`.
+    pub fn mark_guide(&mut self, i: usize, mark: u32) {
+        self.guide_marks[i] = mark;
+    }
+
+    /// The furthest guiding index any node reached.
+    pub fn guide_mark_max(&self) -> u32 {
+        self.guide_marks.iter().copied().max().unwrap_or(0)
+    }
+
+    /// Add a node under `parent` with the largest |d − l| along its path from the root and the guiding index
+    /// once it joined; returns its index.
+    pub fn add(&mut self, q: Config, cost: f64, parent: usize, deviation: f64, mark: u32) -> usize {
         let i = self.nodes.len();
-        self.nodes.push(q);
-        self.parents.push(parent as u32);
-        self.costs.push(cost);
+        self.push(q, cost, parent as u32, deviation, mark);
         if let Some((target, best, d)) = &mut self.target {
             let dq = squared_distance(&q, target);
             if dq < *d {
@@ -245,7 +319,7 @@ mod tests {
 
     #[test]
     fn nearest_matches_a_linear_scan() {
-        let mut tree = Tree::new([0.0; 4], 0.0, 16);
+        let mut tree = Tree::new([0.0; 4], 0.0, 16, 0.0);
         let goal = [19.0, 19.0, 17.0, 18.0];
         tree.track_target(goal);
         let mut state = 12345u64;
@@ -255,7 +329,7 @@ mod tests {
         };
         for i in 0..2000 {
             let q = [next(), next(), next(), next()];
-            tree.add(q, 0.0, i / 2);
+            tree.add(q, 0.0, i / 2, 0.0, 0);
             // Queries between insertions exercise the lazy catching-up of both indices and their rebuilds.
             if i % 97 == 0 || i > 1990 {
                 let q = [next(), next(), next(), next()];
@@ -281,10 +355,10 @@ mod tests {
     fn nodes_sharing_coordinates_do_not_break_the_index() {
         // A pair flying straight along an axis: every node has the same y1, x2 and y2, which kiddo's mutable
         // tree cannot split into buckets of 32; the index must fall back to rebuilding, not panic.
-        let mut tree = Tree::new([0.0, 5.0, 2.6, 5.0], 0.0, 16);
+        let mut tree = Tree::new([0.0, 5.0, 2.6, 5.0], 0.0, 16, 0.0);
         for i in 1..400 {
             let x = 0.01 * i as f64;
-            tree.add([x, 5.0, 2.6, 5.0], 0.0, i - 1);
+            tree.add([x, 5.0, 2.6, 5.0], 0.0, i - 1, 0.0, 0);
             let q = [0.5 + 0.007 * i as f64, 5.1, 2.5, 4.9];
             let (j, d2) = tree.nearest(&q);
             assert_eq!(d2, scan(&tree, &q));
@@ -292,5 +366,33 @@ mod tests {
             let (_, _, e2) = tree.nearest_either(&q);
             assert_eq!(e2, scan(&tree, &q).min(scan(&tree, &swapped(&q))));
         }
+    }
+
+    #[test]
+    fn within_keeps_the_subtree_inside_the_band_and_absorb_takes_a_round_back() {
+        // root 0 -> 1 (0.1) -> 2 (0.3); 0 -> 3 (0.05) -> 4 (0.05)
+        let mut tree = Tree::new([0.0; 4], 0.0, 8, 0.0);
+        tree.add([1.0, 0.0, 0.0, 0.0], 0.0, 0, 0.1, 1);
+        tree.add([2.0, 0.0, 0.0, 0.0], 0.0, 1, 0.3, 2);
+        tree.add([0.0, 1.0, 0.0, 0.0], 0.0, 0, 0.05, 1);
+        tree.add([0.0, 2.0, 0.0, 0.0], 0.0, 3, 0.05, 3);
+        tree.track_target([2.0, 0.0, 0.0, 0.0]);
+        let (mut round, origin) = tree.within(0.2);
+        assert_eq!(origin, vec![0, 1, 3, 4]);
+        assert_eq!(round.parents(), &[NO_PARENT, 0, 0, 2]);
+        assert_eq!(round.guide_mark_max(), 3);
+        // the goal's nearest node is tracked within the round's nodes
+        assert_eq!(round.nearest_to_target(), Some((1, 1.0)));
+        let (tight, _) = tree.within(0.0);
+        assert_eq!(tight.len(), 1, "the root always stays");
+        // a round adds a child of its node 3 (here node 4) and a grandchild
+        let a = round.add([0.0, 3.0, 0.0, 0.0], 0.0, 3, 0.1, 3);
+        round.add([0.0, 4.0, 0.0, 0.0], 0.0, a, 0.1, 4);
+        tree.absorb(&round, &origin);
+        assert_eq!(tree.len(), 7);
+        assert_eq!(tree.parents()[5..], [4, 5]);
+        assert_eq!(tree.path_to(6).len(), 5);
+        assert_eq!(tree.deviation(6), 0.1);
+        assert_eq!(tree.guide_mark(6), 4);
     }
 }
