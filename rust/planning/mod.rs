@@ -404,6 +404,8 @@ impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
         let start_iterations = self.iterations;
         let mut last_progress = self.iterations;
         let mut nearest_goal = tree.nearest_to_target().map_or(f64::INFINITY, |(_, d)| d);
+        // The furthest guiding index of this search: the index stepping back and on again is no progress.
+        let mut furthest = *guide_index;
         let mut last_growth = self.iterations;
         self.longest_stall = 0;
 
@@ -540,7 +542,10 @@ impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
                 if course.passed(*guide_index, &q_new, params) {
                     *guide_index += 1;
                     tree.mark_guide(new, *guide_index as u32);
-                    last_progress = self.iterations;
+                    if *guide_index > furthest {
+                        furthest = *guide_index;
+                        last_progress = self.iterations;
+                    }
                 }
             }
             if let Some((_, d)) = tree.nearest_to_target() {

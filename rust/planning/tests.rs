@@ -430,3 +430,66 @@ fn trrt_planners_reach_a_start_and_a_goal_closed_up() {
     let out = plan(&space, &stretched, Some(&guide), &p).unwrap();
     check_path(&space, &stretched, &out, &p);
 }
+
+#[test]
+fn the_guides_heading_condition_asks_what_each_stretch_allows() {
+    // The elbow of 1.5 m: an open room, a narrow straight leg along +x, a right-angle bend, a narrow leg along +y.
+    let (world, problem, guide) = elbow(1.5);
+    let p = params(Algorithm::TrrtPath, 1);
+    let course = Course::new(&world, &problem, resample_guide(&guide, p.guide_spacing), &p);
+    let l = problem.ideal_distance;
+    let deg = |a: f64| a.to_degrees().rem_euclid(360.0);
+    let at = |i: usize, heading: f64, d: f64| {
+        let g = course.points[i];
+        pair(g[0], g[1], heading, d)
+    };
+    let (mut directed, mut axis, mut bend) = (0, 0, 0);
+    for i in 0..course.points.len() - 1 {
+        let yaw = deg(course.yaws[i]);
+        let ahead = course.passed(i, &at(i, yaw, 2.4), &p);
+        let reversed = course.passed(i, &at(i, yaw + 180.0, 2.4), &p);
+        assert!(ahead, "point {i} ({:?}): the guide's own heading always passes", course.kinds[i]);
+        // Crosswise to the guide (and, at a bend, to its way out too) never passes.
+        let exit = match course.kinds[i] {
+            HeadingKind::Bend { exit } => Some(deg(exit)),
+            _ => None,
+        };
+        let gap = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(180.0);
+            d.min(180.0 - d)
+        };
+        let across = [90.0, 45.0, 135.0]
+            .map(|o| yaw + o)
+            .into_iter()
+            .find(|&h| exit.is_none_or(|e| gap(h, e) > p.guide_yaw_tolerance.to_degrees() + 5.0))
+            .expect("a heading across both");
+        assert!(!course.passed(i, &at(i, across, 2.4), &p), "point {i} ({:?}): crosswise", course.kinds[i]);
+        match course.kinds[i] {
+            // In the room the pair can spin: it must face the guide's way (UAV 2 ahead).
+            HeadingKind::Directed => {
+                directed += 1;
+                assert!(!reversed, "point {i}: the room asks for the guide's way round");
+            }
+            // In a narrow straight leg it cannot turn round: either end first.
+            HeadingKind::Axis => {
+                axis += 1;
+                assert!(reversed, "point {i}: a narrow leg takes either end first");
+            }
+            // At the bend: the guide's way through it, or lying along the way out, either end first.
+            HeadingKind::Bend { exit } => {
+                bend += 1;
+                let e = deg(exit);
+                assert!(course.passed(i, &at(i, e, 2.4), &p) && course.passed(i, &at(i, e + 180.0, 2.4), &p));
+            }
+        }
+        // A node far from the point never moves the index on, whatever its heading.
+        let g = course.points[i];
+        let off = pair(g[0] + 2.0 * p.guide_tolerance, g[1], yaw, l);
+        assert!(!course.passed(i, &off, &p));
+    }
+    assert!(directed > 0 && axis > 0 && bend > 0, "{directed} directed, {axis} axis, {bend} bend points");
+    // The heading condition is what holds the index back: with it switched off a crosswise pair passes.
+    let free = PlanParams { guide_yaw_tolerance: f64::INFINITY, ..p.clone() };
+    let i = course.kinds.iter().position(|k| *k == HeadingKind::Axis).unwrap();
+    assert!(course.passed(i, &at(i, deg(course.yaws[i]) + 90.0, 2.4), &free));
+}
