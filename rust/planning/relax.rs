@@ -34,7 +34,11 @@ pub fn relax_squeezes<S: ConfigSpace + ?Sized>(
     if n < 3 {
         return 0;
     }
-    for _ in 0..params.relax_sweeps {
+    // A node's search depends only on it and its two neighbours: after the first sweep it is searched again only
+    // if one of the three moved since (the same search would fail the same way). `moved[i]`: the move count
+    // when node i last moved; `searched[i]`: the move count when it was last searched.
+    let (mut moved, mut searched) = (vec![0usize; n], vec![0usize; n]);
+    for sweep in 0..params.relax_sweeps {
         let mut gained = false;
         for i in 1..n - 1 {
             let q = path[i];
@@ -42,6 +46,10 @@ pub fn relax_squeezes<S: ConfigSpace + ?Sized>(
             if (d - ideal_distance).abs() <= SETTLED {
                 continue;
             }
+            if sweep > 0 && moved[i - 1].max(moved[i]).max(moved[i + 1]) <= searched[i] {
+                continue;
+            }
+            searched[i] = moves;
             let (prev, next) = (path[i - 1], path[i + 1]);
             let Some(room) = space.pair_clearance(&q) else {
                 return moves;
@@ -69,6 +77,7 @@ pub fn relax_squeezes<S: ConfigSpace + ?Sized>(
             {
                 path[i] = candidate;
                 moves += 1;
+                moved[i] = moves;
                 gained = true;
             }
         }
