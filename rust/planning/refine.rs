@@ -201,6 +201,12 @@ impl<S: ConfigSpace + ?Sized> ConfigSpace for Banded<'_, S> {
     fn bounds(&self) -> [f64; 4] {
         self.space.bounds()
     }
+    fn room_to_spin(&self, centre: [f64; 2], d: f64) -> bool {
+        self.space.room_to_spin(centre, d)
+    }
+    fn pair_clearance(&self, q: &Config) -> Option<f64> {
+        self.space.pair_clearance(q)
+    }
 }
 
 /// SplitMix64's finaliser: well-spread seeds of sub-searches from the run's seed and a round number.
@@ -685,7 +691,8 @@ mod tests {
     }
 
     /// tests/data/forced-corner.yaml: a 1.7 m corridor turning by 140° between two 8 m rooms, for issue #21's
-    /// formation (l 3.0 m in 2.0–3.4 m, UAV radius 0.35 m, object 0.2 m): the pair must close up to turn.
+    /// formation (l 3.0 m in 2.0–3.4 m, UAV radius 0.35 m, object 0.2 m). RRT-Path's first paths close up to
+    /// turn; a path at l exists (one end into the corner's tip), which T-RRT-Path often finds.
     fn corner() -> (World, Problem, Vec<[f64; 2]>) {
         let border = vec![
             [0.0, 0.0],
@@ -760,11 +767,22 @@ mod tests {
                 check(&world, &problem, &params, &out);
                 assert_eq!(out.refine_rounds, 24);
                 let (first, last) = (out.progress[0], *out.progress.last().unwrap());
-                assert!(last.max_deviation < first.max_deviation, "{algorithm:?} seed {seed}: {first:?} {last:?}");
+                // T-RRT-Path's path comes tightened (it may pass this corner at l already): cost and length fall,
+                // the deformation never rises; RRT-Path's first path deforms, and the refinement lowers that too.
+                assert!(last.max_deviation <= first.max_deviation, "{algorithm:?} seed {seed}: {first:?} {last:?}");
+                if algorithm == Algorithm::RrtPath {
+                    assert!(last.max_deviation < first.max_deviation, "seed {seed}: {first:?} {last:?}");
+                }
                 assert!(last.integrated_cost < first.integrated_cost && last.length < first.length);
                 // The first search's own figures are those of the unrefined run.
                 let unrefined = refined(&world, &problem, &guide, &PlanParams { refine_rounds: 0, ..params.clone() });
-                assert_eq!(unrefined.progress, vec![Progress { time: unrefined.plan_time, ..first }]);
+                // The same path (the refined run's first point scores it as flown, an edge the body motion
+                // refuses split in two: the same motion, its integral summed over one more piece).
+                let (alone, close) = (unrefined.progress[0], |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(1.0));
+                assert_eq!(unrefined.progress.len(), 1);
+                assert_eq!((alone.time, alone.max_deviation), (unrefined.plan_time, first.max_deviation));
+                assert!(close(alone.objective, first.objective) && close(alone.integrated_cost, first.integrated_cost));
+                assert!(close(alone.length, first.length), "{alone:?} {first:?}");
                 assert_eq!((unrefined.iterations, unrefined.refine_rounds), (out.iterations, 0));
             }
         }
@@ -773,12 +791,14 @@ mod tests {
     #[test]
     fn the_round_count_repeats_a_time_limited_run() {
         let (world, problem, guide) = corner();
-        let timed = PlanParams { seed: 11, time_limit: Some(0.3), ..PlanParams::default() };
+        let timed = PlanParams { seed: 11, time_limit: Some(0.3), ..PlanParams::for_algorithm(Algorithm::RrtPath) };
         let started = Instant::now();
         let a = refined(&world, &problem, &guide, &timed);
         let wall = started.elapsed().as_secs_f64();
         check(&world, &problem, &timed, &a);
-        assert!(a.refine_rounds >= 1 && a.plan_time >= 0.3 && wall < 0.3 + 0.2, "{} {wall}", a.plan_time);
+        // The search runs to its own end (a time limit never costs the path): a slow first path ends later.
+        let end = 0.3f64.max(a.progress[0].time) + 0.2;
+        assert!(a.refine_rounds >= 1 && a.plan_time >= 0.3 && wall < end, "{} {wall}", a.plan_time);
         let counted = PlanParams { time_limit: None, refine_rounds: a.refine_rounds, ..timed.clone() };
         let b = refined(&world, &problem, &guide, &counted);
         assert_eq!(a.path, b.path);
