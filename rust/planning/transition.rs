@@ -49,12 +49,6 @@ fn cost_scale(stretched: bool, kind: CostKind) -> f64 {
     }
 }
 
-/// How far the pair may close in (m, ≥ 0) at a configuration cost of `cost` under `kind`: the inverse of
-/// [`deviation_cost`] for d < l.
-pub fn closing_at_cost(cost: f64, kind: CostKind) -> f64 {
-    cost.max(0.0).sqrt().sqrt() / cost_scale(false, kind)
-}
-
 /// Is a move from cost `c_near` to `c_new` level (to rounding)? Algorithm 4 counts a level move as uphill: below
 /// T it passes and cools T to its cost (kept), above T it was refused and heated T. The T-RRT planners let a level
 /// move above T pass without touching T instead (`TransitionTest::accept`): the pair holding a squeeze the map
@@ -234,17 +228,6 @@ mod tests {
             assert!(far > near && near > last);
             last = near;
         }
-    }
-
-    #[test]
-    fn closing_at_cost_inverts_the_cost() {
-        for kind in [CostKind::Thesis, CostKind::Asymmetric] {
-            for e in [0.0, 0.05, 0.3, 0.8] {
-                assert!((closing_at_cost(deviation_cost(-e, kind), kind) - e).abs() < 1e-12, "{kind:?} {e}");
-            }
-        }
-        assert!((closing_at_cost(4096.0, CostKind::Thesis) - 0.8).abs() < 1e-12);
-        assert!((closing_at_cost(256.0, CostKind::Asymmetric) - 0.8).abs() < 1e-12);
     }
 
     #[test]
