@@ -98,6 +98,15 @@ class _PlanParamsFields(TypedDict, total=False):
     cost: CostKind | str
     max_turn: float
     distance_step: float
+    tighten_rounds: int
+    tighten_tolerance: float
+    tighten_stall: float
+    relax_sweeps: int
+    guide_bend: float
+    guide_patience: int
+    time_limit: float | None
+    refine_rounds: int
+    integrated_cost_weight: float
     # END GENERATED fields
 
 class PlanParams:
@@ -208,6 +217,48 @@ class PlanParams:
         """When the map refuses the motion at the ideal distance, the UAV distance changes by at most this (m) from
         its node's toward the sample's in one expansion, so the pair closes up or stretches only as far as the
         map forces it. Default 0.05, allowed (0, inf)."""
+    @property
+    def tighten_rounds(self) -> int:
+        """T-RRT planners: after the first path, at most this many tightening rounds, each a search within a
+        narrower band of UAV distances (bisection on max |d − l|); 0: the first path as it is. Default 8,
+        allowed [0, 1000]."""
+    @property
+    def tighten_tolerance(self) -> float:
+        """Tightening stops when the band that failed and the best path's max |d − l| are this close (m). Default
+        0.02, allowed (0, inf)."""
+    @property
+    def tighten_stall(self) -> float:
+        """A tightening round gives up after this many times the first search's longest run of samples without
+        progress (the guiding index moving on, or a node nearer the goal). Default 2.0, allowed (0, inf)."""
+    @property
+    def relax_sweeps(self) -> int:
+        """T-RRT planners: sweeps of the squeeze relaxation over the final path (0: none). Default 3, allowed [0,
+        1000]."""
+    @property
+    def guide_bend(self) -> float:
+        """Guided planners: a narrow stretch of the guiding path counts as a bend where it turns by more than this
+        (rad) within half the ideal distance on either side of a point. Default 0.5, allowed [0, inf)."""
+    @property
+    def guide_patience(self) -> int:
+        """Guided planners: the guiding index steps back by one when this many samples in a row add no node.
+        Default 1000, allowed [1, 18446744073709551615]."""
+    @property
+    def time_limit(self) -> float | None:
+        """Anytime refinement (`refine.rs`): after the first solution, keep improving the path under the objective
+        J = length + `integrated_cost_weight` · ∫ c dσ until this many seconds after the search began (s; None:
+        the first solution, unless `refine_rounds` asks for rounds). Never turns a found path into a failure:
+        the first search runs to its own limits. Default None, allowed (0, inf) or None."""
+    @property
+    def refine_rounds(self) -> int:
+        """Anytime refinement: at most this many rounds (0: no limit with `time_limit`, no refinement without it).
+        The plan's stats record the rounds a run completed; the same seed and that many rounds give the same
+        path, with or without a time limit. Default 0, allowed [0, 18446744073709551615]."""
+    @property
+    def integrated_cost_weight(self) -> float:
+        """Anytime refinement: λ of the objective J = length + λ · ∫ c dσ (length in metres, ∫ c dσ the
+        configuration cost integrated along the path, cost · m): at 1, a metre flown at 0.1 m from l (c = 1)
+        weighs as much as a metre of path (docs/planning.md, "Anytime refinement"). Default 1.0, allowed [0,
+        inf)."""
     # END GENERATED PlanParams
     @staticmethod
     def for_algorithm(algorithm: Algorithm | str) -> PlanParams: ...
@@ -384,6 +435,7 @@ def plan(
     guide: list[list[float]] | None,
     params: PlanParams,
 ) -> dict[str, Any]: ...
+def path_objective(path: NDArray[np.float64], ideal_distance: float, params: PlanParams) -> float: ...
 def guiding_path(
     world: World, start: tuple[float, float], goal: tuple[float, float], params: PlanParams
 ) -> dict[str, Any]: ...

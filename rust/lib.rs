@@ -65,6 +65,7 @@ pub use planning::quality::{
     body_motion_integrals, coordinate_scale, curve_figures, curve_integrated_cost, polyline_figures, rounding_limits,
     straight_body_integrals, zero_if_rounding, Figures, RoundingLimits, ROUNDING,
 };
+pub use planning::refine::{objective as refinement_objective, Progress as RefinementProgress};
 pub use planning::{
     config_cost, deviation_cost, distance_cost, path_cost, path_statistics, plan, segment_integrated_cost, Algorithm,
     ConfigSpace, CostKind, PathStatistics, PlanOutcome, PlanParams, Problem, StopReason, TransitionKind,

@@ -16,6 +16,16 @@ from ..planfile import PlanDocument
 from ..planparams import make_params
 from .figures import PATH_FIGURES, STAGES, path_figures
 
+#: The columns of one point of ``stats["best_cost_progress"]`` (docs/planning.md, "Anytime refinement"): the
+#: seconds since the search began, the objective J = length + integrated_cost_weight * integrated_cost, and the
+#: path's figures, as the core's `planning::refine::Progress` orders them.
+PROGRESS_COLUMNS = ("time", "objective", "length", "integrated_cost", "max_deviation")
+
+
+def progress_points(progress: np.ndarray) -> list[dict[str, float]]:
+    """The core's (P, 5) progress rows as one dict per improvement (`PROGRESS_COLUMNS`)."""
+    return [dict(zip(PROGRESS_COLUMNS, map(float, row))) for row in np.asarray(progress).reshape(-1, 5)]
+
 
 @dataclass
 class PlanResult:
@@ -121,10 +131,18 @@ def plan(
         "final_temperature": float(out["final_temperature"]),
         "c_max": float(out["c_max"]),
         "guide_index": int(out["guide_index"]) if guided else None,
+        "first_deviation": None if out["first_deviation"] is None else float(out["first_deviation"]),
+        "tightening_rounds": int(out["tightening_rounds"]),
+        "tightening_floor": float(out["tightening_floor"]),
+        "relaxed_moves": int(out["relaxed_moves"]),
         "stop": out["stop"],
         "seed": p.seed,
         "figures": figures["figures"],
     }
+    progress = progress_points(out["progress"])
+    stats["objective"] = progress[-1]["objective"] if progress else None
+    stats["refine_rounds"] = int(out["refine_rounds"])
+    stats["best_cost_progress"] = progress
     stats.update({f"guide_{k}": v for k, v in guide_info.items()})
     parents = out["tree_parents"].astype(np.int64)
     parents[parents == np.iinfo(np.uint32).max] = -1
@@ -160,7 +178,7 @@ def _diagnose(m: Map, narrowest_point: tuple[float, float] | None, given_guide: 
 
 def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
     prepare_time = found.prepare_time
-    stats = {
+    stats: dict[str, Any] = {
         "prepare_time": prepare_time,
         "plan_time": 0.0,
         "total_time": prepare_time,
@@ -172,6 +190,9 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
         "stop": "no guiding path",
         "seed": p.seed,
         "figures": dict.fromkeys(STAGES),
+        "objective": None,
+        "refine_rounds": 0,
+        "best_cost_progress": [],
     }
     return PlanResult(
         map=m,
