@@ -63,7 +63,7 @@ def test_a_bag_gives_the_same_report_as_the_mcap_of_the_same_flight(tmp_path, st
     log = read_log(tmp_path / target)
     for track, spec_track in ((log.uav1, spec.tracks[0]), (log.uav2, spec.tracks[1])):
         assert np.array_equal(track.xyz, spec_track.xyz)
-        stamps = np.array([synth._stamp(float(t), spec_track) for t in spec_track.t], dtype=np.int64)
+        stamps = np.array([synth.header_stamp(float(t), spec_track) for t in spec_track.t], dtype=np.int64)
         assert np.array_equal(track.t_ns, stamps[:, 0] * 1_000_000_000 + stamps[:, 1])
 
 

@@ -16,7 +16,8 @@ from ..numfmt import LENGTH_DECIMALS, TIME_DECIMALS, fixed
 from .metrics import Analysis
 
 
-def _f(v: float | None, unit: str = "", digits: int = 3) -> str:
+def fmt(v: float | None, unit: str = "", digits: int = 3) -> str:
+    """``v`` rounded to ``digits`` decimals with its unit ("n/a" for None), as the summaries print figures."""
     return "n/a" if v is None else f"{round(v, digits) + 0.0:.{digits}f}{unit}"  # + 0.0: never "-0.000"
 
 
@@ -33,20 +34,20 @@ def summary(a: Analysis) -> str:
     ]
     lim = r["limits"]
     lines.append(
-        f"limits    ideal {_f(lim['ideal_distance'], ' m', 2)}, [{_f(lim['min_distance'], '', 2)}, "
-        f"{_f(lim['max_distance'], '', 2)}] m ({lim['source']})"
+        f"limits    ideal {fmt(lim['ideal_distance'], ' m', 2)}, [{fmt(lim['min_distance'], '', 2)}, "
+        f"{fmt(lim['max_distance'], '', 2)}] m ({lim['source']})"
     )
     within = "n/a" if d["within_limits"] is None else f"{100 * d['within_limits']:.1f} %"
     lines.append(
-        f"distance  mean {_f(d['mean'], ' m')}, rms deviation {_f(d['rms_deviation'], ' m')}, "
-        f"min {_f(d['min'], ' m')}, max {_f(d['max'], ' m')}, within limits {within}"
+        f"distance  mean {fmt(d['mean'], ' m')}, rms deviation {fmt(d['rms_deviation'], ' m')}, "
+        f"min {fmt(d['min'], ' m')}, max {fmt(d['max'], ' m')}, within limits {within}"
     )
     if r["distance_carrying"]:
         c = r["distance_carrying"]
         within = "n/a" if c["within_limits"] is None else f"{100 * c['within_limits']:.1f} %"
         lines.append(
-            f"carrying  {len(r['carrying'])} phase(s): mean {_f(c['mean'], ' m')}, min {_f(c['min'], ' m')}, "
-            f"max {_f(c['max'], ' m')}, within limits {within}"
+            f"carrying  {len(r['carrying'])} phase(s): mean {fmt(c['mean'], ' m')}, min {fmt(c['min'], ' m')}, "
+            f"max {fmt(c['max'], ' m')}, within limits {within}"
         )
     if "tracking" in r:
         t = r["tracking"]
@@ -54,13 +55,13 @@ def summary(a: Analysis) -> str:
             f"plan      starts at t = {round(r['plan']['offset'], 2) + 0.0:.2f} s ({r['plan']['offset_source']})"
         )
         lines.append(
-            f"tracking  uav1 rms {_f(t['uav1']['rms'], ' m')} max {_f(t['uav1']['max'], ' m')}; "
-            f"uav2 rms {_f(t['uav2']['rms'], ' m')} max {_f(t['uav2']['max'], ' m')}"
+            f"tracking  uav1 rms {fmt(t['uav1']['rms'], ' m')} max {fmt(t['uav1']['max'], ' m')}; "
+            f"uav2 rms {fmt(t['uav2']['rms'], ' m')} max {fmt(t['uav2']['max'], ' m')}"
         )
         s = r["sync_lag"]
         lines.append(
-            f"sync lag  mean {_f(s['mean'], ' s')}, max {_f(s['max'], ' s')} "
-            f"(signed mean {_f(s['mean_signed'], ' s')}, positive: uav1 ahead)"
+            f"sync lag  mean {fmt(s['mean'], ' s')}, max {fmt(s['max'], ' s')} "
+            f"(signed mean {fmt(s['mean_signed'], ' s')}, positive: uav1 ahead)"
         )
     for e in r["gripper_events"]:
         lines.append(f"event     {e['t']:9.3f} s  {e['event']:<6} {e['topic']}")

@@ -59,7 +59,8 @@ class LogSpec:
     chunk_size: int = 256 * 1024
 
 
-def _stamp(t_s: float, track: Track) -> tuple[int, int]:
+def header_stamp(t_s: float, track: Track) -> tuple[int, int]:
+    """The header stamp (sec, nanosec) of ``track``'s sample at ``t_s`` (0, 0 for a track of zero stamps)."""
     if track.zero_stamps:
         return 0, 0
     ns = EPOCH_NS + int(round((t_s + track.stamp_offset) * 1e9))
@@ -67,7 +68,7 @@ def _stamp(t_s: float, track: Track) -> tuple[int, int]:
 
 
 def _pose_message(track: Track, i: int, pose_type: str, ros1: bool) -> dict[str, Any]:
-    sec, nsec = _stamp(float(track.t[i]), track)
+    sec, nsec = header_stamp(float(track.t[i]), track)
     x, y, z = (float(v) for v in track.xyz[i])
     stamp = {"secs": sec, "nsecs": nsec} if ros1 else {"sec": sec, "nanosec": nsec}
     header: dict[str, Any] = {"stamp": stamp, "frame_id": track.frame_id}
@@ -87,7 +88,7 @@ def _pose_message(track: Track, i: int, pose_type: str, ros1: bool) -> dict[str,
     }
 
 
-def _events(spec: LogSpec) -> list[tuple[int, int, Any, int]]:
+def log_events(spec: LogSpec) -> list[tuple[int, int, Any, int]]:
     """All messages in log-time order: (log_ns, kind, object, index)."""
     out: list[tuple[int, int, Any, int]] = []
     for tr in spec.tracks:
@@ -131,7 +132,7 @@ def _write_ros2(handle: IO[bytes], spec: LogSpec, compression: Any) -> None:
     grip_schema: Any = (
         writer.register_msgdef("mrs_modules_msgs/msg/GripperDiagnostics", ROS2_GRIPPER) if spec.grippers else None
     )
-    for log_ns, kind, obj, i in _events(spec):
+    for log_ns, kind, obj, i in log_events(spec):
         if kind == 0:
             writer.write_message(
                 obj.topic,
@@ -181,7 +182,7 @@ def _write_ros1(handle: IO[bytes], spec: LogSpec, compression: Any) -> None:
         channels[tr.topic] = writer.register_channel(tr.topic, "ros1", pose_schema)
     for g in spec.grippers:
         channels[g.topic] = writer.register_channel(g.topic, "ros1", grip_schema)
-    for log_ns, kind, obj, i in _events(spec):
+    for log_ns, kind, obj, i in log_events(spec):
         msg_type = pose_type if kind == 0 else grip_type
         data = _pose_message(obj, i, spec.pose_type, True) if kind == 0 else _gripper_message(obj, i, log_ns, True)
         buf = _BytesSink()
@@ -225,7 +226,7 @@ def _write_json(handle: IO[bytes], spec: LogSpec, compression: Any) -> None:
         channels[tr.topic] = writer.register_channel(tr.topic, "json", 0)
     for g in spec.grippers:
         channels[g.topic] = writer.register_channel(g.topic, "json", 0)
-    for log_ns, kind, obj, i in _events(spec):
+    for log_ns, kind, obj, i in log_events(spec):
         if kind == 0:
             x, y, z = (float(v) for v in obj.xyz[i])
             msg: dict[str, Any] = {"x": x, "y": y, "z": z}

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .. import rosmsgs
-from .synth import EPOCH_NS, GripperStates, LogSpec, Track, _events, _stamp
+from .synth import EPOCH_NS, GripperStates, LogSpec, Track, header_stamp, log_events
 
 GRIPPER_ROS1 = "mrs_msgs/msg/GripperDiagnostics"
 GRIPPER_ROS2 = "mrs_modules_msgs/msg/GripperDiagnostics"
@@ -27,7 +27,7 @@ def _typestore(ros1: bool) -> Any:
 
 def _pose(store: Any, spec: LogSpec, track: Track, i: int, ros1: bool) -> tuple[str, Any]:
     T = store.types
-    sec, nsec = _stamp(float(track.t[i]), track)
+    sec, nsec = header_stamp(float(track.t[i]), track)
     stamp = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
     header = T["std_msgs/msg/Header"](**({"seq": i} if ros1 else {}), stamp=stamp, frame_id=track.frame_id)
     x, y, z = (float(v) for v in track.xyz[i])
@@ -97,7 +97,7 @@ def write_bag(path: str | Path, spec: LogSpec, storage: str = "ros1", compressio
         serialize = store.serialize_cdr
     with writer:
         connections: dict[str, Any] = {}
-        for log_ns, kind, obj, i in _events(spec):
+        for log_ns, kind, obj, i in log_events(spec):
             name, msg = _pose(store, spec, obj, i, ros1) if kind == 0 else _gripper(store, obj, i, log_ns, ros1)
             if obj.topic not in connections:
                 connections[obj.topic] = writer.add_connection(obj.topic, name, typestore=store)

@@ -201,8 +201,8 @@ def analyze_cmd(
         if comparison is not None:
             dev = comparison.deviation["distance_deviation"]
             text += (
-                f"\ncompare   {compare_log}: distance flight - simulation rms {report._f(dev['rms'], ' m')}, "
-                f"max {report._f(dev['max'], ' m')}"
+                f"\ncompare   {compare_log}: distance flight - simulation rms {report.fmt(dev['rms'], ' m')}, "
+                f"max {report.fmt(dev['max'], ' m')}"
             )
         say(text, as_json)
     say_wrote(written, as_json)

@@ -17,16 +17,40 @@ from __future__ import annotations
 
 import math
 from collections.abc import Generator
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from ..errors import JobFailed
-
-if TYPE_CHECKING:
-    from .runner import Simulation
+from .params import MissionParams, SimOptions
 
 Steps = Generator[None, None, None]
+
+
+class Simulation(Protocol):
+    """What the mission reads and commands of the run (`runner.Simulation`, which drives the mission)."""
+
+    t: float
+    dt: float
+    speed: float
+    acceleration: float
+    altitude: float
+    mp: MissionParams
+    options: SimOptions
+
+    def enter(self, state: str, detail: str = "") -> None: ...
+    def plan_points(self) -> tuple[np.ndarray, np.ndarray]: ...
+    def object_endpoints(self) -> np.ndarray: ...
+    def positions(self) -> np.ndarray: ...
+    def start_trajectories(self, points: tuple[np.ndarray, np.ndarray]) -> None: ...
+    def hover(self) -> None: ...
+    def trajectories_done(self) -> bool: ...
+    def aligned(self, endpoints: np.ndarray) -> bool: ...
+    def on_object(self) -> list[bool]: ...
+    def switch_grippers(self, on: bool) -> None: ...
+    def reported_holding(self) -> list[bool]: ...
+    def not_holding(self) -> str: ...
+    def holding_names(self) -> str: ...
 
 
 class MissionFailed(JobFailed):
