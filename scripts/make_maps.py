@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the shipped maps in dualcarry/data/maps/ (package data, listed by `dualcarry map list`): the four
+"""Writes the shipped maps in maps/ (the top-level folder the wheel carries, listed by `dualcarry map list`): the four
 benchmark maps of the thesis's Table 6.1 and the four experiment maps of its chapter 7, scaled for its
 hexacopters (UAV spacing 3 m, radius 0.5 m).
 
@@ -13,7 +13,7 @@ import json
 import math
 from pathlib import Path
 
-MAPS = Path(__file__).resolve().parents[1] / "dualcarry" / "data" / "maps"  # package data: shipped in the wheel
+MAPS = Path(__file__).resolve().parents[1] / "maps"  # shipped in the wheel (pyproject's [tool.maturin] include)
 
 FORMATION = {"ideal_distance": 3.0, "min_distance": 2.2, "max_distance": 3.4, "uav_radius": 0.5, "object_width": 0.4}
 

@@ -33,9 +33,7 @@ def lint(root: Path) -> subprocess.CompletedProcess[str]:
 def copy(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The package's Python sources and pyproject.toml in a folder of their own."""
     root = tmp_path_factory.mktemp("layers")
-    shutil.copytree(
-        ROOT / "dualcarry", root / "dualcarry", ignore=shutil.ignore_patterns("*.so", "__pycache__", "data")
-    )
+    shutil.copytree(ROOT / "dualcarry", root / "dualcarry", ignore=shutil.ignore_patterns("*.so", "__pycache__"))
     shutil.copy(ROOT / "pyproject.toml", root / "pyproject.toml")
     return root
 

@@ -1,3 +1,4 @@
+import json
 import subprocess
 import sys
 import tomllib
@@ -20,3 +21,27 @@ def test_cli_version():
     out = subprocess.run([sys.executable, "-m", "dualcarry", "--version"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert dualcarry.__version__ in out.stdout
+
+
+def test_the_shipped_maps_have_one_source_the_top_level_maps_folder():
+    from dualcarry.maps.shipped import SHIPPED_DIR, shipped_names
+
+    assert SHIPPED_DIR.resolve() == (ROOT / "maps").resolve()
+    assert shipped_names() == sorted(p.stem for p in (ROOT / "maps").glob("*.yaml")) and shipped_names()
+    assert not list((ROOT / "dualcarry").rglob("*.yaml")), "a map file inside the package: maps/ is the one source"
+
+
+def test_the_build_carries_the_maps_folder_into_the_wheel_and_the_sdist():
+    maturin = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["maturin"]
+    include = [entry for entry in maturin.get("include", []) if isinstance(entry, dict)]
+    maps = [entry for entry in include if entry["path"] == "maps/*.yaml"]
+    assert maps and set(maps[0]["format"]) == {"sdist", "wheel"}
+
+
+def test_map_list_names_every_shipped_map_from_any_folder(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "dualcarry", "map", "list", "--json"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    listed = json.loads(out.stdout)
+    assert [m["name"] for m in listed] == sorted(p.stem for p in (ROOT / "maps").glob("*.yaml"))

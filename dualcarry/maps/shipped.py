@@ -1,5 +1,9 @@
-"""The maps shipped inside the package (``dualcarry/data/maps/*.yaml``, written by ``scripts/make_maps.py``):
-the thesis's four Table 6.1 benchmark maps and its four chapter 7 experiment maps.
+"""The shipped maps (``maps/*.yaml`` at the repository's top level, written by ``scripts/make_maps.py``): the
+thesis's four Table 6.1 benchmark maps and its four chapter 7 experiment maps.
+
+They have one source, the top-level ``maps/`` folder beside the package: maturin's ``include`` (pyproject's
+``[tool.maturin]``) puts that folder into the wheel at the same place beside ``dualcarry/``, so an installed
+wheel finds them exactly as a checkout or an editable install does.
 
 Every command and `dualcarry.load_map` take a shipped map by its name (``narrow-passage-1``) wherever they take
 a map file; a file that exists always wins over a shipped name.
@@ -11,8 +15,8 @@ import os
 from importlib import resources
 from pathlib import Path
 
-#: The folder of the shipped map files (package data: present in a wheel as in a checkout).
-SHIPPED_DIR = Path(str(resources.files("dualcarry").joinpath("data", "maps")))
+#: The folder of the shipped map files: ``maps/`` beside the package, in a checkout as in an installed wheel.
+SHIPPED_DIR = Path(str(resources.files("dualcarry"))).parent / "maps"
 _SUFFIXES = (".yaml", ".yml")
 
 
