@@ -63,7 +63,8 @@ def make_dirs(folder: str | os.PathLike[str], what: str = "files") -> list[Path]
     return made
 
 
-def _remove_empty(folders: list[Path]) -> None:
+def remove_empty(folders: list[Path]) -> None:
+    """Removes the folders `make_dirs` made (deepest first) where they are still empty."""
     for folder in reversed(folders):
         with contextlib.suppress(OSError):
             folder.rmdir()
@@ -79,7 +80,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs: A
     try:
         fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as err:
-        _remove_empty(made)
+        remove_empty(made)
         raise InputError(f"{target}: cannot write: {err.strerror or err}") from None
     # mkstemp makes the file private (0600); an output file gets the mode any new file would (0666 & ~umask),
     # so that, say, an MRS system running as another user can read its trajectories.
@@ -95,7 +96,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs: A
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
-        _remove_empty(made)  # a folder made for this file alone goes with it
+        remove_empty(made)  # a folder made for this file alone goes with it
         raise
 
 

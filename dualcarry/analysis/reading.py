@@ -26,7 +26,10 @@ def scan_log(path: str | Path, *, time: str = "header", progress: Callable[[int,
     try:
         size = path.stat().st_size
     except OSError as err:
-        raise InputError(f"{path}: cannot read log: {err.strerror or err}") from None
+        from ..recording import unfinished_hint
+
+        hint = unfinished_hint(path)
+        raise InputError(f"{path}: cannot read log: {err.strerror or err}" + (f"; {hint}" if hint else "")) from None
     kind = log_kind(path)
     if kind is not None:
         if kind == "rosbag2":

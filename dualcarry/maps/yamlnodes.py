@@ -14,6 +14,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from .. import _core
 from ..errors import InputError
+from ..yamlio import LOADER, describe_error
 
 
 class MapError(InputError):
@@ -130,11 +131,8 @@ def describe_value(value: Any) -> str:
 def compose_yaml(text: str, source: str) -> list[Node]:
     """The YAML documents of ``text`` as node trees (keeping their lines); a syntax error is a one-line `MapError`."""
     try:
-        return list(yaml.compose_all(text, Loader=yaml.SafeLoader))
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = " ".join(str(err.problem or err.context or "invalid YAML").split())
-        raise MapError(f"{source}{line}: YAML syntax error: {problem}") from None
+        return list(yaml.compose_all(text, Loader=LOADER))
     except yaml.YAMLError as err:
-        raise MapError(f"{source}: YAML error: {' '.join(str(err).split())}") from None
+        line, problem = describe_error(err)
+        kind = "YAML syntax error" if isinstance(err, yaml.MarkedYAMLError) else "YAML error"
+        raise MapError(f"{source}{'' if line is None else f':{line}'}: {kind}: {problem}") from None

@@ -180,10 +180,12 @@ impl PyPlant {
         (v[0], v[1], v[2])
     }
 
-    /// Every step so far, (N, 18): position, velocity, acceleration, then the command's position, velocity and
-    /// acceleration (the tracker's model state).
-    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_py(py, &self.history)
+    /// Every step from ``start`` on (all by default), (N, 18): position, velocity, acceleration, then the
+    /// command's position, velocity and acceleration (the tracker's model state). A log written while the
+    /// simulation runs takes the steps since its last batch.
+    #[pyo3(signature = (start=0))]
+    fn history<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows_to_py(py, &self.history[start.min(self.history.len())..])
     }
 }
 
