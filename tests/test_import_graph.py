@@ -7,6 +7,8 @@ facade (`dualcarry/__init__.py`), only the modules below it. import-linter check
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -216,3 +218,9 @@ def test_no_module_takes_another_modules_private_names():
 def test_no_module_imports_the_root_facade():
     bad = [i for i in package_imports() if i.target == PACKAGE.name]
     assert bad == [], "\n".join(f"{i.importer}:{i.line} imports {i.name} from the facade" for i in bad)
+
+
+def test_importing_the_facade_loads_no_capability(tmp_path):
+    code = "import sys, dualcarry; print(sorted(m for m in sys.modules if m.split('.')[0] == 'dualcarry'))"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path)
+    assert r.stdout.strip() == "['dualcarry', 'dualcarry._core', 'dualcarry.errors']"
