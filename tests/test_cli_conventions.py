@@ -164,8 +164,9 @@ def test_choices_are_case_insensitive_and_lists_take_both_forms(work, tmp_path):
 
 
 def test_every_command_takes_a_shipped_map_by_name_and_says_what_the_names_are(tmp_path):
-    r = run_cli("plan", "maps/forest.yaml", "-o", tmp_path / "f.plan.json")
-    assert_one_line_error(r, 2, "maps/forest.yaml", "the shipped map is named 'forest'")
+    # a path that is no file but names a shipped map (the checkout's own maps/forest.yaml is a file)
+    r = run_cli("plan", "no-such-folder/forest.yaml", "-o", tmp_path / "f.plan.json")
+    assert_one_line_error(r, 2, "no-such-folder/forest.yaml", "the shipped map is named 'forest'")
     assert_one_line_error(run_cli("map", "check", "no-such-map"), 2, "no-such-map", "narrow-passage-1")
     listed = json.loads(invoke("map", "list", "--json").stdout)
     assert {m["name"] for m in listed} >= {"narrow-passage-1", "forest", "two-corners", "without-obstacles"}
