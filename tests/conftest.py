@@ -13,7 +13,7 @@ settings.register_profile("dualcarry", derandomize=True, database=None)
 settings.load_profile("dualcarry")
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The shipped maps (package data); commands also take them by name (`dualcarry plan forest`).
+#: The shipped maps (the top-level maps/ folder); commands also take them by name (`dualcarry plan forest`).
 MAPS = SHIPPED_DIR
 #: Files the tests read, kept in the repository (tests/data/README.md names each file's source and licence).
 DATA = ROOT / "tests" / "data"

@@ -161,11 +161,24 @@ def test_valid_map_loads_with_defaults_filled_in(tmp_path):
     assert len(m.sha256) == 64
 
 
+#: The thesis's four Table 6.1 maps and four chapter 7 maps; the forced-deformation maps ship beside them.
+THESIS_MAPS = {
+    "without-obstacles",
+    "narrow-passage-1",
+    "narrow-passage-2",
+    "two-corners",
+    "complex",
+    "forest",
+    "narrow-wall",
+    "passage-two-corners",
+}
+
+
 def test_every_shipped_map_validates(map_paths):
-    assert len(map_paths) == 8
+    assert {p.stem for p in map_paths} >= THESIS_MAPS
     result = run_cli("map", "check", *map_paths)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count("start feasible, goal feasible") == 8
+    assert result.stdout.count("start feasible, goal feasible") == len(map_paths)
 
 
 def test_map_show_writes_a_png(tmp_path):
