@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from .errors import InputError
-from .fileio import _remove_empty, check_output, make_dirs
+from .fileio import check_output, make_dirs, remove_empty
 
 #: Log time a chunk may span before it is closed (ns): a kill loses at most this much.
 CHUNK_PERIOD_NS = 500_000_000
@@ -68,13 +68,13 @@ class RecordingFile:
         try:
             fd = os.open(self.partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
         except FileExistsError:
-            _remove_empty(self._made)
+            remove_empty(self._made)
             raise InputError(
                 f"{self.partial} exists: an earlier {what} to {self.target} did not finish; recover it "
                 f"(`dualcarry recover {self.partial}`) or remove it first"
             ) from None
         except OSError as err:
-            _remove_empty(self._made)
+            remove_empty(self._made)
             raise InputError(f"{self.target}: cannot write the {what}: {err.strerror or err}") from None
         self.handle: IO[bytes] = os.fdopen(fd, "wb")
 
@@ -96,7 +96,7 @@ class RecordingFile:
             self.handle.close()
         with contextlib.suppress(FileNotFoundError):
             os.unlink(self.partial)
-        _remove_empty(self._made)
+        remove_empty(self._made)
 
 
 @contextlib.contextmanager

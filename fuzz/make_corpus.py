@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "fuzz"))
 from targets import CORPUS, SEPARATOR  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
-MAPS = ROOT / "dualcarry" / "data" / "maps"
+MAPS = ROOT / "maps"
 
 
 def put(target: str, name: str, data: bytes) -> None:

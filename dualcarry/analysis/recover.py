@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .._core import __version__
 from ..errors import InputError, JobFailed
 from ..fileio import atomic_write
 from ..recording import final_path
