@@ -31,6 +31,8 @@ __all__ = [
     "guide_search",
     "guiding_path",
     "narrowest_way",
+    "needed_width",
+    "passage_problem",
     "GUIDE_METHODS",
     "draw_distance_map",
     "draw_guide",
@@ -182,13 +184,15 @@ class Narrowest:
     """The narrowest place of a way: ``point`` (x, y), its exact ``clearance`` (m), ``width`` = 2 · clearance
     (the free disc centred there: the gap's width where the way passes its middle), and ``needed_width``, the
     narrowest gap the pair can pass at all (turned in line with its motion: the larger of 2 · uav_radius and
-    object_width). ``passable`` is False when the pair certainly cannot pass there."""
+    object_width, ``set_by`` which). ``passable`` is the verdict: False when the pair cannot pass there (the grid
+    shows it certainly too narrow, or its exact width is less than ``needed_width``; docs/grid.md)."""
 
     point: tuple[float, float]
     clearance: float
     width: float
     needed_width: float
     passable: bool
+    set_by: str = "uav_radius"
 
     @classmethod
     def from_core(cls, d: dict[str, Any]) -> Narrowest:
@@ -199,15 +203,16 @@ class Narrowest:
             float(d["width"]),
             float(d["needed_width"]),
             bool(d["passable"]),
+            str(d["set_by"]),
         )
 
     def describe(self, m: Any = None) -> str:
         """``0.50 m wide at (20.00, 10.00), the pair needs 0.80 m (2 × uav_radius 0.4)``."""
         why = ""
         f = getattr(m, "formation", None)
-        if f is not None:  # which term of needed_width = max(2 · uav_radius, object_width) it is
-            wider = 2 * f.uav_radius >= f.object_width
-            why = f" (2 × uav_radius {f.uav_radius:g})" if wider else f" (object_width {f.object_width:g})"
+        if f is not None:  # which term of needed_width it is
+            by_uavs = self.set_by == "uav_radius"
+            why = f" (2 × uav_radius {f.uav_radius:g})" if by_uavs else f" (object_width {f.object_width:g})"
         x, y = self.point
         return f"{self.width:.2f} m wide at ({x:.2f}, {y:.2f}), the pair needs {self.needed_width:.2f} m{why}"
 
@@ -244,10 +249,10 @@ class GuideSearch:
     def why_none(self, m: Any = None, resolution: float | None = None) -> str:
         """Why there is no guide, in one sentence."""
         n = self.narrowest
-        if n is None:
-            return "no guiding path: nothing connects start and goal"
-        if not n.passable:
-            return f"no guiding path: the pair cannot pass the widest way from start to goal: it is {n.describe(m)}"
+        problem = passage_problem(m, n)
+        if problem is not None:
+            return f"no guiding path: {problem}"
+        assert n is not None
         at = f" at guide_resolution {resolution:g} m" if resolution is not None else ""
         return (
             f"no guiding path{at}: the grid closes the narrowest place of the widest way ({n.describe(m)}); "
@@ -354,13 +359,33 @@ def narrowest_place(m: Any, point: Any) -> Narrowest:
     return Narrowest.from_core(_call(_core.narrowest_place, _world(m), _point(point, None, "point")))
 
 
-def narrowest_way(m: Any, start: Any = None, goal: Any = None) -> Narrowest | None:
-    """The narrowest place of the widest way from start to goal on map ``m`` (checked on a 0.05 m grid), None
-    when nothing connects them; ``.passable`` is False when the pair certainly cannot pass it."""
+def narrowest_way(m: Any, start: Any = None, goal: Any = None, resolution: float | None = None) -> Narrowest | None:
+    """Whether the pair can pass from start to goal on map ``m``: the narrowest place of the widest way, measured
+    exactly, ``.passable`` the verdict (the one rule of `map check`, the guide and a failed plan's diagnosis;
+    docs/grid.md "Can the pair pass at all?"). None when nothing connects them. ``resolution``: the guide grid
+    tried first (default: the planner's ``guide_resolution``); the 0.05 m check grid decides what it does not."""
     s = _point(start, getattr(m, "start", None), "start")
     g = _point(goal, getattr(m, "goal", None), "goal")
-    found = _call(_core.narrowest_way, _world(m), s, g)
+    res = _resolution(_core.PlanParams().guide_resolution if resolution is None else resolution)
+    found = _call(_core.narrowest_way, _world(m), s, g, res)
     return None if found is None else Narrowest.from_core(found)
+
+
+def passage_problem(m: Any, n: Narrowest | None) -> str | None:
+    """What `narrowest_way`'s answer ``n`` on map ``m`` says is wrong, in the words `map check`, `plan` and the guide
+    share: nothing connects start and goal, or the pair cannot pass the widest way (where, how wide, what it needs);
+    None when the pair can pass."""
+    if n is None:
+        return "nothing connects start and goal"
+    if not n.passable:
+        return f"the pair cannot pass from start to goal: the widest way is {n.describe(m)}"
+    return None
+
+
+def needed_width(uav_radius: float, object_width: float) -> float:
+    """The narrowest gap a pair with these UAVs and object can pass at all, m (the core's one formula:
+    max(2 · uav_radius, object_width), the pair turned in line with its motion)."""
+    return float(_core.needed_width(float(uav_radius), float(object_width))[0])
 
 
 def draw_distance_map(

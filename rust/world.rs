@@ -686,6 +686,17 @@ impl World {
         self.scene.distance_to_point(&Isometry::identity(), &pt, true)
     }
 
+    /// The point of an obstacle or border edge nearest to `p` (the one at [`World::clearance`] from it); `p` itself
+    /// inside an obstacle, None outside the border.
+    pub fn nearest_obstacle_point(&self, p: [f64; 2]) -> Option<[f64; 2]> {
+        let pt = Point2::new(p[0], p[1]);
+        if !(p[0].is_finite() && p[1].is_finite() && point_in_poly2d(&pt, &self.border)) {
+            return None;
+        }
+        let projection = self.scene.project_point(&Isometry::identity(), &pt, true);
+        Some([projection.point.x, projection.point.y])
+    }
+
     /// Whether the axis-aligned box `min..max` touches an obstacle or is not wholly inside the border.
     pub fn box_blocked(&self, min: [f64; 2], max: [f64; 2]) -> bool {
         let half = Vector2::new((max[0] - min[0]) / 2.0, (max[1] - min[1]) / 2.0);

@@ -1,6 +1,7 @@
 """The guide and the pair's width (issue #13 item 7): no guide through a gap the pair cannot pass, a failed plan
 and `map check` say where the way is too narrow, and `plan` flies the guide `map show --guide` draws."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -66,14 +67,11 @@ def test_failed_plans_and_map_check_say_where_the_way_is_too_narrow(tmp_path):
 
     assert_one_line_error(run_cli("plan", DOOR), 1, "no guiding path", "0.50 m wide at (", "needs 0.80 m")
     r = run_cli("map", "check", DOOR)
-    assert r.returncode == 0 and "ok" in r.stdout
-    assert r.stderr.startswith("warning: ") and "cannot pass from start to goal" in r.stderr and "0.50 m" in r.stderr
-    r = dc.plan(dc.load_map(DOOR), algorithm="rrt", max_nodes=300)
-    assert (
-        r.reason == "node limit (300 nodes)"
-        and "0.50 m wide" in r.diagnosis
-        and "the pair cannot pass it" in r.diagnosis
-    )
+    assert_one_line_error(r, 2, "door-0.5.yaml: the pair cannot pass from start to goal", "0.50 m wide at (")
+    assert r.stdout.startswith(f"{DOOR}: error: ") and "narrowest way 0.50 m" in r.stdout and "too narrow" in r.stdout
+    r = dc.plan(dc.load_map(DOOR), algorithm="rrt", max_nodes=300)  # RRT fails at once too, for the same reason
+    assert not r.success and r.stats["stop"] == "no passage" and r.stats["iterations"] == 0
+    assert r.reason.startswith("the pair cannot pass from start to goal: the widest way is 0.50 m wide at (")
     out = tmp_path / "never-written.png"
     r = CliRunner().invoke(main, ["map", "show", str(DOOR), "--guide", "dijkstra", "-o", str(out)])
     assert r.exit_code == 1 and "no guiding path" in r.output and "0.50 m wide" in r.output and not out.exists()
@@ -97,3 +95,57 @@ def test_plan_flies_the_guide_map_show_draws(tmp_path, monkeypatch):
         assert result.exit_code == 0, result.output
         flown = dc.plan(dc.load_map(path), algorithm="rrt-path", guide=method, max_nodes=2).guide_path
         np.testing.assert_array_equal(flown, drawn[-1].points)
+
+
+def wall_gap(m) -> float:
+    """The door's width on a `doorway_map`, recomputed from the map's own polygons (the two wall pieces): the
+    smallest distance between their edges, by numpy, not by the core."""
+    walls = [np.asarray(o.points, dtype=float) for o in m.obstacles[:2]]
+
+    def point_segment(p, a, b):
+        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        return float(np.linalg.norm(p - (a + t * (b - a))))
+
+    edges = [[(w[i], w[(i + 1) % len(w)]) for i in range(len(w))] for w in walls]
+    return min(
+        min(point_segment(c, e, f), point_segment(d, e, f), point_segment(e, c, d), point_segment(f, c, d))
+        for c, d in edges[0]
+        for e, f in edges[1]
+    )
+
+
+def test_doors_around_the_pairs_width_on_generated_maps(tmp_path):
+    """Issue #25: doors of 0.45-0.65 m on seeded generated maps (a tilted wall of any thickness, the door the only
+    way, clutter), the pair needing 0.60 m. `map check` flags exactly the doors no wider than the pair needs (the
+    width recomputed from the map's polygons, to 10 µm), with the same width and place a failed plan
+    reports; such a plan fails before its first iteration, with RRT and with the guided default."""
+    from dualcarry.cli import main
+    from dualcarry.maps.generate import doorway_text
+
+    flagged = passed = 0
+    count = 20  # widths stratified over 0.45-0.65 m (one uniform draw in each 1 cm), the maps' other draws by seed
+    strata = np.random.default_rng(25).uniform(size=count)
+    for seed in range(count):
+        path = tmp_path / f"doorway-{seed}.yaml"
+        path.write_text(doorway_text(seed, width=0.45 + 0.2 * (seed + strata[seed]) / count))
+        m = dc.load_map(path)
+        width = wall_gap(m)
+        check = CliRunner().invoke(main, ["map", "check", str(path), "--json"])
+        (report,) = json.loads(check.stdout)
+        n = grid.Narrowest(**{**report["passage"], "point": tuple(report["passage"]["point"])})
+        assert abs(n.width - width) < 1e-5, (seed, n, width)  # corners to 1 µm
+        assert abs(width - n.needed_width) > 1e-5, (seed, width)  # none as wide as the pair, to 10 µm
+        too_narrow = width <= n.needed_width
+        assert n.passable is not too_narrow and report["ok"] is not too_narrow, (seed, width, n)
+        words = f"the widest way is {n.describe(m)}"
+        if too_narrow:
+            flagged += 1
+            assert check.exit_code == 2 and words in check.stderr and "Traceback" not in check.stderr, check.stderr
+            for algorithm in ("rrt", "trrt-path"):
+                r = dc.plan(m, algorithm=algorithm, seed=seed)
+                assert not r.success and r.stats["iterations"] == 0, (seed, algorithm, r.reason)
+                assert words in r.reason, (seed, algorithm, r.reason)
+        else:
+            passed += 1
+            assert check.exit_code == 0 and check.stderr == "" and report["error"] is None, (seed, check.stderr)
+    assert (flagged, passed) == (15, 5), (flagged, passed)  # 0.60 m is the 16th stratum's lower end

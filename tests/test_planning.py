@@ -130,7 +130,8 @@ def test_jaillet_transition_test_and_explicit_guide(maps):
     r = dc.plan(m, algorithm="rrt-path", seed=2, guide_path=guide)
     check_path(m, r)
     np.testing.assert_array_equal(r.guide_path, guide)
-    assert r.stats["prepare_time"] == 0.0
+    # no guide search, only the passage check every run without one makes (on the guide's grid: wide at once)
+    assert 0.0 < r.stats["prepare_time"] < r.stats["total_time"] and "guide_length" not in r.stats
 
 
 def test_limits_stop_a_run_and_say_which(maps):

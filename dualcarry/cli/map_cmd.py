@@ -6,8 +6,9 @@ from pathlib import Path
 
 import click
 
+from ..errors import InputError
 from ..maps import load_map
-from ..maps.summary import check_report, describe, passage_warning, summarize
+from ..maps.summary import check_report, describe, passage_error, summarize
 from .options import MAP, check_file, choice, emit_json, json_option, output_option, say, say_wrote
 
 
@@ -61,11 +62,13 @@ def list_cmd(as_json: bool) -> None:
 @click.argument("maps", metavar="MAP...", nargs=-1, required=True, type=MAP)
 @json_option()
 def check(maps: tuple[Path, ...], as_json: bool) -> None:
-    """Validate each MAP; print one summary line per map (obstacles, free area, start and goal).
+    """Validate each MAP; print one summary line per map (obstacles, free area, start and goal, the narrowest
+    place of the widest way from start to goal against the width the pair needs).
 
-    Stops at the first broken map with its file, line and key (exit 2). Warns (on stderr, exit 0) when the
-    pair cannot pass from start to goal at all: even the widest way narrows below the pair's width turned in
-    line (the larger of 2 × uav_radius and object_width).
+    A broken map stops the check at once with its file, line and key (exit 2). A map the pair cannot cross is an
+    error too (exit 2, after every map's summary): nothing connects start and goal, or the widest way between them
+    is narrower than the pair turned in line (the larger of 2 × uav_radius and object_width), with where and how
+    wide; `plan` on such a map fails at once with the same words (dualcarry docs grid).
 
     \b
     Example:
@@ -73,18 +76,23 @@ def check(maps: tuple[Path, ...], as_json: bool) -> None:
       dualcarry map check my-hall.yaml --json
     """
     reports = []
+    errors = []
     for path in maps:
         m = load_map(path)
         report = check_report(m)
-        warning = passage_warning(m)
-        report["warning"] = warning
+        error, place = passage_error(m)
+        report["passage"] = place
+        report["error"] = error
+        report["ok"] = report["ok"] and error is None
         reports.append(report)
         if not as_json:
-            say(summarize(m))
-        if warning:
-            click.echo(f"warning: {warning}", err=True)
+            say(summarize(m, place, crossable=error is None))
+        if error is not None:
+            errors.append(error)
     if as_json:
         emit_json(reports)
+    if errors:
+        raise InputError("; ".join(errors))
 
 
 @map_group.command("show")

@@ -7,7 +7,9 @@
   forests, rooms with doors, a door the pair must turn for, a slalom, a star-shaped room and clutter, each with
   the shipped formation or the OMPL peer's. Every kind is built so that the pair can pass (its passages are
   wider than the pair turned in line, with room to spare), though a seed may still make a way too tight to
-  turn in.
+  turn in;
+- `doorway_map(seed, width)`: the passage check's maps (issue #25): one door, the only way, of any width around
+  what the pair needs.
 """
 
 from __future__ import annotations
@@ -112,6 +114,7 @@ class _Spec:
         peer = self.formation is FORMATIONS[1]
         self.ideal = 2.6 if peer else 3.0
         self.radius = 0.3 if peer else 0.5
+        self.object_width = 0.2 if peer else 0.4
         self.border: list[tuple[float, float]] = [(0, 0), (40, 0), (40, 20), (0, 20)]
         self.obstacles: list[str] = []
         self.start = (4.0, 10.0, 0.0)
@@ -119,8 +122,10 @@ class _Spec:
 
     @property
     def needed_width(self) -> float:
-        """The pair's width turned in line with its way (docs/planning.md: max(2·uav_radius, object_width))."""
-        return 2 * self.radius
+        """The pair's width turned in line with its way (the core's `needed_width`)."""
+        from ..grid import needed_width
+
+        return needed_width(self.radius, self.object_width)
 
     @property
     def length(self) -> float:
@@ -337,3 +342,69 @@ def generated_map(kind: str, seed: int) -> Map:
             if "infeasible" not in str(err):
                 raise
     raise InputError(f"{kind}-{seed}: no feasible start and goal in 50 draws")
+
+
+#: The passage check's pair: the OMPL peer's formation (it needs 0.60 m).
+DOORWAY_FORMATION = FORMATIONS[1]
+
+
+def doorway_map(seed: int, width: float | None = None) -> Map:
+    """`doorway_text`'s map."""
+    return parse_map(doorway_text(seed, width), source=f"doorway-{seed}")
+
+
+def doorway_text(seed: int, width: float | None = None) -> str:
+    """A 40 × 20 m room cut by a wall with one door, the only way from start to goal, for the passage check: the
+    OMPL peer's formation (2 × uav_radius 0.3 = 0.60 m needed), the door ``width`` metres wide (default: drawn from
+    0.45-0.65 m), the wall 0.05-0.8 m thick at -30..30 degrees from the y axis, the door anywhere along its middle
+    10 m, and up to six poles and boxes in the two halves, at least 1.5 m from the wall. Named ``doorway-SEED``;
+    the wall's corners are written to the micrometre, so the door is ``width`` wide to within 2 µm. The map file's
+    text (`doorway_map` parses it)."""
+    rng = np.random.default_rng([seed, 25])
+    door = float(rng.uniform(0.45, 0.65)) if width is None else float(width)
+    angle = math.radians(rng.uniform(-30, 30))
+    thick = rng.uniform(0.05, 0.8)
+    xc = rng.uniform(16, 24)
+    along = np.array([math.sin(angle), math.cos(angle)])  # the wall's direction, from y = 0 up
+    across = np.array([along[1], -along[0]])
+    centre = np.array([xc, 10.0])
+    offset = rng.uniform(-5, 5)  # where the door's middle is along the wall
+
+    def piece(a: float, b: float) -> str:
+        corners = [
+            centre + along * u + across * v
+            for u, v in ((a, -thick / 2), (b, -thick / 2), (b, thick / 2), (a, thick / 2))
+        ]
+        return "  - polygon: [" + ", ".join(f"[{x:.6f}, {y:.6f}]" for x, y in corners) + "]"
+
+    base = [piece(-14.0, offset - door / 2), piece(offset + door / 2, 14.0)]
+    for _ in range(50):  # a draw with an obstacle on start or goal is drawn again from the same generator
+        obstacles = list(base)
+        for _ in range(int(rng.integers(0, 7))):
+            x, y, r = rng.uniform(7, 33), rng.uniform(1, 19), rng.uniform(0.15, 0.5)
+            if abs(float((np.array([x, y]) - centre) @ across)) < thick / 2 + 1.5 + 1.5 * r:
+                continue
+            if rng.uniform() < 0.5:
+                obstacles.append(_circle(x, y, r))
+            else:
+                obstacles.append(_rect((x - r, y - r, x + r, y + r)))
+        yaws = [0, 45, 90, 135]
+        text = "\n".join(
+            [
+                f"name: doorway-{seed}",
+                "border: [[0, 0], [40, 0], [40, 20], [0, 20]]",
+                "obstacles:",
+                *obstacles,
+                f"formation: {DOORWAY_FORMATION}",
+                f"start: {{x: 4, y: {rng.uniform(5, 15):.3f}, yaw_deg: {rng.choice(yaws)}}}",
+                f"goal: {{x: 36, y: {rng.uniform(5, 15):.3f}, yaw_deg: {rng.choice(yaws)}}}",
+                "",
+            ]
+        )
+        try:
+            parse_map(text, source=f"doorway-{seed}")
+            return text
+        except InputError as err:
+            if "infeasible" not in str(err):
+                raise
+    raise InputError(f"doorway-{seed}: no feasible start and goal in 50 draws")

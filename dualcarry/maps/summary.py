@@ -46,9 +46,19 @@ def occupancy_report(m: Map) -> dict[str, Any] | None:
     }
 
 
-def summarize(m: Map) -> str:
-    """The one-line form of `check_report`."""
+def summarize(m: Map, passage: dict[str, Any] | None = None, crossable: bool = True) -> str:
+    """The one-line form of `check_report`, with ``passage`` (`passage_error`'s place) the narrowest way's width;
+    ``crossable`` False (`passage_error` found one) says "error" where a usable map says "ok"."""
     r = check_report(m)
+    verdict_word = "ok" if crossable else "error"
+    way = ""
+    if passage is not None:
+        x, y = passage["point"]
+        verdict = "" if passage["passable"] else ", too narrow"
+        way = (
+            f", narrowest way {passage['width']:.2f} m at ({x:.2f}, {y:.2f}) "
+            f"(the pair needs {passage['needed_width']:.2f} m{verdict})"
+        )
 
     def state(ok: bool) -> str:
         return "feasible" if ok else "INFEASIBLE"
@@ -59,15 +69,16 @@ def summarize(m: Map) -> str:
         unknown = f", {cells['unknown']} unknown ({'free' if grid['unknown'] == 'free' else 'obstacles'})"
         graded = f", {cells['graded']} graded (obstacles)" if cells["graded"] else ""
         return (
-            f"{r['file'] or r['name']}: ok: '{r['name']}', occupancy {Path(grid['image']).name} "
+            f"{r['file'] or r['name']}: {verdict_word}: '{r['name']}', occupancy {Path(grid['image']).name} "
             f"{grid['cols']} × {grid['rows']} cells at {grid['resolution']:g} m ({cells['occupied']} occupied"
             f"{unknown}{graded}; {grid['rectangles']} rectangles), {r['obstacles']} extra obstacles, "
-            f"free area {r['free_area']:.1f} m², start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}"
+            f"free area {r['free_area']:.1f} m², start {state(r['start_feasible'])}, "
+            f"goal {state(r['goal_feasible'])}{way}"
         )
     return (
-        f"{r['file'] or r['name']}: ok: '{r['name']}', {r['obstacles']} obstacles, "
+        f"{r['file'] or r['name']}: {verdict_word}: '{r['name']}', {r['obstacles']} obstacles, "
         f"free area {r['free_area']:.1f} m² in {r['width']:g} × {r['height']:g} m, "
-        f"start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}"
+        f"start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}{way}"
     )
 
 
@@ -92,15 +103,15 @@ def describe(m: Map) -> dict[str, Any]:
     }
 
 
-def passage_warning(m: Map) -> str | None:
-    """A warning when the pair cannot get from start to goal at all: the widest way between them is certainly
-    narrower than the pair, or nothing connects them (None: no warning)."""
-    from ..grid import narrowest_way
+def passage_error(m: Map) -> tuple[str | None, dict[str, Any] | None]:
+    """`map check`'s passage check, the planner's rule (`dualcarry.grid.narrowest_way` at the planner's default
+    guide resolution): the error when the pair cannot get from start to goal (nothing connects them, or the widest
+    way is narrower than the pair needs), None when it can; and the narrowest place found, for the report."""
+    from dataclasses import asdict
+
+    from ..grid import narrowest_way, passage_problem
 
     n = narrowest_way(m)
-    where = m.file or m.name
-    if n is None:
-        return f"{where}: nothing connects start and goal: the pair cannot get there"
-    if not n.passable:
-        return f"{where}: the pair cannot pass from start to goal: the widest way is {n.describe(m)}"
-    return None
+    problem = passage_problem(m, n)
+    place = None if n is None else {**asdict(n), "point": list(n.point)}
+    return (None if problem is None else f"{m.file or m.name}: {problem}"), place

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,7 +14,7 @@ import numpy as np
 from .. import _core
 from .._core import Algorithm, CostKind, GuideMethod, PlanParams
 from ..errors import InputError, JobFailed
-from ..grid import GuideSearch, guide_search, narrowest_place, narrowest_way
+from ..grid import Narrowest, guide_search, narrowest_place, narrowest_way, passage_problem
 from ..maps import Map
 from ..planfile import PlanDocument, Trajectory
 
@@ -167,19 +168,26 @@ def plan(
     points = None
     prepare_time = 0.0
     narrowest_point: tuple[float, float] | None = None
-    if guided:
+    widest: Narrowest | None = None
+    if guided and guide_path is None:  # the guide search judges the passage itself (no guide where it is too narrow)
+        found = guide_search(m, p)
+        prepare_time = found.prepare_time
+        if found.path is None:
+            return _no_way(m, p, found.why_none(m, p.guide_resolution), prepare_time)
+        points = np.asarray(found.path.points, dtype=float)
+        guide_info = {"length": found.path.length, "min_clearance": found.path.min_clearance}
+        narrowest_point = found.path.narrowest_point
+    else:  # RRT, T-RRT or a given guide: the same passage rule first, so that a way too narrow fails at once
         if guide_path is not None:
             points = np.asarray(guide_path, dtype=float)
             if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
                 raise InputError(f"guide_path must have shape (K, 2), got {points.shape}")
-        else:
-            found = guide_search(m, p)
-            prepare_time = found.prepare_time
-            if found.path is None:
-                return _no_guide(m, p, found)
-            points = np.asarray(found.path.points, dtype=float)
-            guide_info = {"length": found.path.length, "min_clearance": found.path.min_clearance}
-            narrowest_point = found.path.narrowest_point
+        clock = time.perf_counter()
+        widest = narrowest_way(m, resolution=p.guide_resolution)
+        prepare_time = time.perf_counter() - clock
+        problem = passage_problem(m, widest)
+        if problem is not None:
+            return _no_way(m, p, problem, prepare_time)
     try:
         out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
     except _core.CoreInputError as err:
@@ -193,7 +201,7 @@ def plan(
             reason = f"node limit ({p.max_nodes} nodes)"
         else:
             reason = f"iteration limit ({p.max_iterations} iterations)"
-        diagnosis = _diagnose(m, narrowest_point, given_guide=guide_path is not None and guided)
+        diagnosis = _diagnose(m, narrowest_point, widest)
     path = out["path"]
     stats = {
         "prepare_time": prepare_time,
@@ -234,21 +242,19 @@ def plan(
     )
 
 
-def _diagnose(m: Map, narrowest_point: tuple[float, float] | None, given_guide: bool) -> str | None:
+def _diagnose(m: Map, narrowest_point: tuple[float, float] | None, widest: Narrowest | None) -> str | None:
     """Why a run may have failed where it did: the narrowest place of the guiding path it followed (for the
-    unguided planners and a given guide: of the widest way from start to goal) against the width the pair needs."""
+    unguided planners and a given guide: of the widest way from start to goal, which the pair can pass, or the run
+    had not started) against the width the pair needs."""
     if narrowest_point is not None:
         return f"the guiding path's narrowest place is {narrowest_place(m, narrowest_point).describe(m)}"
-    widest = narrowest_way(m)
     if widest is None:
         return None
-    verdict = "" if widest.passable else " (the pair cannot pass it)"
-    unchecked = " (the given guide_path was not checked)" if given_guide else ""
-    return f"the widest way from start to goal is {widest.describe(m)}{verdict}{unchecked}"
+    return f"the widest way from start to goal is {widest.describe(m)}"
 
 
-def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
-    prepare_time = found.prepare_time
+def _no_way(m: Map, p: PlanParams, reason: str, prepare_time: float) -> PlanResult:
+    """The run that did not start: no guide, or no way the pair can pass (``reason`` says which and where)."""
     stats = {
         "prepare_time": prepare_time,
         "plan_time": 0.0,
@@ -259,16 +265,16 @@ def _no_guide(m: Map, p: PlanParams, found: GuideSearch) -> PlanResult:
         **path_figures(None, m.formation.ideal_distance),
         "iterations": 0,
         "rejected_samples": 0,
-        "stop": "no guiding path",
+        "stop": "no guiding path" if p.algorithm.guided else "no passage",
         "seed": p.seed,
     }
     return PlanResult(
         map=m,
         algorithm=p.algorithm,
-        guide=p.guide,
+        guide=p.guide if p.algorithm.guided else None,
         seed=p.seed,
         success=False,
-        reason=found.why_none(m, p.guide_resolution),
+        reason=reason,
         path=np.zeros((0, 4)),
         tree_nodes=np.zeros((0, 4)),
         tree_parents=np.zeros(0, dtype=np.int64),

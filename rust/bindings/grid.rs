@@ -11,6 +11,7 @@ use super::params::PyPlanParams;
 use super::world::PyWorld;
 use crate::grid::guide::{self, GuideGrid};
 use crate::grid::{edt, movingai, search};
+use crate::world::World;
 use crate::CoreError;
 
 /// Copies a 2-D numpy array into an owned row-major Vec (fast when it is C-contiguous).
@@ -119,12 +120,17 @@ fn grid_world_distance_map<'py>(
     Ok((occ.into_pyarray(py), to_py(py, rows, cols, gg.distance)?, (gg.grid.origin[0], gg.grid.origin[1])))
 }
 
-fn narrowest_dict<'py>(py: Python<'py>, n: &guide::Narrowest) -> PyResult<Bound<'py, PyDict>> {
+fn narrowest_dict<'py>(py: Python<'py>, world: &World, n: &guide::Narrowest) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("point", (n.point[0], n.point[1]))?;
     d.set_item("clearance", n.clearance)?;
     d.set_item("width", n.width)?;
     d.set_item("needed_width", n.needed_width)?;
+    let f = world.formation();
+    d.set_item(
+        "set_by",
+        if guide::pair_width(f.uav_radius, f.object_width).1 { "uav_radius" } else { "object_width" },
+    )?;
     d.set_item("passable", n.passable)?;
     Ok(d)
 }
@@ -152,7 +158,10 @@ fn guiding_path<'py>(
     let found = found?;
     let out = PyDict::new(py);
     out.set_item("prepare_time", seconds)?;
-    out.set_item("narrowest", found.narrowest.as_ref().map(|n| narrowest_dict(py, n)).transpose()?)?;
+    out.set_item(
+        "narrowest",
+        found.narrowest.as_ref().map(|n| narrowest_dict(py, &world.get().inner, n)).transpose()?,
+    )?;
     match found.path {
         None => {
             for key in ["cells", "points", "length", "min_clearance", "narrowest_point"] {
@@ -181,21 +190,35 @@ fn guiding_path<'py>(
 fn narrowest_place<'py>(py: Python<'py>, world: &Bound<'py, PyWorld>, point: [f64; 2]) -> PyResult<Bound<'py, PyDict>> {
     let w = world.get().inner.clone();
     let n = py.detach(move || guide::narrowest_place(&w, point, true));
-    narrowest_dict(py, &n)
+    narrowest_dict(py, &world.get().inner, &n)
 }
 
-/// The narrowest place of the widest way from `start` to `goal` (`grid::guide::narrowest_way`, at its check
-/// resolution), as `guiding_path`'s `narrowest`, or None when nothing connects them.
+/// Whether the pair can pass from `start` to `goal` (`grid::guide::narrowest_way`, the one rule of `map check`, the
+/// guide and a failed plan's diagnosis): the narrowest place of the widest way, measured exactly, `passable` the
+/// verdict, as `guiding_path`'s `narrowest`; None when nothing connects them. `resolution`: the guide's grid tried
+/// first (the planner's `guide_resolution`), None for the fine check grid alone.
 #[pyfunction]
+#[pyo3(signature = (world, start, goal, resolution=None))]
 fn narrowest_way<'py>(
     py: Python<'py>,
     world: &Bound<'py, PyWorld>,
     start: [f64; 2],
     goal: [f64; 2],
+    resolution: Option<f64>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let w = world.get().inner.clone();
-    let found = py.detach(move || guide::narrowest_way(&w, start, goal, None))?;
-    found.as_ref().map(|n| narrowest_dict(py, n)).transpose()
+    let found = py.detach(move || {
+        let coarse = resolution.map(|res| GuideGrid::new(&w, res)).transpose()?;
+        guide::narrowest_way(&w, start, goal, coarse.as_ref())
+    })?;
+    found.as_ref().map(|n| narrowest_dict(py, &world.get().inner, n)).transpose()
+}
+
+/// The narrowest gap a pair with these UAVs and object can pass (m), and whether the UAVs' diameter (not the
+/// object's width) sets it (`grid::guide::pair_width`, which `needed_width` is).
+#[pyfunction]
+fn needed_width(uav_radius: f64, object_width: f64) -> (f64, bool) {
+    guide::pair_width(uav_radius, object_width)
 }
 
 /// The passable grid and the scenario rows.
@@ -223,6 +246,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(guiding_path, m)?)?;
     m.add_function(wrap_pyfunction!(narrowest_way, m)?)?;
     m.add_function(wrap_pyfunction!(narrowest_place, m)?)?;
+    m.add_function(wrap_pyfunction!(needed_width, m)?)?;
     m.add_function(wrap_pyfunction!(grid_distance_transform, m)?)?;
     m.add_function(wrap_pyfunction!(grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(grid_dijkstra, m)?)?;
