@@ -142,3 +142,72 @@ def test_emulate_says_when_stdin_ends_and_keeps_running(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_emulate_scripted_through_a_pipe(tmp_path):
+    """Lines written in pieces are read to their end; after the pipe ends the emulator still serves."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dualcarry", "gripper", "emulate"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        port = read_line(proc.stdout.fileno()).strip()
+        read_line(proc.stderr.fileno())  # the banner
+        for piece in (b"attach 1\ndet", b"ach 1\nattach", b" 2\n"):  # lines cut anywhere, three writes
+            proc.stdin.write(piece)
+            proc.stdin.flush()
+            time.sleep(0.3)
+        said = [read_line(proc.stderr.fileno()) for _ in range(3)]
+        assert [re.search(r"object under magnet (\S+),", s).group(1) for s in said] == ["1", "none", "2"], said
+        proc.stdin.close()
+        assert "stdin ended" in read_line(proc.stderr.fileno())
+        time.sleep(0.5)  # a few polls past the end of stdin
+        r = subprocess.run(
+            [sys.executable, "-m", "dualcarry", "gripper", "status", "--port", port, "--timeout", "0.2", "--json"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert r.returncode == 0, r.stderr
+        assert proc.poll() is None
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(10) == 143
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def test_emulate_scripted_through_a_fifo_one_writer_after_another(tmp_path):
+    """`emulate < ctl.fifo &` then `echo ... > ctl.fifo` once per command: each writer's end is an end of stdin,
+    said once, and the next writer's lines are read too; `q` ends it with exit 0."""
+    fifo = tmp_path / "ctl.fifo"
+    os.mkfifo(fifo)
+    proc = subprocess.Popen(
+        ["bash", "-c", f'exec {PY} gripper emulate --link port < "{fifo}"'],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        fifo.write_text("attach\n")  # opening the FIFO lets the shell's redirection through
+        read_line(proc.stdout.fileno())  # the port
+        read_line(proc.stderr.fileno())  # the banner
+        assert "object under magnet 1+2" in read_line(proc.stderr.fileno())
+        assert "stdin ended" in read_line(proc.stderr.fileno())
+        for command, state in (("detach 2", "1"), ("toggle 1", "none")):
+            time.sleep(0.5)  # the emulator sits at the end of stdin, polling
+            fifo.write_text(command + "\n")
+            line = read_line(proc.stderr.fileno())
+            assert f"object under magnet {state}," in line, (command, line)
+        fifo.write_text("q\n")
+        assert proc.wait(10) == 0
+        rest = proc.stderr.read().decode()
+        assert "stdin ended" not in rest and "Traceback" not in rest  # said once, at the first writer's end
+        assert not os.path.lexists(tmp_path / "port")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

@@ -8,8 +8,10 @@ touching the terminal.
   background goes through even with `stty tostop`, and a read that races a move to the background fails with
   EIO instead of stopping the process.
 - Ctrl-Z gives the terminal back as it was before stopping; after `fg` single keys work again.
-- When stdin ends (a pipe closed, `< /dev/null`, Ctrl-D on a terminal) the emulator keeps running and says
-  once, on the echo channel (stderr), that control commands are no longer read.
+- Every line that arrives is read to its end (the last one even without a newline). When stdin ends (a pipe
+  closed, `< /dev/null`, a FIFO's writer gone) the emulator keeps running, says once on the echo channel
+  (stderr) that stdin ended, and keeps looking: what arrives later (a FIFO's next writer, lines appended to a
+  file) is read too, so a script can drive it with one `echo attach > ctl.fifo` after another.
 """
 
 from __future__ import annotations
@@ -30,9 +32,9 @@ from typing import IO, Any
 from .emulator import Emulator
 
 POLL = 0.2  # s between looks at stdin and at the terminal's foreground group
-EOF_KEY = "\x04"  # Ctrl-D: in single-key mode the terminal hands it over as a byte
+EOF_KEY = "\x04"  # Ctrl-D: in single-key mode the terminal hands it over as a byte; it ends nothing (q quits)
 STDIN_ENDED = (
-    "stdin ended: control commands are no longer read; the emulator keeps running (Ctrl-C or SIGTERM stops it)"
+    "stdin ended: the emulator keeps running and reads any command that arrives later (q, Ctrl-C or SIGTERM stops it)"
 )
 
 
@@ -104,7 +106,7 @@ def run_console(emulator: Emulator, stdin: IO[str] | None = None, echo: Callable
     keys = _SingleKeys(fd) if terminal and fd is not None else None
     decoder = codecs.getincrementaldecoder("utf-8")(errors="replace")
     line = ""
-    ended = fd is None
+    ended = said = False  # at the end of stdin now; said so once
 
     def on_stop(signum: int, frame: object) -> None:  # Ctrl-Z: give the terminal back, then stop for real
         if keys is not None:
@@ -119,11 +121,11 @@ def run_console(emulator: Emulator, stdin: IO[str] | None = None, echo: Callable
 
     handlers: dict[int, Any] = {signal.SIGTSTP: on_stop, signal.SIGCONT: on_continue} if keys is not None else {}
     with never_stopped_by_the_terminal(), _signals(handlers):
-        if ended:
+        if fd is None:
             echo(STDIN_ENDED)
         try:
             while not emulator.vanished.is_set():
-                if ended or fd is None:
+                if fd is None:
                     emulator.vanished.wait(POLL)
                     continue
                 if keys is not None:
@@ -132,6 +134,8 @@ def run_console(emulator: Emulator, stdin: IO[str] | None = None, echo: Callable
                         emulator.vanished.wait(POLL)
                         continue
                     keys.engage()
+                if ended:  # at the end of stdin a read answers at once: look again a poll later
+                    emulator.vanished.wait(POLL)
                 try:
                     ready, _, _ = select.select([fd], [], [], POLL)
                     chunk = os.read(fd, 256) if ready else None
@@ -144,24 +148,25 @@ def run_console(emulator: Emulator, stdin: IO[str] | None = None, echo: Callable
                 if chunk is None:
                     continue
                 text = decoder.decode(chunk, final=not chunk)
+                if not chunk:
+                    decoder.reset()
                 if keys is not None:
-                    commands = [] if not chunk else [ch for ch in text if not ch.isspace()]
-                    if EOF_KEY in commands:
-                        commands, chunk = commands[: commands.index(EOF_KEY)], b""
+                    commands = [ch for ch in text if not ch.isspace() and ch != EOF_KEY]
                 else:
                     line += text
                     *commands, line = line.split("\n")
                     if not chunk and line:
-                        commands.append(line)  # the last line had no newline
+                        commands, line = [*commands, line], ""  # the last line had no newline
                 for command in commands:
                     command = command.strip()
                     if command in ("q", "quit"):
                         return
                     if command:
                         echo(emulator.control(command))
-                if not chunk:
-                    ended = True
+                ended = not chunk
+                if ended and not said:
                     echo(STDIN_ENDED)
+                    said = True
         finally:
             if keys is not None:
                 keys.restore()
