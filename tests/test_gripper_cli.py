@@ -216,6 +216,40 @@ def test_monitor_record_and_tune(emu, tmp_path):
     assert js("gripper", "status", *port)["holding"] is True
 
 
+def test_tune_on_three_groups_of_hall_sums(emu, tmp_path):
+    """Issue #25: the object under both magnets, then under magnet 1 only (a single-magnet attach), then taken
+    away, recorded by `monitor --record` from the emulator: three groups of Hall sums (about 460, 750 and 1040).
+    tune names the three, takes the highest as free and both lower ones as with the object; the thresholds it
+    suggests hold the object under either magnet alone and let go without it."""
+    port = ["--port", emu.port, *FAST]
+    run("gripper", "on", *port)
+    emu.set_object(True, True)
+    timers = [threading.Timer(1.0, emu.set_object, (True, False)), threading.Timer(2.0, emu.set_object, (False, False))]
+    for timer in timers:
+        timer.start()
+    log = tmp_path / "three.mcap"
+    try:
+        run("gripper", "monitor", "--record", log, "--duration", "3.0", *port, "--json")
+    finally:
+        for timer in timers:
+            timer.cancel()
+    sug = json.loads(run("gripper", "tune", log, "--json").stdout)
+    groups = sug["groups"]
+    assert len(groups) == 3 and sug["free_group"] == 2, groups
+    for group, centre in zip(groups, (460, 750, 1040)):  # 2 x 230, 230 + 520, 2 x 520, noise of a few counts
+        assert abs(group["median"] - centre) < 30 and group["samples"] >= 5, groups
+    assert sug["samples"]["with_object"] == groups[0]["samples"] + groups[1]["samples"]
+    t = sug["thresholds"]
+    assert groups[1]["high"] < t["on"] < t["off"] < groups[2]["low"], (t, groups)
+    text = run("gripper", "tune", log).output
+    assert "3 groups of Hall sums" in text and "the highest as without the object, the 2 lower ones as with it" in text
+    run("gripper", "set-thresholds", "--on", t["on"], "--off", t["off"], "--relative", t["relative"], *port)
+    for under, holding in (((False, True), True), ((False, False), False), ((True, False), True)):
+        emu.set_object(*under)
+        time.sleep(0.3)
+        assert js("gripper", "status", *port)["holding"] is holding, under
+
+
 def test_tune_rejects_logs_without_both_states(tmp_path):
     log = tmp_path / "free.mcap"
     with record.recording(log) as rec:

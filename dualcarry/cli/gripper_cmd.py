@@ -524,7 +524,8 @@ def _recorded(rec: record.StatusRecorder | None, path: str | None) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
 def tune_cmd(log: str, as_json: bool) -> None:
     """Suggest on/off/relative thresholds from Hall values recorded with and without the object, and the
-    margins they leave.
+    margins they leave. The Hall sums may form more than two groups (the object under both magnets, under one);
+    the highest is taken as free, every lower one as with the object, and the groups found are printed.
 
     \b
     Example:
@@ -540,6 +541,7 @@ def tune_cmd(log: str, as_json: bool) -> None:
         click.echo(json.dumps(sug.as_dict(), sort_keys=True))
         return
     click.echo(f"suggested thresholds: on={t.on} off={t.off} relative={t.relative}")
+    click.echo(f"  {tunemod.describe_groups(sug.groups)}")
     click.echo(
         f"  {sug.samples_with} samples with the object (sum up to {sug.sum_with_max:.0f}), "
         f"{sug.samples_without} without (sum down to {sug.sum_without_min:.0f})"
