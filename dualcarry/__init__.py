@@ -1,14 +1,22 @@
-"""dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs)."""
+"""dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs).
+
+The facade: the names most scripts need. Its heavier names (maps, planning, simulation) load on first use, so
+`import dualcarry` and the command line start without them.
+"""
+
+from typing import TYPE_CHECKING, Any
 
 from .errors import DualcarryError, InputError, JobFailed
 
 
 def _core_missing(err: ImportError) -> str:
     """One line naming the fix when the compiled core cannot be imported."""
+    from importlib.machinery import EXTENSION_SUFFIXES
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
-    if (here.parent / "pyproject.toml").is_file() and (here.parent / "rust").is_dir() and not any(here.glob("_core*")):
+    compiled = [f for suffix in EXTENSION_SUFFIXES for f in here.glob(f"_core*{suffix}")]  # not _core.pyi
+    if (here.parent / "pyproject.toml").is_file() and (here.parent / "rust").is_dir() and not compiled:
         return (
             f"dualcarry: {here} is dualcarry's source folder, which has no compiled core (dualcarry._core) and hides "
             "an installed dualcarry when Python starts in the checkout: run from another folder, or install this "
@@ -36,9 +44,11 @@ except ImportError as _err:
 # The version is Cargo.toml's, the one place it is written: the compiled core carries it, and pyproject.toml
 # takes it from there (`dynamic = ["version"]`), so the wheel's metadata says the same.
 from ._core import Algorithm, CostKind, GuideMethod, PlanParams, TransitionKind, __version__  # noqa: E402
-from .maps import Map, MapError, load_map  # noqa: E402
-from .planning import PlanResult, plan  # noqa: E402
-from .simulation import simulate  # noqa: E402
+
+if TYPE_CHECKING:
+    from .maps import Map, MapError, load_map
+    from .planning import PlanResult, plan
+    from .simulation import simulate
 
 __all__ = [
     "Algorithm",
@@ -57,3 +67,22 @@ __all__ = [
     "plan",
     "simulate",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The facade's heavier names, imported on first use (PEP 562) and kept."""
+    if name in ("Map", "MapError", "load_map"):
+        from . import maps as source
+    elif name in ("PlanResult", "plan"):
+        from . import planning as source  # type: ignore[no-redef]
+    elif name == "simulate":
+        from . import simulation as source  # type: ignore[no-redef]
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(source, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

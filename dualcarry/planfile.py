@@ -138,8 +138,7 @@ def save_plan(doc: PlanDocument, path: str | Path) -> Path:
     """Write ``doc`` as JSON to ``path`` atomically and return the path."""
     path = Path(path)
     with atomic_write(path, "w", encoding="utf-8") as handle:
-        json.dump(doc.to_dict(), handle, allow_nan=False)
-        handle.write("\n")
+        handle.write(json.dumps(doc.to_dict(), allow_nan=False) + "\n")  # one string: json.dump's chunks are slower
     return path
 
 

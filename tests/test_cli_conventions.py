@@ -31,7 +31,9 @@ def invoke(*args):
 
 
 def commands(group: click.Group = main, prefix: tuple[str, ...] = ()):
-    for name, cmd in sorted(group.commands.items()):
+    ctx = click.Context(group)
+    for name in sorted(group.list_commands(ctx)):  # the commands load when asked for (dualcarry.cli.COMMANDS)
+        cmd = group.get_command(ctx, name)
         if isinstance(cmd, click.Group):
             yield from commands(cmd, (*prefix, name))
         else:

@@ -1,6 +1,7 @@
 """Map files (SPEC §1): every validation error is one line naming file, line and key; exit 2."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -338,3 +339,18 @@ def test_map_show_without_a_guiding_path_exits_1_and_writes_nothing(tmp_path):
         "no guiding path: nothing connects start and goal",
     )
     assert not out.exists()
+
+
+def test_free_area_counts_the_fine_grid_coarse_to_fine():
+    """`Map.free_area` (blocks far from every edge counted whole) gives the count of the plain 5 cm grid of cell
+    centres with a positive clearance, on shipped, generated and occupancy-grid maps."""
+    from dualcarry.maps.generate import generated_map
+
+    maps = [dc.load_map(n) for n in ("complex", "two-corners", "narrow-passage-2")]
+    maps += [generated_map(kind, 7) for kind in ("forest", "star")]
+    maps.append(dc.load_map(Path(__file__).resolve().parents[1] / "benches" / "depot.map.yaml"))
+    for m in maps:
+        xmin, ymin, xmax, ymax = m.bounds
+        gx, gy = np.meshgrid(np.arange(xmin + 0.025, xmax, 0.05), np.arange(ymin + 0.025, ymax, 0.05))
+        plain = np.count_nonzero(m.clearance(np.column_stack([gx.ravel(), gy.ravel()])) > 0.0) * 0.05 * 0.05
+        assert m.free_area() == plain, m.name

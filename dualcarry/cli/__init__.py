@@ -8,9 +8,24 @@ from typing import Any
 
 import click
 
-from .. import __version__
+from .._core import __version__
 from ..errors import DualcarryError
 from ..signals import TERMINATED_EXIT, SignalGuard, Terminated, stdout_gone
+
+#: Each command's module and attribute, in the order `--help` lists them. A command's module is imported when
+#: the command runs (or `--help` lists it), so `dualcarry --version` and `dualcarry plan` load only what they use.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "map": ("map_cmd", "map_group"),
+    "plan": ("plan_cmd", "plan_command"),
+    "bench": ("plan_cmd", "bench_command"),
+    "gripper": ("gripper_cmd", "gripper"),
+    "analyze": ("analyze_cmd", "analyze_cmd"),
+    "convert": ("analyze_cmd", "convert_cmd"),
+    "export": ("export_cmd", "export_cmd"),
+    "simulate": ("simulate_cmd", "simulate_cmd"),
+    "ros": ("ros_cmd", "ros_group"),
+    "sweep": ("sweep_cmd", "sweep_group"),
+}
 
 
 def _click_error(message: str, status: int) -> click.ClickException:
@@ -24,6 +39,21 @@ class DualcarryGroup(click.Group):
     """Reports dualcarry's own errors as one line with their exit status (2 bad input, 1 the job failed);
     Ctrl-C exits 130, SIGTERM 143 (both after the same clean-up: atomic outputs are never left half-written);
     a reader of stdout that goes away (`--json | head -1`) ends the command quietly with exit 0."""
+
+    def __init__(self, *args: Any, lazy: dict[str, tuple[str, str]] | None = None, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.lazy = lazy or {}  # name -> (module of dualcarry.cli, attribute): imported when first asked for
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return [*self.commands, *(name for name in self.lazy if name not in self.commands)]
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in self.lazy:
+            import importlib
+
+            module, attr = self.lazy[cmd_name]
+            self.add_command(getattr(importlib.import_module(f"{__name__}.{module}"), attr), cmd_name)
+        return super().get_command(ctx, cmd_name)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -48,7 +78,7 @@ class DualcarryGroup(click.Group):
             raise _click_error(f"internal error in the Rust core: {' '.join(str(err).split())}", 1) from None
 
 
-@click.group(cls=DualcarryGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=DualcarryGroup, lazy=COMMANDS, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="dualcarry")
 def main() -> None:
     """Two UAVs carrying one object: plan their motion, export trajectories, drive the magnetic
@@ -62,37 +92,3 @@ def main() -> None:
       dualcarry map list
       dualcarry plan narrow-passage-1 --plot plan.png
     """
-
-
-from .map_cmd import map_group  # noqa: E402
-
-main.add_command(map_group)
-from .plan_cmd import bench_command, plan_command  # noqa: E402
-
-main.add_command(plan_command)
-main.add_command(bench_command)
-
-from .gripper_cmd import gripper as _gripper  # noqa: E402
-
-main.add_command(_gripper)
-
-from .analyze_cmd import analyze_cmd, convert_cmd  # noqa: E402
-
-main.add_command(analyze_cmd)
-main.add_command(convert_cmd)
-
-from .export_cmd import export_cmd  # noqa: E402
-
-main.add_command(export_cmd)
-
-from .simulate_cmd import simulate_cmd  # noqa: E402
-
-main.add_command(simulate_cmd)
-
-from .ros_cmd import ros_group  # noqa: E402
-
-main.add_command(ros_group)
-
-from .sweep_cmd import sweep_group  # noqa: E402
-
-main.add_command(sweep_group)

@@ -86,7 +86,7 @@ def check(maps: tuple[Path, ...], as_json: bool) -> None:
         report["ok"] = report["ok"] and error is None
         reports.append(report)
         if not as_json:
-            say(summarize(m, place, crossable=error is None))
+            say(summarize(m, place, crossable=error is None, report=report))
         if error is not None:
             errors.append(error)
     if as_json:

@@ -154,10 +154,10 @@ def plan_command(
     assert output is not None
     check_file(plot_file, "plot")
     result = plan(m, params)
-    from ..planning.plot import plot_plan
-
     if not result.success:
         if plot_file is not None:  # the tree shows where the search got stuck
+            from ..planning.plot import plot_plan  # matplotlib only when a plot is asked for
+
             _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
         if as_json:
             emit_json(
@@ -180,6 +180,8 @@ def plan_command(
     assert traj is not None  # a plan that found a path is always sampled
     duration = float(traj.t[-1])
     if plot_file is not None:
+        from ..planning.plot import plot_plan
+
         _written(lambda: plot_plan(result, plot_file, smoothed=doc.smoothed_path, duration=duration), plot_file, "plot")
     written = _written(lambda: save_plan(doc, output), output, "plan")
     exported = export(doc, formats, written.parent, plan_stem(written), m=m) if formats else []

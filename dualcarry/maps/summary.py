@@ -46,10 +46,13 @@ def occupancy_report(m: Map) -> dict[str, Any] | None:
     }
 
 
-def summarize(m: Map, passage: dict[str, Any] | None = None, crossable: bool = True) -> str:
-    """The one-line form of `check_report`, with ``passage`` (`passage_error`'s place) the narrowest way's width;
-    ``crossable`` False (`passage_error` found one) says "error" where a usable map says "ok"."""
-    r = check_report(m)
+def summarize(
+    m: Map, passage: dict[str, Any] | None = None, crossable: bool = True, report: dict[str, Any] | None = None
+) -> str:
+    """The one-line form of `check_report` (``report``, when it is at hand already), with ``passage``
+    (`passage_error`'s place) the narrowest way's width; ``crossable`` False (`passage_error` found one) says
+    "error" where a usable map says "ok"."""
+    r = check_report(m) if report is None else report
     verdict_word = "ok" if crossable else "error"
     way = ""
     if passage is not None:
