@@ -4,6 +4,7 @@ Rust core (`_core.simulation_defaults()`), the one place they are defined; docs/
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -133,7 +134,9 @@ class SimOptions:
     ``mission``: "carry" (fly the plan holding the object) or "full" (figure 5.1: approach, land on the object,
     attach, take off, fly the plan, descend, release, confirm, take off). ``sync``: the setpoint handshake
     (False: figure 5.2's independent trajectories). ``start_offset[u]``: UAV u starts every trajectory that many
-    seconds late. ``gripper_faults[u]``: None or "never-attach". ``tracker``: None takes the defaults with the
+    seconds late. ``gripper_faults[u]``: None or "never-attach". Both also take a mapping by UAV
+    (``start_offset={"uav2": 0.6}``) or the command line's words (``["uav2=0.6"]``), ``wind`` the command line's
+    ``"VX,VY[,GUST]"``; they are stored as the pair. ``tracker``: None takes the defaults with the
     map's flight limits. ``grippers``: run the emulated boards (off only for tests of the flight alone)."""
 
     mission: str = "carry"
@@ -152,6 +155,18 @@ class SimOptions:
     max_time: float | None = None  # simulated seconds before giving up (default: from the plan's duration)
 
     def __post_init__(self) -> None:
+        # The command line's forms too, so that the API and `dualcarry simulate` take the same words:
+        # start_offset={"uav2": 0.6} or ["uav2=0.6"], gripper_faults={"uav2": "never-attach"} or
+        # ["uav2=never-attach"], wind="2,0,0.5".
+        offsets = _per_uav(self.start_offset, 0.0, parse_start_offsets, "start_offset")
+        try:
+            object.__setattr__(self, "start_offset", (float(offsets[0]), float(offsets[1])))
+        except (TypeError, ValueError):
+            raise InputError(f"start offsets must be numbers of seconds, got {self.start_offset!r}") from None
+        faults = _per_uav(self.gripper_faults, None, parse_gripper_faults, "gripper_faults")
+        object.__setattr__(self, "gripper_faults", faults)
+        if isinstance(self.wind, str):
+            object.__setattr__(self, "wind", parse_wind(self.wind))
         if self.mission not in MISSIONS:
             raise InputError(f"unknown mission {self.mission!r} (choose carry or full)")
         if not (math.isfinite(self.sync_timeout) and self.sync_timeout > 0):
@@ -172,6 +187,25 @@ class SimOptions:
             raise InputError("a gripper fault needs the emulated grippers")
         if self.max_time is not None and not self.max_time > 0:
             raise InputError(f"max_time must be positive, got {self.max_time}")
+
+
+def _per_uav(value: Any, default: Any, parse: Any, what: str) -> tuple[Any, Any]:
+    """A per-UAV option as the pair (uav1's, uav2's): a pair already, a mapping {"uav2": value} (keys as the
+    command line spells UAVs: uav1, UAV2, 1, 2), or the command line's words ("uav2=0.6" or a list of them)."""
+    if isinstance(value, str):
+        value = [value]
+    if isinstance(value, Mapping):
+        out = [default, default]
+        for key, item in value.items():
+            out[parse_uav(str(key), what)] = item
+        return out[0], out[1]
+    items = list(value)
+    if items and all(isinstance(item, str) and "=" in item for item in items):
+        parsed: tuple[Any, Any] = parse(items)
+        return parsed
+    if len(items) != 2:
+        raise InputError(f"{what}: expected two values (uav1's, uav2's), a mapping {{'uav2': ...}} or 'uav2=...'")
+    return items[0], items[1]
 
 
 # --------------------------------------------------------------------------------------------------------------

@@ -1,0 +1,50 @@
+"""Issue #25 item 6: the Python API takes the command line's names and forms, and `import dualcarry` inside a
+checkout without a compiled core says what to do."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dualcarry as dc
+from dualcarry.simulation import SimOptions, Wind
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_sim_options_take_the_command_lines_forms():
+    pair = SimOptions(start_offset=(0.0, 0.6), gripper_faults=(None, "never-attach"), wind=Wind(2.0, 0.0, 0.5))
+    assert SimOptions(start_offset={"uav2": 0.6}, gripper_faults={"uav2": "never-attach"}, wind="2,0,0.5") == pair
+    assert SimOptions(start_offset=["uav2=0.6"], gripper_faults="uav2=never-attach", wind="2,0,0.5") == pair
+    assert SimOptions(start_offset={"UAV2": 0.6, "1": 0.0}).start_offset == (0.0, 0.6)
+    assert SimOptions(start_offset={"uav1": 1}).start_offset == (1.0, 0.0)
+    for bad, words in [
+        ({"uav3": 0.6}, "unknown UAV 'uav3'"),
+        ({"uav2": -1.0}, "non-negative"),
+        ({"uav2": "soon"}, "numbers of seconds"),
+        ((0.6,), "two values"),
+    ]:
+        with pytest.raises(dc.InputError, match=words):
+            SimOptions(start_offset=bad)
+    with pytest.raises(dc.InputError, match="unknown gripper fault"):
+        SimOptions(gripper_faults={"uav1": "late"})
+
+
+def test_import_inside_a_checkout_without_the_core_names_the_fix(tmp_path):
+    """A checkout installed elsewhere (pip install .): Python started in it imports its dualcarry/ folder, which
+    has the stub _core.pyi but no compiled core. The message says to run elsewhere or install in place."""
+    checkout = tmp_path / "checkout"
+    shutil.copytree(
+        ROOT / "dualcarry", checkout / "dualcarry", ignore=shutil.ignore_patterns("_core*.so", "__pycache__")
+    )
+    (checkout / "pyproject.toml").write_text((ROOT / "pyproject.toml").read_text())
+    (checkout / "rust").mkdir()
+    assert (checkout / "dualcarry" / "_core.pyi").is_file()
+    r = subprocess.run([sys.executable, "-c", "import dualcarry"], cwd=checkout, capture_output=True, text=True)
+    assert r.returncode == 1 and "is dualcarry's source folder, which has no compiled core" in r.stderr
+    assert "run from another folder" in r.stderr and "--force-reinstall" not in r.stderr
+    r = subprocess.run([sys.executable, "-m", "dualcarry", "--version"], cwd=checkout, capture_output=True, text=True)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1 and "run from another folder" in lines[0], r.stderr
