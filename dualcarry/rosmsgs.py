@@ -34,6 +34,11 @@ _COMMON = {
         "string mesh_resource\nbool mesh_use_embedded_materials\n"
     ),
     "visualization_msgs/MarkerArray": "visualization_msgs/Marker[] markers\n",
+    "geometry_msgs/Transform": "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n",
+    "geometry_msgs/TransformStamped": (
+        "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n"
+    ),
+    "tf2_msgs/TFMessage": "geometry_msgs/TransformStamped[] transforms\n",
 }
 
 # The MRS UAV system's gripper status (mrs_msgs/GripperDiagnostics in ROS 1, mrs_modules_msgs in ROS 2), as its

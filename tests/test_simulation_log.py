@@ -52,8 +52,10 @@ def test_the_standard_ros2_decoders_read_every_message(logs):
         assert all("offered_qos_profiles" in c.metadata for c in summary.channels.values())
         meta = {m.name: m.metadata for m in reader.iter_metadata()}
     expected = {f"/{uav}/{t}" for uav in ("uav1", "uav2") for t in UAV_TOPICS} | {"/mission/state"}
-    assert set(counts) == expected
-    assert counts["/uav1/odometry"] == counts["/uav2/odometry"] == len(r.t)
+    viewer = {"/distance", "/map", "/tf_static"} | {f"/distance_limits/{k}" for k in ("min", "max", "ideal")}
+    assert set(counts) == expected | viewer  # viewer: what the Foxglove layout shows beside the flight
+    assert counts["/uav1/odometry"] == counts["/uav2/odometry"] == counts["/distance"] == len(r.t)
+    assert counts["/map"] == counts["/tf_static"] == 1 and counts["/distance_limits/max"] == 2
     assert counts["/uav1/gripper/status"] == len(r.grippers[0])
     assert "serialized_metadata" in meta["rosbag2"]
     assert meta["dualcarry"]["map_sha256"] == r.plan.map_sha256

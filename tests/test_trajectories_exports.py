@@ -98,6 +98,9 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
             "/uav2/planned_pose": n,
             "/planned_distance": n,
             "/map": 1,
+            "/distance_limits/min": 2,
+            "/distance_limits/max": 2,
+            "/distance_limits/ideal": 2,
         }
         assert types["/uav1/planned_path"] == "nav_msgs/msg/Path"
         assert types["/uav1/planned_pose"] == "geometry_msgs/msg/PoseStamped"
@@ -105,7 +108,7 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
         assert types["/map"] == "visualization_msgs/msg/MarkerArray"
         assert all(ch.message_encoding == "cdr" for ch in summary.channels.values())
         poses = {"/uav1/planned_pose": [], "/uav2/planned_pose": []}
-        dist, paths = [], {}
+        dist, paths, limits = [], {}, {}
         for _, channel, message, decoded in reader.iter_decoded_messages():
             if channel.topic in poses:
                 p = decoded.pose.position
@@ -116,6 +119,8 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
                 dist.append(decoded.data)
             elif channel.topic == "/map":
                 markers = decoded.markers
+            elif channel.topic.startswith("/distance_limits/"):
+                limits.setdefault(channel.topic.rsplit("/", 1)[1], []).append((message.log_time, decoded.data))
             else:
                 paths[channel.topic] = decoded.poses
         meta = {r.name: r.metadata for r in reader.iter_metadata()}
@@ -130,6 +135,12 @@ def test_mcap_reads_back_with_topics_and_counts(planned):
     border = np.array([[p.x, p.y] for p in markers[0].points])
     assert np.array_equal(border[:-1], m.border) and np.array_equal(border[-1], border[0])
     assert np.asarray(m.feasible(np.column_stack([p1[:, 1:3], p2[:, 1:3]]))).all()
+    end = round(doc.trajectory.t[-1] * 1e9)  # each limit a line from the first sample to the last
+    f = m.formation
+    assert limits == {
+        k: [(0, v), (end, v)]
+        for k, v in [("min", f.min_distance), ("max", f.max_distance), ("ideal", f.ideal_distance)]
+    }
     assert meta["dualcarry"]["ideal_distance"] == repr(m.formation.ideal_distance)
     assert meta["dualcarry"]["map_sha256"] == m.sha256
 

@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("simulate_cmd", "simulate_cmd"),
     "ros": ("ros_cmd", "ros_group"),
     "sweep": ("sweep_cmd", "sweep_group"),
+    "docs": ("docs_cmd", "docs_cmd"),
 }
 
 
@@ -85,7 +86,7 @@ def main() -> None:
     gripper, analyse flight logs.
 
     Every command: --json prints its result as JSON on stdout, -o names its output, maps are files or
-    shipped names (dualcarry map list). The user reference: docs/reference.md.
+    shipped names (dualcarry map list). The user reference: dualcarry docs (docs/reference.md).
 
     \b
     Example:

@@ -96,8 +96,8 @@ def analyze_cmd(
 ) -> None:
     """Analyse a flight log (MCAP, a ROS 1 .bag, a rosbag2 folder or .db3 file): distance between the UAVs
     against the ideal, planned and limit values, tracking and synchronization against a plan, gripper
-    attach/detach events. The topics it reads, the report's keys and the CSV columns: docs/reference.md,
-    "Flight logs".
+    attach/detach events. The topics it reads, the report's keys and the CSV columns: `dualcarry docs
+    flight logs` (docs/reference.md).
 
     Limits: --limits, else the --map's formation, else the plan's map, else those stored in the log's
     metadata (an exported plan's MCAP holds them).

@@ -83,7 +83,7 @@ def export_cmd(
 
     mrs writes STEM.uav1.txt and STEM.uav2.txt (x y z heading per line, one line per dt), csv STEM.csv,
     json STEM.json (the plan document), mcap STEM.mcap (ROS 2 messages Foxglove shows as is). The formats in
-    detail: docs/reference.md, "Exports".
+    detail: `dualcarry docs exports`; a Foxglove layout for the MCAP: `dualcarry docs --layout plan`.
 
     With --dt, --max-speed or --max-acceleration the trajectory is made again on the plan's map: corners
     blended, time-optimal within the limits, every sample and every interval between samples checked.

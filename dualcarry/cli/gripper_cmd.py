@@ -142,8 +142,8 @@ def _warn_thresholds(t: Thresholds | None) -> None:
 @click.group("gripper")
 def gripper() -> None:
     """Drive the magnetic gripper over UART: status, on/off, joint, thresholds, EEPROM, monitor, and an
-    emulated gripper to try it all without hardware. The protocol: docs/reference.md, "Gripper serial
-    protocol".
+    emulated gripper to try it all without hardware. The protocol: `dualcarry docs gripper serial
+    protocol`.
 
     \b
     Example:

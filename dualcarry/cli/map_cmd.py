@@ -14,7 +14,7 @@ from .options import MAP, check_file, choice, emit_json, json_option, output_opt
 
 @click.group("map")
 def map_group() -> None:
-    """List, validate and draw maps. A map is a YAML file (its keys: docs/reference.md, "Map file") or the name
+    """List, validate and draw maps. A map is a YAML file (its keys: `dualcarry docs map file`) or the name
     of a map shipped with dualcarry (dualcarry map list).
 
     \b

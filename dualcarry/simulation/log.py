@@ -41,7 +41,16 @@ TOPICS = {
     "sync": "/{uav}/tracker/sync",
     "gripper": "/{uav}/gripper/status",
     "mission": "/mission/state",
+    "distance": "/distance",
+    "limit_min": "/distance_limits/min",
+    "limit_max": "/distance_limits/max",
+    "limit_ideal": "/distance_limits/ideal",
+    "map": "/map",
+    "tf": "/tf_static",
 }
+FLOAT64 = "std_msgs/Float64"
+MARKER_ARRAY = "visualization_msgs/MarkerArray"
+TF = "tf2_msgs/TFMessage"
 # rosbag2's default QoS for a recorded topic (reliable, volatile, keep last 10), as its MCAP channels carry it.
 QOS = (
     "- history: keep_last\n  depth: 10\n  reliability: reliable\n  durability: volatile\n"
@@ -115,6 +124,44 @@ def _gripper(samples: np.ndarray) -> np.ndarray:
             "hall2_debug": samples[:, 4],
         },
     )
+
+
+def _encoded(kind: str, message: dict[str, Any]) -> bytes:
+    """One message of a variable layout (arrays of messages), by mcap_ros2's encoder."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    name = _ros2_name(kind)
+    return bytes(serialize_dynamic(name, rosmsgs.definition(kind))[name](message))
+
+
+def _map_markers(r: SimResult) -> bytes:
+    """The map as the plan's MCAP shows it (`trajectories.exports.map_markers`, frame ``map``), at the flight
+    altitude."""
+    from ..trajectories.exports import map_markers
+
+    traj = r.plan.trajectory
+    z = float(traj.uav1[0, 2]) if traj is not None and len(traj.t) else float(r.map.flight.altitude)
+    return _encoded(MARKER_ARRAY, map_markers(r.map, z))
+
+
+def _frames(ns: int) -> bytes:
+    """/tf_static: each UAV's odometry frame (``uavN/world_origin``) is the map's frame, so a 3D view shows the
+    pair and the map together."""
+    from ..trajectories.exports import FRAME_ID
+
+    stamp = {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+    transforms = [
+        {
+            "header": {"stamp": stamp, "frame_id": FRAME_ID},
+            "child_frame_id": f"{uav}/world_origin",
+            "transform": {
+                "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
+                "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+            },
+        }
+        for uav in UAVS
+    ]
+    return _encoded(TF, {"transforms": transforms})
 
 
 def _strings(texts: list[str]) -> list[bytes]:
@@ -218,6 +265,21 @@ def write_log(r: SimResult, path: str | Path) -> Path:
             grip = _gripper(samples)
             gns, _, _ = _stamps(samples[:, 0])
             messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
+    # for a viewer (the Foxglove layout `dualcarry/data/foxglove/simulation.json`): the pair's distance with its
+    # limits as lines (a message at the first and the last instant), and the map
+    distance = rosmsgs.CdrLayout(FLOAT64).encode(len(ns), {"data": r.distance})
+    messages += [(int(ns[i]), "distance", distance[i].tobytes()) for i in range(len(ns))]
+    f = r.map.formation
+    if len(ns):
+        for key, value in (
+            ("limit_min", f.min_distance),
+            ("limit_max", f.max_distance),
+            ("limit_ideal", f.ideal_distance),
+        ):
+            data = rosmsgs.cdr_message(FLOAT64, {"data": float(value)})
+            messages += [(int(ns[0]), key, data), (int(ns[-1]), key, data)]
+        messages.append((int(ns[0]), "map", _map_markers(r)))
+        messages.append((int(ns[0]), "tf", _frames(int(ns[0]))))
     states = [e for e in r.events if e["kind"] == "state"]
     texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in states])
     messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(states, texts)]
@@ -236,6 +298,10 @@ def write_log(r: SimResult, path: str | Path) -> Path:
             )
         },
         "mission": (TOPICS["mission"], STRING),
+        "distance": (TOPICS["distance"], FLOAT64),
+        **{key: (TOPICS[key], FLOAT64) for key in ("limit_min", "limit_max", "limit_ideal")},
+        "map": (TOPICS["map"], MARKER_ARRAY),
+        "tf": (TOPICS["tf"], TF),
     }
     used = {m[1] for m in messages}
     counts = {key: 0 for key in topics}

@@ -34,6 +34,9 @@ MCAP_TOPICS = {
     "pose2": "/uav2/planned_pose",
     "distance": "/planned_distance",
     "map": "/map",
+    "limit_min": "/distance_limits/min",
+    "limit_max": "/distance_limits/max",
+    "limit_ideal": "/distance_limits/ideal",
 }
 
 
@@ -188,6 +191,8 @@ def write_mcap(
     - ``/uav1/planned_pose``, ``/uav2/planned_pose``: geometry_msgs/msg/PoseStamped, one per sample at its time;
     - ``/planned_distance``: std_msgs/msg/Float64, the planned UAV distance per sample (Plot panel: ``.data``);
     - ``/map`` (only with the map ``m``): visualization_msgs/msg/MarkerArray, one message at t = 0;
+    - ``/distance_limits/min``, ``/max``, ``/ideal`` (only with the map ``m``): std_msgs/msg/Float64, the
+      formation's distances at the first and the last instant (lines beside ``/planned_distance`` in a plot);
     - a metadata record ``dualcarry`` (dt, map, ideal and limit distances when known).
     Message log times are the sample times in nanoseconds from 0.
     """
@@ -204,6 +209,12 @@ def write_mcap(
             markers = writer.register_msgdef("visualization_msgs/msg/MarkerArray", MARKER_ARRAY_DEF)
             z = float(traj.uav1[0, 2]) if len(traj.t) else 0.0
             writer.write_message(MCAP_TOPICS["map"], markers, map_markers(m, z), log_time=0, publish_time=0)
+            f = m.formation
+            end = int(round(float(traj.t[-1]) * 1e9)) if len(traj.t) else 0
+            for key, value in (("min", f.min_distance), ("max", f.max_distance), ("ideal", f.ideal_distance)):
+                for ns in (0, end):  # a line from the first instant to the last, beside /planned_distance
+                    limit = {"data": float(value)}
+                    writer.write_message(MCAP_TOPICS[f"limit_{key}"], float_schema, limit, log_time=ns, publish_time=ns)
         for key, rows in (("1", traj.uav1), ("2", traj.uav2)):
             msg = {
                 "header": {"stamp": _stamp(0.0), "frame_id": FRAME_ID},
