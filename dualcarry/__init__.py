@@ -1,7 +1,8 @@
 """dualcarry: two UAVs carrying one object together (planning, trajectories, gripper, flight logs).
 
-The facade: the names most scripts need. Its heavier names (maps, planning, simulation) load on first use, so
-`import dualcarry` and the command line start without them.
+The facade: the names most scripts need. Its heavier names (maps, planning, the pipeline, simulation) load on
+first use, so `import dualcarry` and the command line start without them; no module of the package imports this
+facade (docs/ARCHITECTURE.md, "Layers").
 """
 
 from typing import TYPE_CHECKING, Any
@@ -47,6 +48,7 @@ from ._core import Algorithm, CostKind, GuideMethod, PlanParams, TransitionKind,
 
 if TYPE_CHECKING:
     from .maps import Map, MapError, load_map
+    from .pipeline import PlanSetup
     from .planning import PlanResult, plan
     from .simulation import simulate
 
@@ -61,6 +63,7 @@ __all__ = [
     "MapError",
     "PlanParams",
     "PlanResult",
+    "PlanSetup",
     "TransitionKind",
     "__version__",
     "load_map",
@@ -75,6 +78,8 @@ def __getattr__(name: str) -> Any:
         from . import maps as source
     elif name in ("PlanResult", "plan"):
         from . import planning as source  # type: ignore[no-redef]
+    elif name == "PlanSetup":
+        from . import pipeline as source  # type: ignore[no-redef]
     elif name == "simulate":
         from . import simulation as source  # type: ignore[no-redef]
     else:

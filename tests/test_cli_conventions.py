@@ -44,10 +44,11 @@ def commands(group: click.Group = main, prefix: tuple[str, ...] = ()):
 def work(tmp_path_factory):
     """A plan of the open map, its MCAP export, and the files the gripper commands read."""
     tmp = tmp_path_factory.mktemp("conventions")
-    r = dc.plan(dc.load_map("without-obstacles"), seed=1)
+    r = dc.PlanSetup(dc.load_map("without-obstacles"), seed=1)
     plan = r.save(tmp / "wo.plan.json")
     (mcap,) = r.export(tmp / "exported", "mcap", stem="wo")
     (tmp / "image.bin").write_bytes(bytes(range(16)))
+    (tmp / "cut.mcap").write_bytes(mcap.read_bytes()[:-200])  # a recording cut short, for `recover`
     with record.recording(tmp / "hall.mcap") as rec:
         for i in range(40):
             obj = i < 20
@@ -75,6 +76,7 @@ def recipes(work, port):
         ("export",): [work["plan"], "-f", "csv,mrs", "-o", tmp / "new" / "dir"],
         ("analyze",): [work["mcap"], "--plan", work["plan"]],
         ("convert",): [work["bag"], "-o", tmp / "converted" / "flight.mcap"],
+        ("recover",): [tmp / "cut.mcap", "-o", tmp / "recovered" / "whole.mcap"],
         ("map", "import"): [
             DATA / "occupancy" / "depot.yaml",
             *("--formation", "2", "1.6", "2.4", "0.3", "0.2", "--start", "3", "8", "0", "--goal", "24.95", "4.3", "90"),
@@ -180,9 +182,15 @@ def test_help_texts_point_at_the_reference_never_at_spec():
     for path, _ in [((), main), *commands()]:
         out = invoke(*path, "--help").stdout
         assert "SPEC" not in out and "maps/" not in out, path
-    assert "docs/reference.md" in invoke("--help").stdout
+    assert "docs/reference.md" in invoke("--help").stdout and "dualcarry docs" in invoke("--help").stdout
+    from dualcarry.userdocs import lookup
+
     for path in (("plan",), ("export",), ("analyze",), ("map",), ("gripper",)):
-        assert "docs/reference.md" in invoke(*path, "--help").stdout, path
+        out = " ".join(invoke(*path, "--help").stdout.split())  # click wraps lines
+        topics = re.findall(r"`dualcarry docs ([^`-][^`]*)`", out)
+        assert topics, path  # the installed reference, which a pip user has too
+        for topic in topics:
+            lookup(topic)  # names a page or section that exists
 
 
 def test_bench_table_is_aligned_and_free_of_internal_lines():
@@ -215,27 +223,27 @@ def test_analyze_uses_the_limits_of_an_exported_log_and_refuses_a_plan_of_anothe
     assert report["limits"]["source"] == "log metadata"
     assert (report["limits"]["min_distance"], report["limits"]["max_distance"]) == (2.2, 3.4)
     assert report["distance"]["within_limits"] == 1.0 and not any("no distance limits" in n for n in report["notes"])
-    other = dc.plan(dc.load_map("narrow-wall"), seed=1).save(tmp_path / "nw.plan.json")
+    other = dc.PlanSetup(dc.load_map("narrow-wall"), seed=1).save(tmp_path / "nw.plan.json")
     line = assert_one_line_error(run_cli("analyze", work["mcap"], "--plan", other), 2, "--force")
     assert "'narrow-wall'" in line and "'without-obstacles'" in line
     forced = invoke("analyze", work["mcap"], "--plan", other, "--force", "--json")
     assert forced.exit_code == 0 and "tracking" in json.loads(forced.stdout)
 
 
-def test_plan_result_gives_what_the_command_writes(tmp_path):
+def test_the_plan_setup_gives_what_the_command_writes(tmp_path):
     m = dc.load_map("narrow-wall")
-    r = dc.plan(m, seed=3)
+    r = dc.PlanSetup(m, seed=3)
     assert invoke("plan", "narrow-wall", "--seed", "3", "-o", tmp_path / "cli.plan.json").exit_code == 0
     cli = load_plan(tmp_path / "cli.plan.json")
     traj = r.trajectory()
     assert np.array_equal(traj.uav1, cli.trajectory.uav1) and np.array_equal(traj.uav2, cli.trajectory.uav2)
-    assert np.array_equal(r.smoothed_path, cli.smoothed_path) and len(r.smoothed_path) < len(r.path)
+    assert np.array_equal(r.smoothed_path, cli.smoothed_path) and len(r.smoothed_path) < len(r.result.path)
     raw = r.trajectory(smooth=False)
     assert len(raw.t) > len(traj.t)  # the raw tree path takes longer to fly
     files = r.export(tmp_path / "x" / "y", "mrs,csv")
     assert [p.name for p in files] == ["narrow-wall.uav1.txt", "narrow-wall.uav2.txt", "narrow-wall.csv"]
-    failed = dc.plan(m, max_nodes=3)
-    assert not failed.success
+    failed = dc.PlanSetup(m, max_nodes=3)
+    assert not failed.solve().success
     with pytest.raises(dc.JobFailed, match="no path"):
         failed.trajectory()
 

@@ -74,9 +74,9 @@ def test_the_foxglove_layouts_show_topics_the_mcaps_have(tmp_path):
     from dualcarry.simulation.log import write_log
 
     m = dc.load_map("without-obstacles")
-    r = dc.plan(m, seed=1)
-    (plan_mcap,) = r.export(tmp_path, "mcap")
-    sim = write_log(dc.simulate(r.document(), SimOptions(), map=m), tmp_path / "sim.mcap")
+    setup = dc.PlanSetup(m, seed=1)
+    (plan_mcap,) = setup.export(tmp_path, "mcap")
+    sim = write_log(dc.simulate(setup.document(), SimOptions(), map=m), tmp_path / "sim.mcap")
     for name, mcap in (("plan", plan_mcap), ("simulation", sim)):
         doc, shown = layout_topics(name)
         assert panels(doc["layout"]) == set(doc["configById"]), name

@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "gripper": ("gripper_cmd", "gripper"),
     "analyze": ("analyze_cmd", "analyze_cmd"),
     "convert": ("analyze_cmd", "convert_cmd"),
+    "recover": ("analyze_cmd", "recover_cmd"),
     "export": ("export_cmd", "export_cmd"),
     "simulate": ("simulate_cmd", "simulate_cmd"),
     "ros": ("ros_cmd", "ros_group"),

@@ -86,10 +86,10 @@ def simulate_cmd(
       dualcarry simulate np1.plan.json --mission full --gripper-fault uav2=never-attach --json
     """
     from ..errors import JobFailed
+    from ..maps import resolve_map
     from ..planfile import load_plan
     from ..simulation import SimOptions, simulate
     from ..simulation.params import parse_gripper_faults, parse_stalls, parse_start_offsets, parse_wind
-    from ..trajectories import resolve_map
 
     options = SimOptions(
         mission=mission.lower(),
@@ -109,7 +109,7 @@ def simulate_cmd(
     expected = float(doc.trajectory.t[-1]) + (40.0 if options.mission == "full" else 5.0) if doc.trajectory else 60.0
     progress, bar = _progress(not no_progress, expected)
     try:
-        result = simulate(doc, options, map=m, progress=progress)
+        result = simulate(doc, options, map=m, progress=progress, log=output)
         other = None
         if plot is not None:
             from dataclasses import replace
@@ -123,9 +123,7 @@ def simulate_cmd(
     written: list[Path] = []
     summary = dict(result.summary)
     if output is not None:
-        from ..simulation.log import write_log
-
-        written.append(write_log(result, output))
+        written.append(output)
         summary["log"] = str(output)
     if plot is not None and other is not None:
         from ..simulation.plot import plot_distance

@@ -104,17 +104,3 @@ def describe(m: Map) -> dict[str, Any]:
         },
         "file": str(m.file) if m.file is not None else None,
     }
-
-
-def passage_error(m: Map) -> tuple[str | None, dict[str, Any] | None]:
-    """`map check`'s passage check, the planner's rule (`dualcarry.grid.narrowest_way` at the planner's default
-    guide resolution): the error when the pair cannot get from start to goal (nothing connects them, or the widest
-    way is narrower than the pair needs), None when it can; and the narrowest place found, for the report."""
-    from dataclasses import asdict
-
-    from ..grid import narrowest_way, passage_problem
-
-    n = narrowest_way(m)
-    problem = passage_problem(m, n)
-    place = None if n is None else {**asdict(n), "point": list(n.point)}
-    return (None if problem is None else f"{m.file or m.name}: {problem}"), place
