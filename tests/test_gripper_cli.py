@@ -250,6 +250,47 @@ def test_tune_on_three_groups_of_hall_sums(emu, tmp_path):
         assert js("gripper", "status", *port)["holding"] is holding, under
 
 
+def test_analyze_a_gripper_only_recording(emu, tmp_path):
+    """Issue #25: `analyze` on what `monitor --record` wrote (the emulator behind a real pty): the gripper's events
+    and Hall statistics, no UAV section; --csv and --plot write the gripper's series."""
+    from conftest import assert_one_line_error, run_cli
+
+    port = ["--port", emu.port, *FAST]
+    run("gripper", "on", *port)
+    timers = [threading.Timer(0.7, emu.set_object, (True, True)), threading.Timer(1.5, emu.set_object, (False, False))]
+    for timer in timers:
+        timer.start()
+    log = tmp_path / "hall.mcap"
+    try:
+        run("gripper", "monitor", "--record", log, "--duration", "2.4", *port, "--json")
+    finally:
+        for timer in timers:
+            timer.cancel()
+    samples = len(record.read_status(log))
+    csv, png = tmp_path / "hall.csv", tmp_path / "hall.png"
+    r = run_cli("analyze", log, "--json", "--csv", csv, "--plot", png)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["topics"] == {"uav1": None, "uav2": None, "gripper": ["/gripper/status"]}
+    assert not {"distance", "tracking", "sync_lag"} & set(report)
+    assert [e["event"] for e in report["gripper_events"]] == ["attach", "detach"]
+    attach, detach = (e["t"] for e in report["gripper_events"])
+    assert 0.4 < attach < 1.1 and 1.2 < detach < 1.9, report["gripper_events"]
+    hall = report["hall"]["/gripper/status"]
+    assert hall["samples"] == samples and hall["gripper_on_share"] == 1.0
+    assert abs(hall["on_holding"]["sum"]["median"] - 460) < 30 and abs(hall["on_free"]["sum"]["median"] - 1040) < 30
+    assert hall["on_holding"]["sum"]["samples"] + hall["on_free"]["sum"]["samples"] == samples
+    assert report["damage"]["warnings"] == []
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "t,topic,gripper_on,gripping_object,hall1,hall2,sum" and len(lines) == samples + 1
+    assert png.stat().st_size > 0 and "wrote" in r.stderr
+    text = run_cli("analyze", log)
+    assert text.returncode == 0 and "gripper status only (no UAV poses)" in text.stdout
+    assert "distance" not in text.stdout and "events    2: attach" in text.stdout
+    # a flight's options on it: no flight to analyse, the usual one-line error
+    assert_one_line_error(run_cli("analyze", log, "--limits", "2", "3"), 1, "no UAV pose topic", "/gripper/status")
+
+
 def test_tune_rejects_logs_without_both_states(tmp_path):
     log = tmp_path / "free.mcap"
     with record.recording(log) as rec:

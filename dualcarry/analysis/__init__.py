@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -32,9 +32,11 @@ from .reading import read_log, scan_log
 if TYPE_CHECKING:  # the maps and the plan file load only when an analysis needs them
     from ..maps import Formation, Map
     from ..planfile import PlanDocument
+    from .gripperlog import GripperAnalysis
 
 __all__ = [
     "analyze",
+    "analyze_log",
     "read_log",
     "scan_log",
     "align",
@@ -119,6 +121,27 @@ def check_plan_matches_log(plan_doc: PlanDocument, plan_path: str | Path | None,
         f"{plan_name} was made on map {plan_doc.map_name!r} (sha256 {plan_doc.map_sha256[:12]}), but {log.path} "
         f"was recorded for map {meta.get('map_name', '?')!r} (sha256 {logged[:12]}); give --force to compare anyway"
     )
+
+
+def analyze_log(
+    log: str | Path,
+    **options: Any,
+) -> Analysis | GripperAnalysis:
+    """What `dualcarry analyze` does with one log: `analyze` (``options`` are its keywords), or, for a log with
+    gripper status and no UAV poses (`gripper monitor --record`) when neither a plan nor a UAV topic is asked for,
+    its gripper events and Hall statistics (`gripperlog.GripperAnalysis`)."""
+    from .gripperlog import GripperAnalysis
+    from .reading import NoPoses, select_grippers
+
+    try:
+        return analyze(log, **options)
+    except NoPoses as err:
+        wanted = [options.get(k) for k in ("plan", "uav1_topic", "uav2_topic", "limits", "map")]
+        if not err.scan.grippers or any(w is not None for w in wanted) or err.scan.poses:
+            raise
+        grippers = select_grippers(err.scan, options.get("gripper_topics"))
+        channels = sorted(err.scan.channels.values(), key=lambda c: c.topic)
+        return GripperAnalysis(Path(log), grippers, channels, err.scan.damage)
 
 
 def analyze(

@@ -65,6 +65,15 @@ def _by_topic(scan: LogScan, topic: str, role: str) -> Any:
     raise JobFailed(f"topic {topic} is not in the log; it has: {_topic_list(scan)}")
 
 
+class NoPoses(JobFailed):
+    """The log has fewer than two UAV pose topics; ``scan`` is what it has (`analyze_log` analyses its gripper
+    status alone when that is all there is)."""
+
+    def __init__(self, message: str, scan: LogScan):
+        super().__init__(message)
+        self.scan = scan
+
+
 def select_poses(
     scan: LogScan, uav1_topic: str | None = None, uav2_topic: str | None = None
 ) -> tuple[PoseTrack, PoseTrack, list[str]]:
@@ -82,9 +91,10 @@ def select_poses(
     candidates = sorted((t for t in scan.poses.values() if t.topic not in taken), key=lambda t: t.topic)
     if not candidates or len(candidates) + len(taken) < 2:
         have = [t.topic for t in scan.poses.values()]
-        raise JobFailed(
+        raise NoPoses(
             f"{scan.path}: the log has {'only ' + ', '.join(have) if have else 'no'} UAV pose topic "
-            f"(Odometry, PoseStamped or JSON x/y/z); it has: {_topic_list(scan)}"
+            f"(Odometry, PoseStamped or JSON x/y/z); it has: {_topic_list(scan)}",
+            scan,
         )
     pair: tuple[Any, Any] | None = None
     for rule in POSE_TOPIC_RULES:
@@ -165,7 +175,8 @@ def read_log(
     except JobFailed as err:
         if not scan.damage.truncated or not scan.damage.warnings:
             raise
-        raise JobFailed(f"{err}; the log is damaged: {scan.damage.warnings[-1]}") from None
+        damaged = f"{err}; the log is damaged: {scan.damage.warnings[-1]}"
+        raise (NoPoses(damaged, scan) if isinstance(err, NoPoses) else JobFailed(damaged)) from None
     grippers = select_grippers(scan, gripper_topics)
     return FlightLog(
         Path(path),

@@ -109,7 +109,7 @@ def analyze_cmd(
       dualcarry analyze flight.mcap --json
       dualcarry analyze logs/*.mcap --map forest --table fleet.parquet
     """
-    from ..analysis import analyze, report
+    from ..analysis import Analysis, analyze, analyze_log, report
     from ..errors import InputError
 
     engine_given = scheduler or workers or batch_size or tls_ca_file or tls_cert or tls_key
@@ -166,10 +166,16 @@ def analyze_cmd(
         progress = show
 
     try:
-        result = analyze(log, plan_offset=plan_offset, progress=progress, **reading)
+        found = analyze_log(log, plan_offset=plan_offset, progress=progress, **reading)
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+    if not isinstance(found, Analysis):  # gripper status and no UAV poses: events and Hall statistics
+        if compare_log:
+            raise InputError(f"{log} holds no UAV poses: there is no flight to --compare")
+        _gripper_report(found, as_json, output, csv_out, plot_out, quiet)
+        return
+    result = found
     comparison = None
     if compare_log:
         from ..analysis.compare import compare_logs
@@ -205,6 +211,29 @@ def analyze_cmd(
                 f"max {report._f(dev['max'], ' m')}"
             )
         say(text, as_json)
+    say_wrote(written, as_json)
+
+
+def _gripper_report(
+    found: Any, as_json: bool, output: Path | None, csv_out: str | None, plot_out: str | None, quiet: bool
+) -> None:
+    """`analyze` on a gripper-only log (`dualcarry.analysis.gripperlog`): the same outputs, the gripper's."""
+    from ..analysis import gripperlog
+
+    written: list[str | Path] = []
+    if output:
+        gripperlog.write_json(found, output)
+        written.append(output)
+    if csv_out:
+        gripperlog.write_csv(found, csv_out)
+        written.append(csv_out)
+    if plot_out:
+        gripperlog.write_plot(found, plot_out)
+        written.append(plot_out)
+    if as_json:
+        click.echo(dumps(found.to_dict(), indent=2))
+    if not quiet:
+        say(found.summary(), as_json)
     say_wrote(written, as_json)
 
 
