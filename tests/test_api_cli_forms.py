@@ -48,3 +48,29 @@ def test_import_inside_a_checkout_without_the_core_names_the_fix(tmp_path):
     r = subprocess.run([sys.executable, "-m", "dualcarry", "--version"], cwd=checkout, capture_output=True, text=True)
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 1 and len(lines) == 1 and "run from another folder" in lines[0], r.stderr
+
+
+def test_export_names_files_as_documented(tmp_path):
+    """`PlanSetup.export(out_dir, formats, stem=None)`: out_dir/STEM.*, STEM the map's name by default, the names
+    `dualcarry plan MAP --export` and `dualcarry export -o DIR --stem STEM` give."""
+    from click.testing import CliRunner
+
+    from dualcarry.cli import main
+
+    setup = dc.PlanSetup(dc.load_map("without-obstacles"), seed=1)
+    files = setup.export(tmp_path / "out", "mrs,csv", stem="np1")
+    assert [f.relative_to(tmp_path).as_posix() for f in files] == [
+        "out/np1.uav1.txt",
+        "out/np1.uav2.txt",
+        "out/np1.csv",
+    ]
+    default = setup.export(tmp_path / "d", "mrs")
+    assert [f.name for f in default] == ["without-obstacles.uav1.txt", "without-obstacles.uav2.txt"]
+    plan = setup.save(tmp_path / "np1.plan.json")
+    r = CliRunner().invoke(
+        main, ["export", str(plan), "-f", "mrs,csv", "-o", str(tmp_path / "cli")], catch_exceptions=False
+    )
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in (tmp_path / "cli").iterdir()) == sorted(f.name for f in files)
+    for f in files:
+        assert f.read_bytes() == (tmp_path / "cli" / f.name).read_bytes()
