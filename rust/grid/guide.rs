@@ -424,6 +424,7 @@ struct JudgedGrid<'a> {
     world: &'a World,
     gg: &'a GuideGrid,
     value: Vec<f64>,
+    order: Vec<(u64, u32)>, // the grid's free cells by falling `value`, sorted once for every way asked for
     own: Vec<bool>,
     s: [usize; 2],
     g: [usize; 2],
@@ -450,12 +451,14 @@ impl<'a> JudgedGrid<'a> {
                 }
             }
         }
-        let value = gg.distance.iter().zip(&own).map(|(&d, &o)| if o { f64::INFINITY } else { d }).collect();
-        Ok(JudgedGrid { world, gg, value, own, s, g })
+        let value: Vec<f64> = gg.distance.iter().zip(&own).map(|(&d, &o)| if o { f64::INFINITY } else { d }).collect();
+        let order = falling_order(&grid.free(), &value);
+        Ok(JudgedGrid { world, gg, value, order, own, s, g })
     }
 
+    /// The widest way through `free`, a subset of the grid's free cells.
     fn widest(&self, free: &[bool]) -> Option<(f64, Vec<usize>)> {
-        widest_way(free, &self.value, self.gg.grid.rows, self.gg.grid.cols, self.s, self.g)
+        widest_way_in(free, &self.value, &self.order, self.gg.grid.rows, self.gg.grid.cols, self.s, self.g)
     }
 
     fn centre(&self, i: usize) -> [f64; 2] {
@@ -562,14 +565,38 @@ pub fn widest_way(
     g: [usize; 2],
 ) -> Option<(f64, Vec<usize>)> {
     let at = |c: [usize; 2]| c[0] * cols + c[1];
+    if !free[at(s)] || !free[at(g)] {
+        return None;
+    }
+    widest_way_in(free, value, &falling_order(free, value), rows, cols, s, g)
+}
+
+/// The free cells in the order of falling `value`, as [`widest_way_in`] takes them: the values (distances) are
+/// >= 0 or +inf, so their bits order like them; ties by cell index, so the order is one whatever the sort.
+fn falling_order(free: &[bool], value: &[f64]) -> Vec<(u64, u32)> {
+    let mut order: Vec<(u64, u32)> =
+        (0..free.len()).filter(|&i| free[i]).map(|i| (value[i].max(0.0).to_bits(), i as u32)).collect();
+    order.sort_unstable_by(|a, b| b.cmp(a));
+    order
+}
+
+/// [`widest_way`] with the cells' [`falling_order`] made already, for a `free` set that only loses cells between
+/// calls (the passage check closes the places it measured too narrow and asks again): cells of `order` no longer
+/// free are skipped, so the result is the one of a fresh order.
+fn widest_way_in(
+    free: &[bool],
+    value: &[f64],
+    order: &[(u64, u32)],
+    rows: usize,
+    cols: usize,
+    s: [usize; 2],
+    g: [usize; 2],
+) -> Option<(f64, Vec<usize>)> {
+    let at = |c: [usize; 2]| c[0] * cols + c[1];
     let (start, goal) = (at(s), at(g));
     if !free[start] || !free[goal] {
         return None;
     }
-    // The order of falling value; the values (distances) are >= 0 or +inf, so their bits order like them.
-    let mut order: Vec<(u64, u32)> =
-        (0..rows * cols).filter(|&i| free[i]).map(|i| (value[i].max(0.0).to_bits(), i as u32)).collect();
-    order.sort_unstable_by(|a, b| b.cmp(a));
     let mut parent: Vec<u32> = vec![u32::MAX; rows * cols]; // MAX: not in yet
     fn find(parent: &mut [u32], mut i: u32) -> u32 {
         while parent[i as usize] != i {
@@ -580,7 +607,10 @@ pub fn widest_way(
         i
     }
     let mut bottleneck = None;
-    for &(bits, i) in &order {
+    for &(bits, i) in order {
+        if !free[i as usize] {
+            continue;
+        }
         parent[i as usize] = i;
         let (r, c) = (i as usize / cols, i as usize % cols);
         let neighbours = [
