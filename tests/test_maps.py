@@ -163,10 +163,10 @@ def test_valid_map_loads_with_defaults_filled_in(tmp_path):
 
 
 def test_every_shipped_map_validates(map_paths):
-    assert len(map_paths) == 8
+    assert len(map_paths) >= 10  # the thesis's eight and the two forced-deformation maps (issue #21)
     result = run_cli("map", "check", *map_paths)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count("start feasible, goal feasible") == 8
+    assert result.stdout.count("start feasible, goal feasible") == len(map_paths)
 
 
 def test_map_show_writes_a_png(tmp_path):
