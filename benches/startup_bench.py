@@ -7,8 +7,10 @@ sys), which a loaded machine inflates less than the wall time, and the load aver
     python3 benches/startup_bench.py              # 7 runs of each command
     python3 benches/startup_bench.py --runs 15 --json
 
-Also printed: which heavy libraries each command imported (matplotlib, scipy, dask, distributed, rosbags,
-toppra, pyarrow, mcap), from the child's own sys.modules; none of them is needed by these commands.
+Beside them, the floor on this machine now: a bare Python start, and one that imports numpy, yaml and click (what
+every command but --version needs). Also printed: which heavy libraries each command imported (matplotlib,
+scipy, dask, distributed, rosbags, toppra, pyarrow, mcap), from the child's own sys.modules; none of them is
+needed by these commands.
 Exits 1 when a median is above its target.
 """
 
@@ -92,8 +94,10 @@ def main() -> int:
                 "heavy_imports": heavy_imports(words, empty),
             }
     python = [sys.executable, "-c", "pass"]
+    floor = [sys.executable, "-c", "import numpy, yaml, click"]  # what every command but --version imports
     with tempfile.TemporaryDirectory() as empty:
         bare = statistics.median(timed(python, empty)[0] for _ in range(args.runs))
+        deps = statistics.median(timed(floor, empty)[0] for _ in range(args.runs))
     load = os.getloadavg()
     summary = {
         "command": base,
@@ -102,6 +106,7 @@ def main() -> int:
         "load_average_after": load,
         "cpus": os.cpu_count(),
         "python_startup": bare,
+        "numpy_yaml_click_import": deps,
         "commands": rows,
     }
     if args.json:
@@ -109,7 +114,8 @@ def main() -> int:
     else:
         print(
             f"load average {load_before[0]:.1f} before, {load[0]:.1f} after, {os.cpu_count()} cores; "
-            f"{args.runs} runs each; bare Python start {bare:.3f} s; {' '.join(base)}"
+            f"{args.runs} runs each; bare Python start {bare:.3f} s, with numpy, yaml and click imported "
+            f"{deps:.3f} s; {' '.join(base)}"
         )
         print(
             f"{'command':28s} {'median wall':>11s} {'min wall':>9s} {'median CPU':>10s} {'target':>7s}  heavy imports"
