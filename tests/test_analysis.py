@@ -303,10 +303,14 @@ def test_cli_bad_input(tmp_path):
     assert res.returncode == 2 and "--time" in res.stderr and "Traceback" not in res.stderr
 
 
-def test_no_pose_topics_exits_1_listing_topics(tmp_path):
+def test_no_pose_topics_gives_the_gripper_report_and_a_flight_option_exits_1_listing_topics(tmp_path):
+    """Issue #25: gripper status and no poses is the gripper's report (tests/test_gripper_cli.py has a real
+    recording); asked for a flight (--limits, --plan, ...) it is still the one-line exit 1 naming the topics."""
     tg = np.arange(0.0, 2.0, 0.5)
     path = _log(tmp_path / "g.mcap", [], [synth.GripperStates("/gripper/status", tg, tg > 0, tg > 1)])
-    assert_one_line_error(run_cli("analyze", path), 1, "/gripper/status")
+    r = run_cli("analyze", path, "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["kind"] == "gripper", r.stderr
+    assert_one_line_error(run_cli("analyze", path, "--limits", "2", "3"), 1, "/gripper/status")
 
 
 def test_reads_the_gripper_monitor_recording(tmp_path):
