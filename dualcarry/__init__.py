@@ -12,10 +12,12 @@ from .errors import DualcarryError, InputError, JobFailed
 
 def _core_missing(err: ImportError) -> str:
     """One line naming the fix when the compiled core cannot be imported."""
+    from importlib.machinery import EXTENSION_SUFFIXES
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
-    if (here.parent / "pyproject.toml").is_file() and (here.parent / "rust").is_dir() and not any(here.glob("_core*")):
+    compiled = [f for suffix in EXTENSION_SUFFIXES for f in here.glob(f"_core*{suffix}")]  # not _core.pyi
+    if (here.parent / "pyproject.toml").is_file() and (here.parent / "rust").is_dir() and not compiled:
         return (
             f"dualcarry: {here} is dualcarry's source folder, which has no compiled core (dualcarry._core) and hides "
             "an installed dualcarry when Python starts in the checkout: run from another folder, or install this "

@@ -57,8 +57,8 @@ pub use grid::guide::widest_bottleneck;
 pub use grid::movingai::{parse_map as parse_movingai_map, parse_scen as parse_movingai_scen, MovingAiMap, Scenario};
 pub use grid::search::{astar, dijkstra, grid_successors, octile};
 pub use grid::{
-    grid_astar, grid_dijkstra, guiding_path, narrowest_place, narrowest_way, needed_width, GridPath, GuideGrid,
-    GuideMethod, GuideOptions, GuidePath, GuideSearch, Narrowest, OccupancyGrid,
+    grid_astar, grid_dijkstra, guiding_path, narrowest_place, narrowest_way, needed_width, pair_width, GridPath,
+    GuideGrid, GuideMethod, GuideOptions, GuidePath, GuideSearch, Narrowest, OccupancyGrid,
 };
 
 pub use planning::quality::{

@@ -31,7 +31,9 @@ def invoke(*args):
 
 
 def commands(group: click.Group = main, prefix: tuple[str, ...] = ()):
-    for name, cmd in sorted(group.commands.items()):
+    ctx = click.Context(group)
+    for name in sorted(group.list_commands(ctx)):  # the commands load when asked for (dualcarry.cli.COMMANDS)
+        cmd = group.get_command(ctx, name)
         if isinstance(cmd, click.Group):
             yield from commands(cmd, (*prefix, name))
         else:
@@ -46,6 +48,7 @@ def work(tmp_path_factory):
     plan = r.save(tmp / "wo.plan.json")
     (mcap,) = r.export(tmp / "exported", "mcap", stem="wo")
     (tmp / "image.bin").write_bytes(bytes(range(16)))
+    (tmp / "cut.mcap").write_bytes(mcap.read_bytes()[:-200])  # a recording cut short, for `recover`
     with record.recording(tmp / "hall.mcap") as rec:
         for i in range(40):
             obj = i < 20
@@ -73,6 +76,7 @@ def recipes(work, port):
         ("export",): [work["plan"], "-f", "csv,mrs", "-o", tmp / "new" / "dir"],
         ("analyze",): [work["mcap"], "--plan", work["plan"]],
         ("convert",): [work["bag"], "-o", tmp / "converted" / "flight.mcap"],
+        ("recover",): [tmp / "cut.mcap", "-o", tmp / "recovered" / "whole.mcap"],
         ("map", "import"): [
             DATA / "occupancy" / "depot.yaml",
             *("--formation", "2", "1.6", "2.4", "0.3", "0.2", "--start", "3", "8", "0", "--goal", "24.95", "4.3", "90"),
@@ -179,9 +183,15 @@ def test_help_texts_point_at_the_reference_never_at_spec():
     for path, _ in [((), main), *commands()]:
         out = invoke(*path, "--help").stdout
         assert "SPEC" not in out and "maps/" not in out, path
-    assert "docs/reference.md" in invoke("--help").stdout
+    assert "docs/reference.md" in invoke("--help").stdout and "dualcarry docs" in invoke("--help").stdout
+    from dualcarry.userdocs import lookup
+
     for path in (("plan",), ("export",), ("analyze",), ("map",), ("gripper",)):
-        assert "docs/reference.md" in invoke(*path, "--help").stdout, path
+        out = " ".join(invoke(*path, "--help").stdout.split())  # click wraps lines
+        topics = re.findall(r"`dualcarry docs ([^`-][^`]*)`", out)
+        assert topics, path  # the installed reference, which a pip user has too
+        for topic in topics:
+            lookup(topic)  # names a page or section that exists
 
 
 def test_bench_table_is_aligned_and_free_of_internal_lines():

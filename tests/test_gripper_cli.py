@@ -216,6 +216,81 @@ def test_monitor_record_and_tune(emu, tmp_path):
     assert js("gripper", "status", *port)["holding"] is True
 
 
+def test_tune_on_three_groups_of_hall_sums(emu, tmp_path):
+    """Issue #25: the object under both magnets, then under magnet 1 only (a single-magnet attach), then taken
+    away, recorded by `monitor --record` from the emulator: three groups of Hall sums (about 460, 750 and 1040).
+    tune names the three, takes the highest as free and both lower ones as with the object; the thresholds it
+    suggests hold the object under either magnet alone and let go without it."""
+    port = ["--port", emu.port, *FAST]
+    run("gripper", "on", *port)
+    emu.set_object(True, True)
+    timers = [threading.Timer(1.0, emu.set_object, (True, False)), threading.Timer(2.0, emu.set_object, (False, False))]
+    for timer in timers:
+        timer.start()
+    log = tmp_path / "three.mcap"
+    try:
+        run("gripper", "monitor", "--record", log, "--duration", "3.0", *port, "--json")
+    finally:
+        for timer in timers:
+            timer.cancel()
+    sug = json.loads(run("gripper", "tune", log, "--json").stdout)
+    groups = sug["groups"]
+    assert len(groups) == 3 and sug["free_group"] == 2, groups
+    for group, centre in zip(groups, (460, 750, 1040)):  # 2 x 230, 230 + 520, 2 x 520, noise of a few counts
+        assert abs(group["median"] - centre) < 30 and group["samples"] >= 5, groups
+    assert sug["samples"]["with_object"] == groups[0]["samples"] + groups[1]["samples"]
+    t = sug["thresholds"]
+    assert groups[1]["high"] < t["on"] < t["off"] < groups[2]["low"], (t, groups)
+    text = run("gripper", "tune", log).output
+    assert "3 groups of Hall sums" in text and "the highest as without the object, the 2 lower ones as with it" in text
+    run("gripper", "set-thresholds", "--on", t["on"], "--off", t["off"], "--relative", t["relative"], *port)
+    for under, holding in (((False, True), True), ((False, False), False), ((True, False), True)):
+        emu.set_object(*under)
+        time.sleep(0.3)
+        assert js("gripper", "status", *port)["holding"] is holding, under
+
+
+def test_analyze_a_gripper_only_recording(emu, tmp_path):
+    """Issue #25: `analyze` on what `monitor --record` wrote (the emulator behind a real pty): the gripper's events
+    and Hall statistics, no UAV section; --csv and --plot write the gripper's series."""
+    from conftest import assert_one_line_error, run_cli
+
+    port = ["--port", emu.port, *FAST]
+    run("gripper", "on", *port)
+    timers = [threading.Timer(0.7, emu.set_object, (True, True)), threading.Timer(1.5, emu.set_object, (False, False))]
+    for timer in timers:
+        timer.start()
+    log = tmp_path / "hall.mcap"
+    try:
+        run("gripper", "monitor", "--record", log, "--duration", "2.4", *port, "--json")
+    finally:
+        for timer in timers:
+            timer.cancel()
+    samples = len(record.read_status(log))
+    csv, png = tmp_path / "hall.csv", tmp_path / "hall.png"
+    r = run_cli("analyze", log, "--json", "--csv", csv, "--plot", png)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["topics"] == {"uav1": None, "uav2": None, "gripper": ["/gripper/status"]}
+    assert not {"distance", "tracking", "sync_lag"} & set(report)
+    assert [e["event"] for e in report["gripper_events"]] == ["attach", "detach"]
+    attach, detach = (e["t"] for e in report["gripper_events"])
+    assert 0.4 < attach < 1.1 and 1.2 < detach < 1.9, report["gripper_events"]
+    hall = report["hall"]["/gripper/status"]
+    assert hall["samples"] == samples and hall["gripper_on_share"] == 1.0
+    assert abs(hall["on_holding"]["sum"]["median"] - 460) < 30 and abs(hall["on_free"]["sum"]["median"] - 1040) < 30
+    assert hall["on_holding"]["sum"]["samples"] + hall["on_free"]["sum"]["samples"] == samples
+    assert report["damage"]["warnings"] == []
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "t,topic,gripper_on,gripping_object,hall1,hall2,sum" and len(lines) == samples + 1
+    assert png.stat().st_size > 0 and "wrote" in r.stderr
+    text = run_cli("analyze", log)
+    assert text.returncode == 0 and "gripper status only (no UAV poses)" in text.stdout
+    assert "distance" not in text.stdout and "events    2: attach" in text.stdout
+    # a flight's options on it: no flight to analyse, the usual one-line error
+    assert_one_line_error(run_cli("analyze", log, "--limits", "2", "3"), 1, "no UAV pose topic", "/gripper/status")
+
+
 def test_tune_rejects_logs_without_both_states(tmp_path):
     log = tmp_path / "free.mcap"
     with record.recording(log) as rec:

@@ -156,7 +156,7 @@ def plan_command(
     write the plan JSON.
 
     The path is smoothed by shortcutting (unless --no-smooth) and sampled every flight.dt into the plan's
-    trajectory; --export writes it in the formats of docs/reference.md ("Exports") named after the plan file
+    trajectory; --export writes it in the formats of `dualcarry docs exports` named after the plan file
     (np1.plan.json -> np1.uav1.txt ...).
 
     No path within the limits: the statistics, and on stderr the limit that stopped the search and where the
@@ -201,10 +201,9 @@ def plan_command(
     assert output is not None
     check_file(plot_file, "plot")
     result = plan(m, params)
-
     if not result.success:
         if plot_file is not None:  # the tree shows where the search got stuck
-            from ..planning.plot import plot_plan
+            from ..planning.plot import plot_plan  # matplotlib only when a plot is asked for
 
             _written(lambda: plot_plan(result, plot_file), plot_file, "plot")
         if as_json:

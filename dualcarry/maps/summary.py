@@ -46,9 +46,22 @@ def occupancy_report(m: Map) -> dict[str, Any] | None:
     }
 
 
-def summarize(m: Map) -> str:
-    """The one-line form of `check_report`."""
-    r = check_report(m)
+def summarize(
+    m: Map, passage: dict[str, Any] | None = None, crossable: bool = True, report: dict[str, Any] | None = None
+) -> str:
+    """The one-line form of `check_report` (``report``, when it is at hand already), with ``passage``
+    (`passage_error`'s place) the narrowest way's width; ``crossable`` False (`passage_error` found one) says
+    "error" where a usable map says "ok"."""
+    r = check_report(m) if report is None else report
+    verdict_word = "ok" if crossable else "error"
+    way = ""
+    if passage is not None:
+        x, y = passage["point"]
+        verdict = "" if passage["passable"] else ", too narrow"
+        way = (
+            f", narrowest way {passage['width']:.2f} m at ({x:.2f}, {y:.2f}) "
+            f"(the pair needs {passage['needed_width']:.2f} m{verdict})"
+        )
 
     def state(ok: bool) -> str:
         return "feasible" if ok else "INFEASIBLE"
@@ -59,15 +72,16 @@ def summarize(m: Map) -> str:
         unknown = f", {cells['unknown']} unknown ({'free' if grid['unknown'] == 'free' else 'obstacles'})"
         graded = f", {cells['graded']} graded (obstacles)" if cells["graded"] else ""
         return (
-            f"{r['file'] or r['name']}: ok: '{r['name']}', occupancy {Path(grid['image']).name} "
+            f"{r['file'] or r['name']}: {verdict_word}: '{r['name']}', occupancy {Path(grid['image']).name} "
             f"{grid['cols']} × {grid['rows']} cells at {grid['resolution']:g} m ({cells['occupied']} occupied"
             f"{unknown}{graded}; {grid['rectangles']} rectangles), {r['obstacles']} extra obstacles, "
-            f"free area {r['free_area']:.1f} m², start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}"
+            f"free area {r['free_area']:.1f} m², start {state(r['start_feasible'])}, "
+            f"goal {state(r['goal_feasible'])}{way}"
         )
     return (
-        f"{r['file'] or r['name']}: ok: '{r['name']}', {r['obstacles']} obstacles, "
+        f"{r['file'] or r['name']}: {verdict_word}: '{r['name']}', {r['obstacles']} obstacles, "
         f"free area {r['free_area']:.1f} m² in {r['width']:g} × {r['height']:g} m, "
-        f"start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}"
+        f"start {state(r['start_feasible'])}, goal {state(r['goal_feasible'])}{way}"
     )
 
 

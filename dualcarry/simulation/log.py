@@ -8,7 +8,11 @@ Foxglove and any ROS 2 MCAP reader take as they are.
 - `/uavN/tracker/setpoint_index`, std_msgs/msg/Int32, on change: the setpoint in its horizon (-1 before any);
 - `/uavN/tracker/sync`, std_msgs/msg/String, on change: idle, tracking, waiting, peer_lost, stalled;
 - `/uavN/gripper/status`, mrs_modules_msgs/msg/GripperDiagnostics, 10 Hz: what the gripper client decoded;
-- `/mission/state`, std_msgs/msg/String, on change: the state, and why for a failure.
+- `/mission/state`, std_msgs/msg/String, on change: the state, and why for a failure;
+- for viewers (the Foxglove layout `dualcarry/data/foxglove/simulation.json`): `/distance`, std_msgs/msg/Float64,
+  every control step, the horizontal UAV distance; `/distance_limits/min`, `/max`, `/ideal`, the formation's
+  distances at the first and the last instant; `/map`, the map's markers, and `/tf_static`, each
+  `uavN/world_origin` on `map`, once at the start (with the map at hand).
 
 Times are simulated seconds from 0 (header stamps = log times). Metadata record "dualcarry": the map (name, file,
 sha256), the formation's limits, the flight limits, the tracker's rate and horizon and the options, written first;
@@ -50,7 +54,17 @@ TOPICS = {
     "sync": "/{uav}/tracker/sync",
     "gripper": "/{uav}/gripper/status",
     "mission": "/mission/state",
+    "distance": "/distance",
+    "limit_min": "/distance_limits/min",
+    "limit_max": "/distance_limits/max",
+    "limit_ideal": "/distance_limits/ideal",
+    "map": "/map",
+    "tf": "/tf_static",
 }
+FLOAT64 = "std_msgs/Float64"
+MARKER_ARRAY = "visualization_msgs/MarkerArray"
+TF = "tf2_msgs/TFMessage"
+LIMITS = (("limit_min", "min_distance"), ("limit_max", "max_distance"), ("limit_ideal", "ideal_distance"))
 # rosbag2's default QoS for a recorded topic (reliable, volatile, keep last 10), as its MCAP channels carry it.
 QOS = (
     "- history: keep_last\n  depth: 10\n  reliability: reliable\n  durability: volatile\n"
@@ -124,6 +138,41 @@ def _gripper(samples: np.ndarray) -> np.ndarray:
             "hall2_debug": samples[:, 4],
         },
     )
+
+
+def _encoded(kind: str, message: dict[str, Any]) -> bytes:
+    """One message of a variable layout (arrays of messages), by mcap_ros2's encoder."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    name = _ros2_name(kind)
+    return bytes(serialize_dynamic(name, rosmsgs.definition(kind))[name](message))
+
+
+def _map_markers(m: Any, z: float) -> bytes:
+    """The map as the plan's MCAP shows it (`trajectories.exports.map_markers`, frame ``map``), at height ``z``."""
+    from ..trajectories.exports import map_markers
+
+    return _encoded(MARKER_ARRAY, map_markers(m, z))
+
+
+def _frames(ns: int) -> bytes:
+    """/tf_static: each UAV's odometry frame (``uavN/world_origin``) is the map's frame, so a 3D view shows the
+    pair and the map together."""
+    from ..trajectories.exports import FRAME_ID
+
+    stamp = {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+    transforms = [
+        {
+            "header": {"stamp": stamp, "frame_id": FRAME_ID},
+            "child_frame_id": f"{uav}/world_origin",
+            "transform": {
+                "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
+                "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+            },
+        }
+        for uav in UAVS
+    ]
+    return _encoded(TF, {"transforms": transforms})
 
 
 def _strings(texts: list[str]) -> list[bytes]:
@@ -246,6 +295,10 @@ CHANNELS = {
         )
     },
     "mission": (TOPICS["mission"], STRING),
+    "distance": (TOPICS["distance"], FLOAT64),
+    **{key: (TOPICS[key], FLOAT64) for key, _ in LIMITS},
+    "map": (TOPICS["map"], MARKER_ARRAY),
+    "tf": (TOPICS["tf"], TF),
 }
 #: Simulated time each written batch spans (s): one chunk each, so a kill loses at most this much of the log.
 BATCH_PERIOD = 0.5
@@ -253,13 +306,15 @@ BATCH_PERIOD = 0.5
 
 class SimLog:
     """The flight log of one run, written as it runs: `write` each batch of steps, then `finish` with the result
-    (or `discard`). ``headings``: each UAV's (fixed) heading, the plan's first."""
+    (or `discard`). ``headings``: each UAV's (fixed) heading, the plan's first; ``m``: the map, for the viewers'
+    topics (its markers, the formation's limits)."""
 
-    def __init__(self, path: str | Path, start_metadata: dict[str, str], headings: tuple[float, float]):
+    def __init__(self, path: str | Path, start_metadata: dict[str, str], headings: tuple[float, float], m: Any = None):
         from mcap.writer import CompressionType, Writer
 
         self.path = Path(path)
         self.headings = headings
+        self.map = m
         self.file = RecordingFile(self.path, "flight log")
         try:
             raw = Writer(self.file.handle, chunk_size=1 << 20, compression=CompressionType.ZSTD)
@@ -281,7 +336,7 @@ class SimLog:
     def for_simulation(cls, path: str | Path, sim: Any) -> SimLog:
         traj = sim.doc.trajectory
         headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
-        return cls(path, run_metadata(sim.map, sim.doc, sim.tracker_params, sim.options), headings)
+        return cls(path, run_metadata(sim.map, sim.doc, sim.tracker_params, sim.options), headings, sim.map)
 
     def _channel(self, key: str) -> int:
         if key not in self.channels:
@@ -326,6 +381,14 @@ class SimLog:
                 grip = _gripper(samples)
                 gns, _, _ = _stamps(samples[:, 0])
                 messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
+        if len(s.t):
+            d = np.hypot(*(s.states[1][:, :2] - s.states[0][:, :2]).T)
+            distance = rosmsgs.CdrLayout(FLOAT64).encode(len(ns), {"data": d})
+            messages += [(int(ns[i]), "distance", distance[i].tobytes()) for i in range(len(ns))]
+            if self.first is None and self.map is not None:  # the first batch: what a viewer needs from the start
+                messages += self._limits(int(ns[0]))
+                messages.append((int(ns[0]), "map", _map_markers(self.map, float(self.map.flight.altitude))))
+                messages.append((int(ns[0]), "tf", _frames(int(ns[0]))))
         texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in s.events])
         messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(s.events, texts)]
         messages.sort(key=lambda m: m[0])  # stable: equal times keep the order above
@@ -337,8 +400,18 @@ class SimLog:
             self.last = max(self.last, messages[-1][0])
         self.writer.close_chunk()
 
+    def _limits(self, log_time: int) -> list[tuple[int, str, bytes]]:
+        """The formation's distances, one message each at ``log_time``."""
+        f = self.map.formation
+        values = {key: float(getattr(f, name)) for key, name in LIMITS}
+        return [(log_time, key, rosmsgs.cdr_message(FLOAT64, {"data": value})) for key, value in values.items()]
+
     def finish(self, r: SimResult) -> Path:
         """The closing records (the bag metadata, the run's metadata with its summary), then the file complete."""
+        if self.map is not None and self.first is not None:  # the limits' second end: a line across the flight
+            for log_time, key, data in self._limits(self.last):
+                self.writer.add_message(self._channel(key), log_time, data, log_time, sequence=self.counts[key])
+                self.counts[key] += 1
         start, end = self.first or 0, self.last
         total = sum(self.counts.values())
         info = {
@@ -393,7 +466,7 @@ def write_log(r: SimResult, path: str | Path) -> Path:
     """Writes a finished run to ``path`` (a `dualcarry.recording` file) and returns it."""
     traj = r.plan.trajectory
     headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
-    log = SimLog(path, run_metadata(r.map, r.plan, r.tracker, r.options), headings)
+    log = SimLog(path, run_metadata(r.map, r.plan, r.tracker, r.options), headings, r.map)
     try:
         log.write(Steps.of(r))
     except BaseException:

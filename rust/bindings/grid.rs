@@ -10,8 +10,8 @@ use super::params::PyPlanParams;
 use super::world::PyWorld;
 use crate::{
     distance_transform, guiding_path as core_guiding_path, narrowest_place as core_narrowest_place,
-    narrowest_way as core_narrowest_way, parse_movingai_map, parse_movingai_scen, CoreError, DtMethod, GridPath,
-    GuideGrid, GuideOptions, Narrowest,
+    narrowest_way as core_narrowest_way, pair_width, parse_movingai_map, parse_movingai_scen, CoreError, DtMethod,
+    GridPath, GuideGrid, GuideOptions, Narrowest, World,
 };
 
 fn cell(c: (i64, i64), name: &str) -> Result<[usize; 2], CoreError> {
@@ -103,12 +103,14 @@ fn grid_world_distance_map<'py>(
     Ok((occ, grid_to_py(py, rows, cols, gg.distance)?, (origin[0], origin[1])))
 }
 
-fn narrowest_dict<'py>(py: Python<'py>, n: &Narrowest) -> PyResult<Bound<'py, PyDict>> {
+fn narrowest_dict<'py>(py: Python<'py>, world: &World, n: &Narrowest) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("point", (n.point[0], n.point[1]))?;
     d.set_item("clearance", n.clearance)?;
     d.set_item("width", n.width)?;
     d.set_item("needed_width", n.needed_width)?;
+    let f = world.formation();
+    d.set_item("set_by", if pair_width(f.uav_radius, f.object_width).1 { "uav_radius" } else { "object_width" })?;
     d.set_item("passable", n.passable)?;
     Ok(d)
 }
@@ -136,7 +138,8 @@ fn guiding_path<'py>(
     let found = found?;
     let out = PyDict::new(py);
     out.set_item("prepare_time", seconds)?;
-    out.set_item("narrowest", found.narrowest.as_ref().map(|n| narrowest_dict(py, n)).transpose()?)?;
+    let narrowest = found.narrowest.as_ref().map(|n| narrowest_dict(py, &world.get().inner, n)).transpose()?;
+    out.set_item("narrowest", narrowest)?;
     match found.path {
         None => {
             for key in ["cells", "points", "length", "min_clearance", "narrowest_point"] {
@@ -160,21 +163,35 @@ fn guiding_path<'py>(
 fn narrowest_place<'py>(py: Python<'py>, world: &Bound<'py, PyWorld>, point: [f64; 2]) -> PyResult<Bound<'py, PyDict>> {
     let w = world.get().inner.clone();
     let n = py.detach(move || core_narrowest_place(&w, point, true));
-    narrowest_dict(py, &n)
+    narrowest_dict(py, &world.get().inner, &n)
 }
 
-/// The narrowest place of the widest way from `start` to `goal` (`grid::guide::narrowest_way`, at its check
-/// resolution), as `guiding_path`'s `narrowest`, or None when nothing connects them.
+/// Whether the pair can pass from `start` to `goal` (`grid::guide::narrowest_way`, the one rule of `map check`, the
+/// guide and every planner): the narrowest place of the widest way, measured exactly, `passable` the verdict, as
+/// `guiding_path`'s `narrowest`; None when nothing connects them. `resolution`: the guide's grid tried first (the
+/// planner's `guide_resolution`), None for the fine check grid alone.
 #[pyfunction]
+#[pyo3(signature = (world, start, goal, resolution=None))]
 fn narrowest_way<'py>(
     py: Python<'py>,
     world: &Bound<'py, PyWorld>,
     start: [f64; 2],
     goal: [f64; 2],
+    resolution: Option<f64>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let w = world.get().inner.clone();
-    let found = py.detach(move || core_narrowest_way(&w, start, goal, None))?;
-    found.as_ref().map(|n| narrowest_dict(py, n)).transpose()
+    let found = py.detach(move || {
+        let coarse = resolution.map(|res| GuideGrid::new(&w, res)).transpose()?;
+        core_narrowest_way(&w, start, goal, coarse.as_ref())
+    })?;
+    found.as_ref().map(|n| narrowest_dict(py, &world.get().inner, n)).transpose()
+}
+
+/// The narrowest gap a pair with these UAVs and object can pass (m), and whether the UAVs' diameter (not the
+/// object's width) sets it (`grid::guide::pair_width`, which `needed_width` is).
+#[pyfunction]
+fn needed_width(uav_radius: f64, object_width: f64) -> (f64, bool) {
+    pair_width(uav_radius, object_width)
 }
 
 /// The passable grid and the scenario rows.
@@ -199,6 +216,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(guiding_path, m)?)?;
     m.add_function(wrap_pyfunction!(narrowest_way, m)?)?;
     m.add_function(wrap_pyfunction!(narrowest_place, m)?)?;
+    m.add_function(wrap_pyfunction!(needed_width, m)?)?;
     m.add_function(wrap_pyfunction!(grid_distance_transform, m)?)?;
     m.add_function(wrap_pyfunction!(grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(grid_dijkstra, m)?)?;

@@ -8,8 +8,8 @@ pub mod raster;
 pub mod search;
 
 pub use guide::{
-    guiding_path, narrowest_place, narrowest_way, needed_width, GuideGrid, GuideMethod, GuideOptions, GuidePath,
-    GuideSearch, Narrowest,
+    guiding_path, narrowest_place, narrowest_way, needed_width, pair_width, GuideGrid, GuideMethod, GuideOptions,
+    GuidePath, GuideSearch, Narrowest,
 };
 pub use raster::OccupancyGrid;
 pub use search::{grid_astar, grid_dijkstra, GridPath};
