@@ -1,6 +1,7 @@
 """SPEC §5's flight-log names, defined once: the topics UAV poses and gripper states are found on, and the
 message types a gripper status comes as. The flight-log reader (analysis) and the gripper's own status logs
-(`monitor --record`, `tune`) both follow them."""
+(`monitor --record`, `tune`) both follow them; and the object's topics of a simulated flight log, which
+`dualcarry simulate -o` writes and `dualcarry analyze` reads back."""
 
 from __future__ import annotations
 
@@ -42,3 +43,17 @@ def gripper_topic_rank(topic: str) -> int:
 def describe_gripper_topics() -> str:
     """The gripper topic rules for a message: `/uavN/gripper/status, ...`."""
     return ", ".join(rule.replace(r"(\d+)", "N") for rule in GRIPPER_TOPIC_RULES)
+
+
+# The carried object in a simulated flight log (docs/reference.md, "Simulated flight log"): topic -> ROS 2 type.
+OBJECT_ODOMETRY_TOPIC = "/object/odometry"  # nav_msgs: the object's centre, the bar's direction, its velocity
+OBJECT_SWING_TOPIC = "/object/swing"  # degrees from hanging straight below the UAVs' midpoint
+STRING_FORCE_TOPIC = "/{uav}/string/force"  # the string's force on the UAV (N, map frame), the period's mean
+STRING_SLACK_TOPIC = "/{uav}/string/slack"  # on change: the holding gripper's string went slack in the period
+THRUST_RATIO_TOPIC = "/{uav}/thrust_ratio"  # the UAV's thrust over its largest, the period's peak
+OBJECT_SERIES_TYPES = {
+    OBJECT_SWING_TOPIC: "std_msgs/msg/Float64",
+    **{STRING_FORCE_TOPIC.format(uav=u): "geometry_msgs/msg/WrenchStamped" for u in ("uav1", "uav2")},
+    **{STRING_SLACK_TOPIC.format(uav=u): "std_msgs/msg/Bool" for u in ("uav1", "uav2")},
+    **{THRUST_RATIO_TOPIC.format(uav=u): "std_msgs/msg/Float64" for u in ("uav1", "uav2")},
+}

@@ -71,25 +71,28 @@ def test_full_mission_lifts_only_after_both_attach_and_drops_at_the_drop_height(
         "descend", "release", "confirm_drop", "depart", "done",
     ]  # fmt: skip
     z = np.column_stack([r.uav1[:, 2], r.uav2[:, 2]])
-    landing = mp.contact_height  # the magnets touch the object within 5 mm of it
+    landing = r.geometry["height"] + r.geometry["string_length"]  # the magnets touch the object within 5 mm of it
     touchdown = np.flatnonzero((z <= landing + 0.005).all(axis=1))[0]
     lifted = touchdown + np.flatnonzero((z[touchdown:] > landing + 0.01).any(axis=1))[0]
     first_holding = [g[np.flatnonzero(g[:, 2] == 1)[0], 0] for g in r.grippers]
     assert max(first_holding) <= r.t[lifted]  # both reported attached before either rose
     off = [g[np.flatnonzero((g[1:, 1] == 0) & (g[:-1, 1] == 1))[0] + 1, 0] for g in r.grippers]
     at_release = np.searchsorted(r.t, max(off))
-    assert np.all(np.abs(z[at_release] - mp.drop_height) < 0.02), z[at_release]
+    released = np.flatnonzero(r.in_state("descend"))[-1]  # the magnets are switched off after this step
+    bottom = r.object.height[released] - r.geometry["height"]  # the object hangs with its bottom ...
+    assert abs(bottom - mp.drop_clearance) < 0.02, bottom  # ... the drop clearance over the ground
     assert not r.carrying[at_release:].any()
+    assert r.object.grounded[-1].all() and not r.object.holding[-1].any()  # it fell and lies on the ground
     assert s["within_limits"] and s["carrying_time"] > 30
 
 
 def test_a_gripper_that_never_attaches_stops_the_mission_on_the_object(plan):
     r = fly(plan, mission="full", gripper_faults=(None, "never-attach"))
-    mp = MissionParams()
+    contact = r.geometry["height"] + r.geometry["string_length"]
     assert not r.ok and r.mission_state == "attach_failed"
     assert "uav2" in r.failure and "uav1" not in r.failure
-    assert r.summary["final_positions"]["uav1"][2] <= mp.contact_height + 0.01
-    assert r.summary["final_positions"]["uav2"][2] <= mp.contact_height + 0.01
+    assert r.summary["final_positions"]["uav1"][2] <= contact + 0.01
+    assert r.summary["final_positions"]["uav2"][2] <= contact + 0.01
     assert not r.in_state("takeoff").any()
     assert not r.carrying.any()
 
@@ -130,14 +133,18 @@ def test_the_parameter_groups_are_the_cores():
     from dataclasses import fields
 
     from dualcarry import _core
-    from dualcarry.simulation import PlantParams, TrackerParams
+    from dualcarry.simulation import ObjectParams, PlantParams, TrackerParams
 
     defaults = _core.simulation_defaults()
-    for group, cls in (("tracker", TrackerParams), ("plant", PlantParams), ("wind", Wind)):
+    for group, cls in (("tracker", TrackerParams), ("plant", PlantParams), ("wind", Wind), ("object", ObjectParams)):
         assert {f.name: getattr(cls(), f.name) for f in fields(cls)} == defaults[group]
     with pytest.raises(ValueError, match="tracker parameter horizon_steps = 1 is out of range"):
         _core.MpcTracker(TrackerParams(horizon_steps=1).to_core(), (0.0, 0.0, 0.0))
     with pytest.raises(TypeError, match="unknown tracker parameter"):  # as Python refuses an unknown keyword
         _core.MpcTracker({"horizon": 3}, (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="wind parameter gust"):
-        _core.UavPlant({}, Wind(gust=-1.0).to_core(), 0, (0.0, 0.0, 0.0))
+        _core.PairPlant({}, Wind(gust=-1.0).to_core(), (0, 1), ((0.0, 0.0, 0.0), (3.0, 0.0, 0.0)))
+    with pytest.raises(ValueError, match="object parameter mass"):
+        _core.PairPlant(
+            {}, {}, (0, 1), ((0.0, 0.0, 0.0), (3.0, 0.0, 0.0)), object={"mass": 0.0}, formation=(3.0, 2.2, 3.4)
+        )

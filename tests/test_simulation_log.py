@@ -18,7 +18,11 @@ from dualcarry.analysis import analyze
 from dualcarry.simulation import SimOptions
 from dualcarry.simulation.log import write_log
 
-UAV_TOPICS = ("odometry", "tracker/command", "tracker/setpoint_index", "tracker/sync", "gripper/status")
+UAV_TOPICS = (
+    "odometry", "tracker/command", "tracker/setpoint_index", "tracker/sync", "gripper/status",
+    "thrust_ratio", "string/force", "string/slack",
+)  # fmt: skip
+OBJECT_TOPICS = ("/object/odometry", "/object/swing")
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +55,7 @@ def test_the_standard_ros2_decoders_read_every_message(logs):
         assert all(s.encoding == "ros2msg" for s in summary.schemas.values())
         assert all("offered_qos_profiles" in c.metadata for c in summary.channels.values())
         meta = {m.name: m.metadata for m in reader.iter_metadata()}
-    expected = {f"/{uav}/{t}" for uav in ("uav1", "uav2") for t in UAV_TOPICS} | {"/mission/state"}
+    expected = {f"/{uav}/{t}" for uav in ("uav1", "uav2") for t in UAV_TOPICS} | {"/mission/state", *OBJECT_TOPICS}
     assert set(counts) == expected
     assert counts["/uav1/odometry"] == counts["/uav2/odometry"] == len(r.t)
     assert counts["/uav1/gripper/status"] == len(r.grippers[0])
@@ -71,7 +75,10 @@ def test_the_standard_ros2_decoders_read_every_message(logs):
 def test_analyze_reads_it_without_warnings_and_agrees_with_the_summary(logs):
     plan_file, runs = logs
     for name, (r, path) in runs.items():
-        a = analyze(path, plan=plan_file).to_dict()
+        # the plan's start as the simulator knows it (log time since the first pose): fitting it from positions
+        # alone shifts it by the tracking errors, larger with the object swinging on the strings
+        start = float(r.t[np.argmax(r.in_state("carry"))]) - r.tracker.control_period - float(r.t[0])
+        a = analyze(path, plan=plan_file, plan_offset=start).to_dict()
         s = r.summary
         assert a["damage"]["warnings"] == [] and a["notes"] == [], (name, a["damage"], a["notes"])
         assert a["topics"] == {
@@ -79,16 +86,23 @@ def test_analyze_reads_it_without_warnings_and_agrees_with_the_summary(logs):
             "uav2": "/uav2/odometry",
             "gripper": ["/uav1/gripper/status", "/uav2/gripper/status"],
         }
+        # analyze's "carrying" is what the grippers report, the pick-up on the ground included (the summary's
+        # distances are over the plan flight alone): the same samples from the simulator's own record
         carried = a["distance_carrying"]
-        assert carried["min"] == pytest.approx(s["min_distance"], abs=1e-9)
-        assert carried["max"] == pytest.approx(s["max_distance"], abs=1e-9)
-        assert carried["within_limits"] == pytest.approx(s["within_limits_share"], abs=0.01)
+        d = r.distance[r.carrying]
+        lo, hi = r.map.formation.min_distance, r.map.formation.max_distance
+        assert carried["min"] == pytest.approx(d.min(), abs=1e-9)
+        assert carried["max"] == pytest.approx(d.max(), abs=1e-9)
+        assert carried["within_limits"] == pytest.approx(((d >= lo) & (d <= hi)).mean(), abs=0.01)
+        if name != "full":  # carried from the start: the plan flight is all of it
+            assert carried["min"] == pytest.approx(s["min_distance"], abs=1e-9)
         observed = s["sync"]["observed_lag"]
         assert a["sync_lag"]["mean"] == pytest.approx(observed["mean"], abs=0.03), name
         # the largest lag, read off positions at 100 Hz where the late UAV starts from rest, within 50 ms
         assert a["sync_lag"]["max"] == pytest.approx(observed["max"], abs=0.05), name
-        # the trackers' own lag, seen through tracking errors of a few centimetres
-        assert a["sync_lag"]["mean"] == pytest.approx(s["sync"]["lag_mean"], abs=0.05), name
+        # the trackers' own lag, seen through tracking errors of a few centimetres (up to 12 cm with the object
+        # swinging on the strings: its pull is the trackers' disturbance)
+        assert a["sync_lag"]["mean"] == pytest.approx(s["sync"]["lag_mean"], abs=0.1), name
     full = analyze(runs["full"][1], plan=plan_file).to_dict()
     events = [(e["topic"][:5], e["event"]) for e in full["gripper_events"]]
     assert events.count(("/uav1", "attach")) == 1 and events.count(("/uav2", "detach")) == 1

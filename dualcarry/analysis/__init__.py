@@ -25,6 +25,7 @@ from .metrics import (
     compare_plan,
     distance_stats,
     gripper_events,
+    log_object,
 )
 from .reading import FlightLog, read_log, scan_log
 
@@ -202,4 +203,5 @@ def analyze(
         map=map_obj,
         plan_trajectory=planned,
         notes=notes,
+        object=log_object(log, phases),
     )

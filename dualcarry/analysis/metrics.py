@@ -322,6 +322,109 @@ def _planned_speed(traj: Trajectory, path: np.ndarray, tau: np.ndarray) -> np.nd
 
 
 # --------------------------------------------------------------------------------------------------------------
+# The carried object (a simulated flight's; `dualcarry simulate`'s summary and `dualcarry analyze` both)
+
+UAV_NAMES = ("uav1", "uav2")
+
+
+def _intervals(mask: np.ndarray, t: np.ndarray, period: float) -> list[tuple[float, float]]:
+    """The runs of True in ``mask`` as (start, end) times: sample i covers (t[i] - period, t[i]]."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], np.asarray(mask, dtype=np.int8), [0]])))
+    return [(float(t[a] - period), float(t[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def object_figures(
+    t: np.ndarray,
+    period: float,
+    over: np.ndarray,
+    tension: np.ndarray,
+    swing: np.ndarray,
+    height: np.ndarray,
+    slack: np.ndarray,
+) -> dict[str, Any]:
+    """The object's figures: per UAV its string's tension (max, mean), the swing (max, rms; degrees) and the height
+    of the object's top (min, max) over the samples ``over``; the slack intervals (``slack`` (N, 2): a holding
+    gripper's string went slack in the sample, each sample covering ``period`` s up to its time) and each
+    string's slack time over the whole flight."""
+    out: dict[str, Any] = {"tension": None, "swing": None, "height": None}
+    if over.any():
+        tn = tension[over]
+        out["tension"] = {
+            UAV_NAMES[u]: {"max": float(tn[:, u].max()), "mean": float(tn[:, u].mean())} for u in range(2)
+        }
+        sw = swing[over]
+        sw = sw[np.isfinite(sw)]
+        if len(sw):
+            out["swing"] = {"max_deg": float(sw.max()), "rms_deg": float(np.sqrt(np.mean(sw**2)))}
+        out["height"] = {"min": float(height[over].min()), "max": float(height[over].max())}
+    out["slack_intervals"] = [
+        {"uav": UAV_NAMES[u], "start": a, "end": b} for u in range(2) for a, b in _intervals(slack[:, u], t, period)
+    ]
+    out["slack_time"] = {UAV_NAMES[u]: float(slack[:, u].sum() * period) for u in range(2)}
+    return out
+
+
+def thrust_margins(thrust_ratio: np.ndarray, over: np.ndarray) -> dict[str, float | None]:
+    """Each UAV's least thrust margin, 1 - thrust / its largest thrust, over the samples ``over`` (all of them
+    when none is)."""
+    if len(thrust_ratio) == 0:
+        return {u: None for u in UAV_NAMES}
+    rows = over if over.any() else np.ones(len(thrust_ratio), dtype=bool)
+    return {UAV_NAMES[u]: float(1.0 - thrust_ratio[rows, u].max()) for u in range(2)}
+
+
+def log_object(log: FlightLog, phases: list[tuple[float, float]]) -> dict[str, Any] | None:
+    """The object's figures from a simulated log's object topics (`logtopics`), over the carrying phases the
+    grippers report (the whole log without gripper topics); None when the log has none of them."""
+    from ..logtopics import OBJECT_SWING_TOPIC, STRING_FORCE_TOPIC, STRING_SLACK_TOPIC, THRUST_RATIO_TOPIC
+
+    series = log.series
+    forces = [series.get(STRING_FORCE_TOPIC.format(uav=u)) for u in UAV_NAMES]
+    if forces[0] is None or forces[1] is None or not len(forces[0]):
+        return None
+    base = forces[0].t_ns
+    t0 = log.t0_ns
+    t = (base - t0) / 1e9
+    period = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+
+    def at_base(track_t: np.ndarray, values: np.ndarray, fill: Any) -> np.ndarray:
+        """Each base sample's value from a track stamped with the same times (missing: ``fill``)."""
+        out = np.full((len(base),) + values.shape[1:], fill, dtype=np.float64)
+        idx = np.searchsorted(track_t, base)
+        ok = idx < len(track_t)
+        ok[ok] = track_t[idx[ok]] == base[ok]
+        out[ok] = values[idx[ok]]
+        return out
+
+    def held(track: Any) -> np.ndarray:
+        """An on-change flag held until its next message (False before the first)."""
+        if track is None or not len(track):
+            return np.zeros(len(base), dtype=bool)
+        idx = np.searchsorted(track.t_ns, base, side="right") - 1
+        return np.asarray((idx >= 0) & (track.values[np.clip(idx, 0, None)] > 0.5))
+
+    tension = np.column_stack([np.linalg.norm(at_base(f.t_ns, f.values, 0.0), axis=1) for f in forces if f is not None])
+    swing_track = series.get(OBJECT_SWING_TOPIC)
+    swing = (
+        at_base(swing_track.t_ns, swing_track.values, np.nan) if swing_track is not None else np.full(len(base), np.nan)
+    )
+    pose = log.object_pose
+    height = at_base(pose.t_ns, pose.xyz[:, 2], np.nan) if pose is not None else np.full(len(base), np.nan)
+    slack = np.column_stack([held(series.get(STRING_SLACK_TOPIC.format(uav=u))) for u in UAV_NAMES])
+    over = np.zeros(len(base), dtype=bool)
+    for a, b in phases:
+        over |= (t >= a) & (t <= b)
+    if not phases and not log.grippers:
+        over[:] = True
+    out = object_figures(t, period, over & np.isfinite(height), tension, swing, height, slack)
+    ratios = [series.get(THRUST_RATIO_TOPIC.format(uav=u)) for u in UAV_NAMES]
+    if all(r is not None and len(r) for r in ratios):
+        ratio = np.column_stack([at_base(r.t_ns, r.values, np.nan) for r in ratios if r is not None])
+        good = np.isfinite(ratio).all(axis=1)
+        out["thrust_margin"] = thrust_margins(ratio[good], over[good])
+    out["over"] = "carrying" if phases else "whole log"
+    out["topics"] = sorted(series) + ([pose.topic] if pose is not None else [])
+    return out
 
 
 @dataclass
@@ -340,6 +443,8 @@ class Analysis:
     map: Map | None = None  # the loaded map, for the XY plot
     plan_trajectory: Trajectory | None = None
     notes: list[str] = field(default_factory=list)
+    #: A simulated log's object figures (`log_object`), None for a log without object topics.
+    object: dict[str, Any] | None = None
 
     @property
     def duration(self) -> float:
@@ -378,6 +483,8 @@ class Analysis:
             "damage": self.log.damage.to_dict(),
             "notes": list(self.log.notes) + list(self.notes),
         }
+        if self.object is not None:
+            out["object"] = self.object
         if self.plan is not None:
             out["tracking"] = self.plan.tracking
             out["sync_lag"] = self.plan.sync

@@ -29,7 +29,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError, JobFailed
-from ..logtopics import GRIPPER_STATUS_TYPES, POSE_TOPIC_RULES, gripper_topic_rank
+from ..logtopics import (
+    GRIPPER_STATUS_TYPES,
+    OBJECT_ODOMETRY_TOPIC,
+    OBJECT_SERIES_TYPES,
+    POSE_TOPIC_RULES,
+    gripper_topic_rank,
+)
 
 if TYPE_CHECKING:
     from mcap.records import Channel, Chunk, Schema
@@ -66,7 +72,7 @@ class ChannelInfo:
     topic: str
     type: str  # schema name, or the message encoding when there is no schema
     message_encoding: str
-    role: str = "other"  # "pose", "gripper", "other" or "skipped"
+    role: str = "other"  # "pose", "gripper", "series", "other" or "skipped"
     messages: int = 0
     note: str = ""
 
@@ -96,6 +102,19 @@ class GripperTrack:
     gripping: np.ndarray  # bool
     hall1: np.ndarray  # int64
     hall2: np.ndarray
+
+
+@dataclass
+class Series:
+    """One of a simulated log's object topics (`logtopics.OBJECT_SERIES_TYPES`): times (the SPEC §5 rule, sorted)
+    and values, (N,) for a number or a flag, (N, 3) for a force."""
+
+    topic: str
+    t_ns: np.ndarray
+    values: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.t_ns)
 
 
 @dataclass
@@ -131,6 +150,8 @@ class LogScan:
     damage: Damage
     #: The log's metadata records by name (e.g. ``dualcarry``: the plan's map, sha256 and distance limits).
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    #: A simulated log's object topics, by topic.
+    series: dict[str, Series] = field(default_factory=dict)
 
 
 @dataclass
@@ -144,6 +165,9 @@ class FlightLog:
     time_source: str  # "header" or "log"
     notes: list[str] = field(default_factory=list)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    #: A simulated log's object topics (`Series` by topic) and the object's pose track (`/object/odometry`).
+    series: dict[str, Series] = field(default_factory=dict)
+    object_pose: PoseTrack | None = None
 
     @property
     def t0_ns(self) -> int:
@@ -287,6 +311,9 @@ class _Pass:
         elif type_name in GRIPPER_STATUS_TYPES and enc in ("cdr", "ros1"):
             kind = RAW
             info.role = "gripper"
+        elif enc == "cdr" and OBJECT_SERIES_TYPES.get(channel.topic) == _ros2_type(type_name):
+            kind = RAW
+            info.role = "series"
         elif enc == "json" or (enc == "cdr" and type_name in STRING_TYPES):
             kind = RAW
             self.json_pending.add(channel.id)
@@ -518,6 +545,46 @@ def _json_role(data: bytes) -> str | None:
 # Decoding the channels the pass collected
 
 
+def _ros2_type(type_name: str) -> str:
+    """``pkg/Name`` as ``pkg/msg/Name`` (schema names come in both forms)."""
+    parts = type_name.split("/")
+    return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else type_name
+
+
+def _decode_series(
+    info: ChannelInfo, schema: Schema | None, raw: list[tuple[int, bytes]], time: str, warnings: list[str]
+) -> Series | None:
+    """A simulated log's object topic: a float (Float64), a flag (Bool) or a force (WrenchStamped), each message
+    through the reference decoder (a few thousand per log)."""
+    if not raw:
+        return None
+    try:
+        decode = _reference_decoder(schema, info.message_encoding)
+    except Exception as err:
+        info.role = "skipped"
+        warnings.append(f"{info.topic} ({info.type}): schema cannot be decoded ({type(err).__name__}); skipped")
+        return None
+    log_ns, stamps, values, bad = [], [], [], 0
+    for log_time, data in raw:
+        try:
+            msg = decode(data)
+            wrench = getattr(msg, "wrench", None)
+            value = (wrench.force.x, wrench.force.y, wrench.force.z) if wrench is not None else float(msg.data)
+        except Exception:
+            bad += 1
+            continue
+        log_ns.append(log_time)
+        stamps.append(_stamp_ns(msg))
+        values.append(value)
+    if bad:
+        warnings.append(f"{info.topic}: {bad} messages could not be decoded; they are skipped")
+    if not values:
+        return None
+    t_ns, _ = _choose_time(np.array(log_ns, dtype=np.int64), np.array(stamps, dtype=np.int64), time)
+    order = np.argsort(t_ns, kind="stable")
+    return Series(info.topic, t_ns[order].astype(np.int64), np.asarray(values, dtype=np.float64)[order])
+
+
 def _reference_decoder(schema: Schema | None, message_encoding: str) -> Callable[[bytes], Any]:
     """The mcap-ros2-support / mcap-ros1-support decoder of a channel (raises when the schema cannot be parsed)."""
     from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
@@ -560,6 +627,7 @@ def _choose_time(log_ns: np.ndarray, stamp_ns: np.ndarray, time: str) -> tuple[n
 def _collect(p: _Pass, time: str) -> LogScan:
     poses: dict[int, PoseTrack] = {}
     grippers: dict[int, GripperTrack] = {}
+    series: dict[str, Series] = {}
     warnings = p.damage.warnings
     for cid, info in sorted(p.info.items()):
         kind = p.kinds.get(cid, IGNORE)
@@ -620,7 +688,11 @@ def _collect(p: _Pass, time: str) -> LogScan:
             track = _decode_gripper(info, schema, p.raw.get(cid, []), time, warnings)
             if track is not None:
                 grippers[cid] = track
-    return LogScan(p.path, p.info, poses, grippers, p.damage, p.metadata)
+        elif info.role == "series":
+            found = _decode_series(info, schema, p.raw.get(cid, []), time, warnings)
+            if found is not None:
+                series[info.topic] = found
+    return LogScan(p.path, p.info, poses, grippers, p.damage, p.metadata, series)
 
 
 def _sorted_track(info: ChannelInfo, t_ns: np.ndarray, xyz: np.ndarray, from_header: int) -> PoseTrack:
@@ -771,7 +843,11 @@ def select_poses(
             raise InputError("--uav1-topic and --uav2-topic name the same topic")
         return fixed[1], fixed[2], notes
     taken = {t.topic for t in fixed.values() if t is not None}
-    candidates = sorted((t for t in scan.poses.values() if t.topic not in taken), key=lambda t: t.topic)
+    # A simulated log's object pose is not a UAV's.
+    candidates = sorted(
+        (t for t in scan.poses.values() if t.topic not in taken and t.topic != OBJECT_ODOMETRY_TOPIC),
+        key=lambda t: t.topic,
+    )
     if not candidates or len(candidates) + len(taken) < 2:
         have = [t.topic for t in scan.poses.values()]
         raise JobFailed(
@@ -859,6 +935,7 @@ def read_log(
             raise
         raise JobFailed(f"{err}; the log is damaged: {scan.damage.warnings[-1]}") from None
     grippers = select_grippers(scan, gripper_topics)
+    object_pose = next((t for t in scan.poses.values() if t.topic == OBJECT_ODOMETRY_TOPIC), None)
     return FlightLog(
         Path(path),
         uav1,
@@ -869,4 +946,6 @@ def read_log(
         time,
         notes,
         scan.metadata,
+        scan.series,
+        object_pose,
     )

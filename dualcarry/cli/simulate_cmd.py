@@ -53,6 +53,20 @@ def _progress(enabled: bool, expected: float) -> tuple[Callable[[float, float], 
     help="carry: fly the plan holding the object; full: land on it, attach, fly, drop (figure 5.1).",
 )
 @click.option("--gripper-fault", "faults", multiple=True, metavar="UAV=never-attach", help="A gripper that fails.")
+@click.option(
+    "--object",
+    "object_specs",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="The carried object, over the map's object block: mass, length, string_length, holding_force, ...",
+)
+@click.option("--joint", "joints", multiple=True, metavar="UAV=free|locked", help="A gripper's joint (default free).")
+@click.option(
+    "--object-dynamics/--no-object-dynamics",
+    default=True,
+    show_default=True,
+    help="The object as a body on the grippers' strings (off: massless, it follows the grippers).",
+)
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seeds gusts and sensors.")
 @click.option("--map", "map_file", type=MAP, help="The plan's map (file or shipped name), when it moved.")
 @click.option(
@@ -69,6 +83,9 @@ def simulate_cmd(
     wind: str | None,
     mission: str,
     faults: tuple[str, ...],
+    object_specs: tuple[str, ...],
+    joints: tuple[str, ...],
+    object_dynamics: bool,
     seed: int,
     map_file: Path | None,
     plot: Path | None,
@@ -87,23 +104,39 @@ def simulate_cmd(
     """
     from ..errors import JobFailed
     from ..planfile import load_plan
-    from ..simulation import SimOptions, simulate
-    from ..simulation.params import parse_gripper_faults, parse_stalls, parse_start_offsets, parse_wind
+    from ..simulation import ObjectParams, SimOptions, simulate
+    from ..simulation.params import (
+        parse_gripper_faults,
+        parse_joints,
+        parse_object,
+        parse_stalls,
+        parse_start_offsets,
+        parse_wind,
+    )
     from ..trajectories import resolve_map
 
-    options = SimOptions(
-        mission=mission.lower(),
-        sync=sync,
-        start_offset=parse_start_offsets(start_offsets),
-        stalls=parse_stalls(stalls),
-        wind=parse_wind(wind),
-        gripper_faults=parse_gripper_faults(faults),
-        seed=seed,
-    )
+    start_offset = parse_start_offsets(start_offsets)
+    stall_list = parse_stalls(stalls)
+    wind_model = parse_wind(wind)
+    fault_list = parse_gripper_faults(faults)
+    joint_list = parse_joints(joints)
+    object_changes = parse_object(object_specs)
     doc = load_plan(plan)
     if not doc.success:
         raise JobFailed(f"{plan}: the plan failed ({doc.reason}); there is nothing to fly")
     m = resolve_map(doc, plan, map_file)
+    options = SimOptions(
+        mission=mission.lower(),
+        sync=sync,
+        start_offset=start_offset,
+        stalls=stall_list,
+        wind=wind_model,
+        gripper_faults=fault_list,
+        seed=seed,
+        object=ObjectParams.of_map(m, **object_changes),
+        object_dynamics=object_dynamics,
+        joints=joint_list,
+    )
     for path, what in ((output, "flight log"), (plot, "plot")):
         check_file(path, what)
     expected = float(doc.trajectory.t[-1]) + (40.0 if options.mission == "full" else 5.0) if doc.trajectory else 60.0
@@ -141,6 +174,7 @@ def simulate_cmd(
             "max_deviation": other.summary["max_deviation"],
             "within_limits": other.summary["within_limits"],
             "mission_state": other.summary["mission_state"],
+            "object": {k: other.summary["object"].get(k) for k in ("tension", "swing", "slack_time", "dropped")},
         }
     if as_json:
         click.echo(dumps(summary, indent=1))
@@ -167,6 +201,18 @@ def _describe(s: dict[str, Any]) -> str:
         f"tracker   {s['tracker']['control_rate']:g} Hz, {qp['solves']} QPs, {qp['failures']} failed, "
         f"{_f(qp['iterations_mean'], 1)} iterations on average",
     ]
+    o = s["object"]
+    if o["dynamics"]:
+        tension = o["tension"] or {}
+        swing = o["swing"] or {}
+        margin = s["thrust_margin"]
+        lines.append(
+            f"object    {o['mass']:g} kg, {o['length']:.2f} m on {o['string_length']:.2f} m strings: tension max "
+            f"{_f(tension.get('uav1', {}).get('max'), 1)} / {_f(tension.get('uav2', {}).get('max'), 1)} N "
+            f"(holds {o['holding_force']:g} N), swing max {_f(swing.get('max_deg'), 1)} deg, slack "
+            f"{o['slack_time']['uav1']:.2f} / {o['slack_time']['uav2']:.2f} s"
+        )
+        lines.append(f"thrust    margin {_pct(margin['uav1'])} / {_pct(margin['uav2'])} of {s['max_thrust']:.1f} N")
     if "comparison" in s:
         c = s["comparison"]
         lines.append(
@@ -180,3 +226,7 @@ def _describe(s: dict[str, Any]) -> str:
 
 def _f(v: float | None, digits: int = 3) -> str:
     return "n/a" if v is None else f"{v:.{digits}f}"
+
+
+def _pct(v: float | None) -> str:
+    return "n/a" if v is None else f"{100 * v:.0f} %"

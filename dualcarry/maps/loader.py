@@ -183,7 +183,7 @@ def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:
         isinstance(k, ScalarNode) and k.value == "occupancy" for k, _ in root.value
     )
     required = {"name", "formation", "start", "goal"} | (set() if gridded else {"border"})
-    optional = {"description", "obstacles", "flight"} | ({"occupancy", "border"} if gridded else set())
+    optional = {"description", "obstacles", "flight", "object"} | ({"occupancy", "border"} if gridded else set())
     top = r.mapping(root, "", required, optional)
     name = r.text(top["name"][1], "name")
     description = r.text(top["description"][1], "description") if "description" in top else ""
@@ -234,6 +234,7 @@ def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:
     start = _pose(r, top["start"][1], "start")
     goal = _pose(r, top["goal"][1], "goal")
     flight = _flight(r, top["flight"][1]) if "flight" in top else _FLIGHT_DEFAULTS
+    carried = _object(r, top["object"][1], formation) if "object" in top else None
 
     try:
         m = Map(
@@ -248,6 +249,7 @@ def _build(r: _Reader, root: Node, sha256: str, file: Path | None) -> Map:
             goal=goal,
             flight=flight,
             occupancy=occupancy,
+            object=carried,
         )
     except ValueError as err:  # the core refused the geometry; say where
         r.fail(root, "", f"unusable geometry: {err}")
@@ -292,3 +294,22 @@ def _flight(r: _Reader, node: Node) -> Flight:
     e = r.mapping(node, "flight", set(), set(keys))
     values = {k: r.number(e[k][1], f"flight.{k}", positive=True) for k in keys if k in e}
     return Flight(**values)
+
+
+#: The keys of the `object:` block: the carried object as `dualcarry simulate` flies it (docs/reference.md).
+OBJECT_KEYS = ("mass", "length", "string_length")
+
+
+def _object(r: _Reader, node: Node, formation: Formation) -> dict[str, float]:
+    """The `object:` block: each key a positive number; the whole checked by the core (the strings must span the
+    ideal distance; a derived string length needs a bar shorter than max_distance)."""
+    from .. import _core
+
+    e = r.mapping(node, "object", set(), set(OBJECT_KEYS))
+    values = {k: r.number(e[k][1], f"object.{k}", positive=True) for k in OBJECT_KEYS if k in e}
+    f = formation
+    try:
+        _core.object_geometry(values, (f.ideal_distance, f.min_distance, f.max_distance))
+    except ValueError as err:
+        r.fail(node, "object", str(err).removeprefix("invalid input: "))
+    return values

@@ -86,6 +86,7 @@ class Map:
         goal: Pose,
         flight: Flight,
         occupancy: OccupancyGrid | None = None,
+        object: dict[str, float] | None = None,
     ) -> None:
         self.name = name
         self.description = description
@@ -99,6 +100,9 @@ class Map:
         self.flight = flight
         #: The occupancy grid of a grid map (its obstacles and border), None for polygon maps.
         self.occupancy = occupancy
+        #: The map's `object:` block as given (mass, length, string_length; absent keys absent), None without one:
+        #: what `dualcarry simulate` flies (`simulation.ObjectParams.of_map`; the rest derived from the formation).
+        self.object = object
         f = formation
         polygons = [(i, o.points.tolist()) for i, o in enumerate(obstacles) if isinstance(o, Polygon)]
         circles = [(i, tuple(o.center.tolist()), o.radius) for i, o in enumerate(obstacles) if isinstance(o, Circle)]

@@ -16,16 +16,30 @@ from typing import Any
 from ..planfile import PlanDocument, load_plan
 from .handshake import Announcement, InProcessLink, SetpointSync, SetpointTransport, SyncSettings, SyncStep
 from .mission import MissionFailed, line_trajectories
-from .params import GRIPPER_FAULTS, MISSIONS, MissionParams, PlantParams, SimOptions, Stall, TrackerParams, Wind
-from .result import SimResult
+from .params import (
+    GRIPPER_FAULTS,
+    JOINTS,
+    MISSIONS,
+    MissionParams,
+    ObjectParams,
+    PlantParams,
+    SimOptions,
+    Stall,
+    TrackerParams,
+    Wind,
+)
+from .result import ObjectTrack, SimResult
 
 __all__ = [
     "GRIPPER_FAULTS",
+    "JOINTS",
     "MISSIONS",
     "Announcement",
     "InProcessLink",
     "MissionFailed",
     "MissionParams",
+    "ObjectParams",
+    "ObjectTrack",
     "PlantParams",
     "SetpointSync",
     "SetpointTransport",

@@ -65,6 +65,18 @@ class SimulatedGripper:
         if not on:
             self._contact = False  # the magnets let go; the board drops the object itself
 
+    def set_joint(self, locked: bool) -> None:
+        """Locks or frees the joint through the protocol (0x04, confirmed by the board's attached state)."""
+        try:
+            self.client.set_joint(locked)
+        except DeviceError as err:
+            raise JobFailed(f"{self.name} gripper: {err}") from None
+
+    @property
+    def joint_locked(self) -> bool:
+        """The joint as the board's servo holds it (the physics follows it)."""
+        return bool(self.board.joint_locked)
+
     def send(self) -> bool:
         """Lets the board send its status if a period of the simulation's clock has passed (then `receive` it)."""
         return self.board.tick()

@@ -8,11 +8,21 @@ Foxglove and any ROS 2 MCAP reader take as they are.
 - `/uavN/tracker/setpoint_index`, std_msgs/msg/Int32, on change: the setpoint in its horizon (-1 before any);
 - `/uavN/tracker/sync`, std_msgs/msg/String, on change: idle, tracking, waiting, peer_lost, stalled;
 - `/uavN/gripper/status`, mrs_modules_msgs/msg/GripperDiagnostics, 10 Hz: what the gripper client decoded;
-- `/mission/state`, std_msgs/msg/String, on change: the state, and why for a failure.
+- `/mission/state`, std_msgs/msg/String, on change: the state, and why for a failure;
+- `/uavN/thrust_ratio`, std_msgs/msg/Float64, every control step: its thrust over its largest (the step's peak);
+
+with the object's dynamics (`dualcarry.logtopics`):
+
+- `/object/odometry`, nav_msgs/msg/Odometry, every control step: the object's centre (the midpoint of its grip
+  points), the bar's direction (grip point 1 to 2) as the orientation, its velocity (in that frame);
+- `/object/swing`, std_msgs/msg/Float64, every control step while both grippers hold it: degrees;
+- `/uavN/string/force`, geometry_msgs/msg/WrenchStamped, every control step: the string's force on the UAV (N,
+  map frame; the step's mean, 0 while the gripper holds nothing); its size is the string's tension;
+- `/uavN/string/slack`, std_msgs/msg/Bool, on change: the holding gripper's string went slack in the step.
 
 Times are simulated seconds from 0 (header stamps = log times). Metadata record "dualcarry": the map (name, file,
-sha256), the formation's limits, the flight limits, the tracker's rate and horizon, the options and the summary
-(JSON).
+sha256), the formation's limits, the flight limits, the tracker's rate and horizon, the UAV's largest thrust, the
+object's parameters, the options and the summary (JSON).
 """
 
 from __future__ import annotations
@@ -26,6 +36,13 @@ import numpy as np
 
 from .. import rosmsgs
 from ..fileio import atomic_write
+from ..logtopics import (
+    OBJECT_ODOMETRY_TOPIC,
+    OBJECT_SWING_TOPIC,
+    STRING_FORCE_TOPIC,
+    STRING_SLACK_TOPIC,
+    THRUST_RATIO_TOPIC,
+)
 from .params import UAVS
 from .result import SimResult
 
@@ -34,14 +51,24 @@ COMMAND = "trajectory_msgs/MultiDOFJointTrajectoryPoint"
 INT32 = "std_msgs/Int32"
 STRING = "std_msgs/String"
 GRIPPER = "mrs_modules_msgs/GripperDiagnostics"
+FLOAT64 = "std_msgs/Float64"
+BOOL = "std_msgs/Bool"
+WRENCH = "geometry_msgs/WrenchStamped"
 TOPICS = {
     "odometry": "/{uav}/odometry",
     "command": "/{uav}/tracker/command",
     "setpoint": "/{uav}/tracker/setpoint_index",
     "sync": "/{uav}/tracker/sync",
     "gripper": "/{uav}/gripper/status",
+    "thrust": THRUST_RATIO_TOPIC,
+    "force": STRING_FORCE_TOPIC,
+    "slack": STRING_SLACK_TOPIC,
     "mission": "/mission/state",
+    "object": OBJECT_ODOMETRY_TOPIC,
+    "swing": OBJECT_SWING_TOPIC,
 }
+#: The frame of the object's odometry and of the string forces: the map's (every UAV's world origin is it).
+WORLD_FRAME = "world"
 # rosbag2's default QoS for a recorded topic (reliable, volatile, keep last 10), as its MCAP channels carry it.
 QOS = (
     "- history: keep_last\n  depth: 10\n  reliability: reliable\n  durability: volatile\n"
@@ -98,6 +125,49 @@ def _command(t: np.ndarray, command: np.ndarray, tau: np.ndarray, heading: float
         values[f"transforms.0.translation.{axis}"] = command[:, k]
         values[f"velocities.0.linear.{axis}"] = command[:, 3 + k]
         values[f"accelerations.0.linear.{axis}"] = command[:, 6 + k]
+    return layout.encode(len(t), values)
+
+
+def _object_odometry(t: np.ndarray, ends: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The object's pose: its centre, and the rotation taking x onto the bar's direction (yaw, then pitch)."""
+    layout = rosmsgs.CdrLayout(ODOMETRY, strings={"header.frame_id": WORLD_FRAME, "child_frame_id": "object"})
+    _, sec, nsec = _stamps(t)
+    centre = ends.mean(axis=1)
+    axis = ends[:, 1] - ends[:, 0]
+    axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    yaw = np.arctan2(axis[:, 1], axis[:, 0])
+    pitch = -np.arcsin(np.clip(axis[:, 2], -1.0, 1.0))
+    cy, sy, cp, sp = np.cos(yaw / 2), np.sin(yaw / 2), np.cos(pitch / 2), np.sin(pitch / 2)
+    # The velocity in the object's frame (ROS: the twist is in the child frame): Rᵀ v, R = Rz(yaw) Ry(pitch).
+    c, s = np.cos(yaw), np.sin(yaw)
+    forward = c * velocity[:, 0] + s * velocity[:, 1]
+    side = -s * velocity[:, 0] + c * velocity[:, 1]
+    ca, sa = np.cos(pitch), np.sin(pitch)
+    return layout.encode(
+        len(t),
+        {
+            "header.stamp.sec": sec,
+            "header.stamp.nanosec": nsec,
+            "pose.pose.position.x": centre[:, 0],
+            "pose.pose.position.y": centre[:, 1],
+            "pose.pose.position.z": centre[:, 2],
+            "pose.pose.orientation.w": cy * cp,
+            "pose.pose.orientation.x": -sy * sp,
+            "pose.pose.orientation.y": cy * sp,
+            "pose.pose.orientation.z": sy * cp,
+            "twist.twist.linear.x": ca * forward - sa * velocity[:, 2],
+            "twist.twist.linear.y": side,
+            "twist.twist.linear.z": sa * forward + ca * velocity[:, 2],
+        },
+    )
+
+
+def _wrench(t: np.ndarray, force: np.ndarray) -> np.ndarray:
+    _, sec, nsec = _stamps(t)
+    layout = rosmsgs.CdrLayout(WRENCH, strings={"header.frame_id": WORLD_FRAME})
+    values: dict[str, Any] = {"header.stamp.sec": sec, "header.stamp.nanosec": nsec}
+    for k, axis in enumerate("xyz"):
+        values[f"wrench.force.{axis}"] = force[:, k]
     return layout.encode(len(t), values)
 
 
@@ -162,6 +232,10 @@ def metadata(r: SimResult) -> dict[str, str]:
         "max_distance": repr(float(f.max_distance)),
         "max_speed": repr(float(m.flight.max_speed)),
         "max_acceleration": repr(float(m.flight.max_acceleration)),
+        "max_thrust": repr(float(r.max_thrust)),
+        "object": json.dumps(_clean(r.geometry), allow_nan=False),
+        "object_dynamics": "true" if r.object is not None else "false",
+        "joints": json.dumps(list(o.joints)),
         "plan_algorithm": str(doc.algorithm),
         "plan_seed": str(doc.seed),
         "dt": repr(float(doc.trajectory.dt)) if doc.trajectory is not None else "",
@@ -218,6 +292,22 @@ def write_log(r: SimResult, path: str | Path) -> Path:
             grip = _gripper(samples)
             gns, _, _ = _stamps(samples[:, 0])
             messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
+        if len(r.thrust) == len(ns):
+            ratio = rosmsgs.CdrLayout(FLOAT64).encode(len(ns), {"data": r.thrust[:, u]})
+            messages += [(int(ns[i]), f"thrust{u}", ratio[i].tobytes()) for i in range(len(ns))]
+        if r.object is not None:
+            force = _wrench(r.t, r.object.string_force[:, u])
+            messages += [(int(ns[i]), f"force{u}", force[i].tobytes()) for i in range(len(ns))]
+            flags = r.object.slack_flags[:, u].tolist()
+            changed = _changes(flags)
+            encoded = rosmsgs.CdrLayout(BOOL).encode(len(changed), {"data": [int(flags[i]) for i in changed]})
+            messages += [(int(ns[i]), f"slack{u}", row.tobytes()) for i, row in zip(changed, encoded)]
+    if r.object is not None:
+        odo = _object_odometry(r.t, r.object.ends, r.object.velocity)
+        messages += [(int(ns[i]), "object", odo[i].tobytes()) for i in range(len(ns))]
+        held = np.flatnonzero(np.isfinite(r.object.swing))
+        swing = rosmsgs.CdrLayout(FLOAT64).encode(len(held), {"data": r.object.swing[held]})
+        messages += [(int(ns[i]), "swing", row.tobytes()) for i, row in zip(held, swing)]
     states = [e for e in r.events if e["kind"] == "state"]
     texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in states])
     messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(states, texts)]
@@ -233,9 +323,14 @@ def write_log(r: SimResult, path: str | Path) -> Path:
                 ("setpoint", INT32),
                 ("sync", STRING),
                 ("gripper", GRIPPER),
+                ("thrust", FLOAT64),
+                ("force", WRENCH),
+                ("slack", BOOL),
             )
         },
         "mission": (TOPICS["mission"], STRING),
+        "object": (TOPICS["object"], ODOMETRY),
+        "swing": (TOPICS["swing"], FLOAT64),
     }
     used = {m[1] for m in messages}
     counts = {key: 0 for key in topics}

@@ -3,10 +3,11 @@ one control step pass. The runner (`runner.Simulation`) flies the trajectories, 
 grippers; the mission only decides, from what a real pair would know (positions, setpoint indices, the
 grippers' reported states), which state comes next.
 
-``full``: approach the object's endpoints at flight altitude, align over them, grippers on, land on both UAVs at
-once along landing trajectories until both grippers report attached, take off together, fly the plan, descend to
-the drop height (the object a few centimetres over the ground), grippers off, confirm through the grippers'
-feedback that the object is gone, take off. ``carry``: the object is held from the start; check the grippers
+``full``: approach the object's endpoints (its grip points, where it lies under the plan's start) at flight
+altitude, align over them, grippers on, land on both UAVs at once along landing trajectories until both grippers
+report attached, take off together to the plan's start (the strings pull taut and lift the object), fly the plan,
+descend to the drop height (the object a few centimetres over the ground), grippers off, confirm through the
+grippers' feedback that the object is gone, take off. ``carry``: the object is held from the start; check the grippers
 report it, fly the plan.
 
 A state that cannot be completed raises `MissionFailed` with the state's failure name: the pair stays where it
@@ -86,8 +87,11 @@ def fly(sim: Simulation, state: str, points: tuple[np.ndarray, np.ndarray]) -> S
         yield
 
 
-def vertical(sim: Simulation, altitude: float, xy: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Trajectories from where the UAVs are now straight to ``altitude`` (over ``xy`` (2, 2) when given)."""
+def vertical(
+    sim: Simulation, altitude: float | tuple[float, float], xy: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Trajectories from where the UAVs are now straight to ``altitude`` (one for both, or one each; over ``xy``
+    (2, 2) when given)."""
     here = sim.positions()
     ends = here.copy()
     if xy is not None:
@@ -132,14 +136,14 @@ def full_mission(sim: Simulation) -> Steps:
     grip_on(sim)
 
     # Land on both at once; stop as soon as both grippers report the object.
-    land_to = mp.contact_height - mp.landing_press
+    land_to = (sim.contact_height(0) - mp.landing_press, sim.contact_height(1) - mp.landing_press)
     yield from _land(sim, land_to)
 
     # Both attached: take off together, over the plan's start.
     plan = sim.plan_points()
     yield from fly(sim, "takeoff", vertical(sim, altitude, np.array([plan[0][0, :2], plan[1][0, :2]])))
     yield from fly(sim, "carry", plan)
-    yield from fly(sim, "descend", vertical(sim, mp.drop_height))
+    yield from fly(sim, "descend", vertical(sim, sim.drop_height()))
 
     sim.enter("release")
     sim.switch_grippers(False)
@@ -154,7 +158,7 @@ def full_mission(sim: Simulation) -> Steps:
     sim.enter("done")
 
 
-def _land(sim: Simulation, land_to: float) -> Steps:
+def _land(sim: Simulation, land_to: tuple[float, float]) -> Steps:
     mp = sim.mp
     sim.enter("landing")
     points = vertical(sim, land_to)

@@ -1,10 +1,11 @@
-"""The simulator's options, each group one frozen dataclass. The tracker's and the plant's defaults come from the
-Rust core (`_core.simulation_defaults()`), the one place they are defined; docs/simulation.md explains them."""
+"""The simulator's options, each group one frozen dataclass. The tracker's, the plant's and the object's defaults
+come from the Rust core (`_core.simulation_defaults()`), the one place they are defined; docs/simulation.md
+explains them."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from .. import _core
@@ -14,10 +15,16 @@ _DEFAULTS: dict[str, dict[str, Any]] = _core.simulation_defaults()
 _T = _DEFAULTS["tracker"]
 _P = _DEFAULTS["plant"]
 _W = _DEFAULTS["wind"]
+_O = _DEFAULTS["object"]
+#: A gripper's magnets touch the object within this horizontal distance of its grip point, and this close to its
+#: height (m; the core's rule, rust/simulation/pair.rs).
+CAPTURE_RADIUS: float = _DEFAULTS["contact"]["capture_radius"]
+CONTACT_TOLERANCE: float = _DEFAULTS["contact"]["tolerance"]
 
 UAVS = ("uav1", "uav2")
 MISSIONS = ("carry", "full")
 GRIPPER_FAULTS = ("never-attach",)
+JOINTS = ("free", "locked")
 
 
 @dataclass(frozen=True)
@@ -66,6 +73,9 @@ class PlantParams:
     integral_gain: float = _P["integral_gain"]
     integral_limit: float = _P["integral_limit"]
     max_tilt_deg: float = _P["max_tilt_deg"]
+    mass: float = _P["mass"]
+    thrust_to_weight: float = _P["thrust_to_weight"]
+    landing_height: float = _P["landing_height"]
 
     def to_core(self) -> dict[str, Any]:
         return asdict(self)
@@ -86,13 +96,40 @@ class Wind:
 
 
 @dataclass(frozen=True)
-class MissionParams:
-    """Geometry and tolerances of the figure 5.1 mission (metres, seconds)."""
+class ObjectParams:
+    """The carried object and the grippers holding it (rust/simulation/load.rs): a rigid bar of ``mass`` (kg) whose
+    grip points ``length`` apart hang from the grippers on strings of ``string_length`` (m); None derives them
+    from the map's formation (docs/simulation.md, "The object"); ``inertia`` about its centre across its length
+    (kg·m²; None: a uniform thin bar). `of_map` starts from the map's `object:` block."""
 
-    object_height: float = 0.10  # the object's top above the ground
-    gripper_offset: float = 0.30  # the UAV's centre above its magnets' faces
+    mass: float = _O["mass"]
+    length: float | None = _O["length"]
+    string_length: float | None = _O["string_length"]
+    inertia: float | None = _O["inertia"]
+    height: float = _O["height"]
+    gripper_mass: float = _O["gripper_mass"]
+    holding_force: float = _O["holding_force"]
+    locked_length: float = _O["locked_length"]
+    max_string_angle_deg: float = _O["max_string_angle_deg"]
+    drag: float = _O["drag"]
+
+    def to_core(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def of_map(cls, m: Any, **changes: Any) -> ObjectParams:
+        """The map's `object:` block over the defaults, then ``changes``."""
+        given = getattr(m, "object", None)
+        values = {k: v for k, v in (given or {}).items() if v is not None}
+        return replace(cls(**values), **changes)
+
+
+@dataclass(frozen=True)
+class MissionParams:
+    """Geometry and tolerances of the figure 5.1 mission (metres, seconds). Where the magnets hang below a UAV
+    and where they touch the object is the object's (`ObjectParams`, the core's pair)."""
+
     start_spread: float = 0.40  # full mission: each UAV starts up to this far from its endpoint, at altitude
-    contact_radius: float = 0.15  # a magnet touches the object within this horizontal distance of its endpoint
     align_tolerance: float = 0.05  # aligned over the endpoint: this close ...
     align_speed: float = 0.05  # ... and this slow (m/s)
     align_timeout: float = 15.0
@@ -105,16 +142,6 @@ class MissionParams:
     settle_distance: float = 0.10  # a flight phase ends when both UAVs are this close to their last setpoint ...
     settle_speed: float = 0.10  # ... and this slow
     phase_margin: float = 30.0  # a phase may take its trajectory's duration plus this before it fails
-
-    @property
-    def contact_height(self) -> float:
-        """The UAV's altitude when its magnets rest on the object."""
-        return self.object_height + self.gripper_offset
-
-    @property
-    def drop_height(self) -> float:
-        """The UAV's altitude when the object hangs ``drop_clearance`` over the ground."""
-        return self.contact_height + self.drop_clearance
 
 
 @dataclass(frozen=True)
@@ -134,7 +161,11 @@ class SimOptions:
     attach, take off, fly the plan, descend, release, confirm, take off). ``sync``: the setpoint handshake
     (False: figure 5.2's independent trajectories). ``start_offset[u]``: UAV u starts every trajectory that many
     seconds late. ``gripper_faults[u]``: None or "never-attach". ``tracker``: None takes the defaults with the
-    map's flight limits. ``grippers``: run the emulated boards (off only for tests of the flight alone)."""
+    map's flight limits. ``grippers``: run the emulated boards (off only for tests of the flight alone).
+    ``object``: None takes the map's `object:` block (`ObjectParams.of_map`). ``object_dynamics``: the object is
+    a body on the grippers' strings (False: it has no mass and follows the grippers, the model before issue
+    #24, for studies of the trackers alone). ``joints[u]``: gripper u's joint, "free" (on its string) or
+    "locked" (a rigid link), set through the gripper protocol at the start."""
 
     mission: str = "carry"
     sync: bool = True
@@ -148,6 +179,9 @@ class SimOptions:
     tracker: TrackerParams | None = None
     plant: PlantParams = field(default_factory=PlantParams)
     mission_params: MissionParams = field(default_factory=MissionParams)
+    object: ObjectParams | None = None
+    object_dynamics: bool = True
+    joints: tuple[str, str] = ("free", "free")
     grippers: bool = True
     max_time: float | None = None  # simulated seconds before giving up (default: from the plan's duration)
 
@@ -172,6 +206,10 @@ class SimOptions:
             raise InputError("a gripper fault needs the emulated grippers")
         if self.max_time is not None and not self.max_time > 0:
             raise InputError(f"max_time must be positive, got {self.max_time}")
+        if len(self.joints) != 2 or any(j not in JOINTS for j in self.joints):
+            raise InputError(f"joints must be two of {', '.join(JOINTS)}, got {self.joints}")
+        if self.mission == "carry" and self.object_dynamics and "locked" in self.joints:
+            raise InputError("the carry mission starts with the object hanging on both strings: joints must be free")
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -254,3 +292,32 @@ def parse_gripper_faults(specs: tuple[str, ...] | list[str]) -> tuple[str | None
             raise InputError(f"--gripper-fault {spec!r}: unknown fault {rest!r} (choose {', '.join(GRIPPER_FAULTS)})")
         out[u] = fault
     return out[0], out[1]
+
+
+def parse_joints(specs: tuple[str, ...] | list[str]) -> tuple[str, str]:
+    """``["uav1=locked"]`` -> ("locked", "free")."""
+    out = ["free", "free"]
+    for spec in specs:
+        u, rest = _split(spec, "--joint", f"UAV=JOINT, JOINT one of {', '.join(JOINTS)}")
+        joint = rest.lower()
+        if joint not in JOINTS:
+            raise InputError(f"--joint {spec!r}: unknown joint {rest!r} (choose {', '.join(JOINTS)})")
+        out[u] = joint
+    return out[0], out[1]
+
+
+def parse_object(specs: tuple[str, ...] | list[str]) -> dict[str, float]:
+    """``["mass=2.5", "string_length=0.5"]`` -> {"mass": 2.5, "string_length": 0.5}: any `ObjectParams` field."""
+    from dataclasses import fields
+
+    known = [f.name for f in fields(ObjectParams)]
+    out: dict[str, float] = {}
+    for spec in specs:
+        key, sep, value = spec.partition("=")
+        key = key.strip().lower()
+        if not sep or not value.strip():
+            raise InputError(f"--object {spec!r}: expected KEY=VALUE, e.g. mass=2.5")
+        if key not in known:
+            raise InputError(f"--object {spec!r}: unknown key {key!r} (known: {', '.join(known)})")
+        out[key] = _number(value, f"--object {key}")
+    return out

@@ -3,16 +3,81 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..analysis.metrics import SYNC_MIN_SPEED, Aligned, compare_plan
+from ..analysis.metrics import SYNC_MIN_SPEED, Aligned, compare_plan, object_figures, thrust_margins
 from ..planfile import PlanDocument
 from .params import UAVS, SimOptions, TrackerParams
 
+if TYPE_CHECKING:
+    from .runner import Simulation
+
 #: Tolerance of the limit checks on the tracker's model state (rounding only: the tracker clips to the limits).
 LIMIT_TOLERANCE = 1e-9
+#: Gravity (m/s²), as the core's.
+G = 9.81
+#: "At rest" for the static check: the last this many seconds of the plan flight, the pair settled on its goal.
+REST_WINDOW = 1.0
+
+
+@dataclass
+class ObjectTrack:
+    """The object through a run, one row per control period as `SimResult`'s.
+
+    ``ends`` (N, 2, 3): its grip points 1 and 2; ``centre`` (N, 3) their midpoint, ``velocity`` (N, 3) its
+    velocity; ``string_force`` (N, 2, 3): the force each gripper's string (or locked link) exerted on its UAV (N,
+    the period's mean; 0 while that gripper holds nothing), ``tension`` (N, 2) its size; ``slack`` (N, 2): the
+    share of the period a holding gripper's string was slack; ``holding`` (N, 2): each gripper's magnets hold it
+    (the physics, not the feedback); ``magnet`` (N, 2): the pull through them (N); ``swing`` (N,): degrees, NaN
+    unless both hold it (`_core.swing_angles`); ``grounded`` (N, 2): a grip point lies on the ground."""
+
+    ends: np.ndarray
+    centre: np.ndarray
+    velocity: np.ndarray
+    string_force: np.ndarray
+    tension: np.ndarray
+    slack: np.ndarray
+    holding: np.ndarray
+    magnet: np.ndarray
+    swing: np.ndarray
+    grounded: np.ndarray
+
+    @classmethod
+    def of(cls, history: dict[str, np.ndarray], sim: Simulation) -> ObjectTrack:
+        o = history["object"]
+        ends = o[:, :6].reshape(-1, 2, 3)
+        force = history["link_force"]
+        return cls(
+            ends=ends,
+            centre=ends.mean(axis=1),
+            velocity=0.5 * (o[:, 6:9] + o[:, 9:12]),
+            string_force=force,
+            tension=np.linalg.norm(force, axis=2),
+            slack=history["slack"],
+            holding=history["holding"] > 0.5,
+            magnet=history["magnet"],
+            swing=history["swing"],
+            grounded=history["grounded"] > 0.5,
+        )
+
+    @property
+    def height(self) -> np.ndarray:
+        """The height of the object's top (its grip points' midpoint), (N,)."""
+        return np.asarray(self.centre[:, 2])
+
+    @property
+    def slack_flags(self) -> np.ndarray:
+        """(N, 2): in each step the string of a gripper holding the object went slack, the object not lying on the
+        ground (there its strings hang slack as a matter of course)."""
+        lying = np.asarray(self.grounded.all(axis=1))
+        return np.asarray(self.holding & (self.slack > 0) & ~lying[:, None])
+
+    @property
+    def carried(self) -> np.ndarray:
+        """Both grippers hold it and neither grip point touches the ground, (N,)."""
+        return np.asarray(self.holding.all(axis=1) & ~self.grounded.any(axis=1))
 
 
 @dataclass
@@ -25,7 +90,9 @@ class SimResult:
     trajectory time; ``waiting``/``peer_lost``/``stalled`` (N, 2) the handshake's and the computers' states;
     ``carrying`` (N,) both grippers report the object; ``state`` (N,) index into ``states``, the mission state;
     ``grippers`` per UAV (M, 5): t, gripper_on, holding, hall1, hall2 as the client decoded them at 10 Hz;
-    ``events``: mission states entered and handshake events; ``summary``: the figures (`summarize`)."""
+    ``events``: mission states entered and handshake events; ``thrust`` (N, 2): each UAV's thrust over its
+    largest (the period's peak); ``object``: the object's `ObjectTrack` (None without object dynamics);
+    ``geometry``: the object's parameters with every length decided; ``summary``: the figures (`summarize`)."""
 
     t: np.ndarray
     uav1: np.ndarray
@@ -50,6 +117,10 @@ class SimResult:
     failure: str | None
     qp: list[dict[str, int]]
     wall_time: float
+    thrust: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    object: ObjectTrack | None = None
+    geometry: dict[str, float] = field(default_factory=dict)
+    max_thrust: float = 0.0
     summary: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -93,15 +164,71 @@ def observed_lag(r: SimResult) -> dict[str, Any]:
     return dict(compare_plan(aligned, traj, start).sync)
 
 
+def _by_uav(values: Any) -> dict[str, Any]:
+    return {UAVS[u]: values[u] for u in range(2)}
+
+
+def object_summary(r: SimResult) -> dict[str, Any]:
+    """The object's figures (the `object` key of the summary, docs/simulation.md): over the samples in which it is
+    carried (both grippers hold it, off the ground)."""
+    g = r.geometry
+    o = r.object
+    out: dict[str, Any] = {
+        "dynamics": o is not None,
+        "mass": g.get("mass"),
+        "length": g.get("length"),
+        "string_length": g.get("string_length"),
+        "hanging_mass": g.get("hanging_mass"),
+        "holding_force": g.get("holding_force"),
+        "joints": list(r.options.joints),
+    }
+    if o is None:
+        return out
+    h = r.tracker.control_period
+    carried = o.carried
+    out["carried_time"] = float(carried.sum() * h)
+    out.update(object_figures(r.t, h, carried, o.tension, o.swing, o.height, o.slack_flags))
+    out["magnet_pull_max"] = _by_uav([float(o.magnet[carried, u].max()) for u in range(2)]) if carried.any() else None
+    out["static_check"] = static_check(r)
+    dropped = [e for e in r.events if e["kind"] == "state" and e["state"] == "object_dropped"]
+    out["dropped"] = {"t": dropped[0]["t"], "detail": dropped[0]["detail"]} if dropped else None
+    return out
+
+
+def static_check(r: SimResult) -> dict[str, Any] | None:
+    """At rest (the last `REST_WINDOW` s of the plan flight, the object carried): the strings' vertical forces on
+    the UAVs against the hanging weight. None when the flight did not end carrying it."""
+    o = r.object
+    if o is None:
+        return None
+    flight = r.in_state("carry") & o.carried
+    if not flight.any():
+        return None
+    end = float(r.t[flight][-1])
+    rest = flight & (r.t > end - REST_WINDOW)
+    vertical = float(-o.string_force[rest, :, 2].sum(axis=1).mean())
+    weight = float(r.geometry["hanging_mass"]) * G
+    return {
+        "from": end - REST_WINDOW,
+        "to": end,
+        "vertical_force": vertical,
+        "weight": weight,
+        "relative_error": abs(vertical - weight) / weight,
+        "object_speed": float(np.linalg.norm(o.velocity[rest], axis=1).max()),
+    }
+
+
 def summarize(r: SimResult) -> dict[str, Any]:
-    """The run's figures. Distances are over the samples in which both grippers report the object (the whole run
-    when it was never carried). The synchronization lag is the trackers' own (|tau1 - tau2|, trajectory seconds)
+    """The run's figures. Distances are over the plan flight's samples in which both grippers report the object
+    (the whole run when it was never carried): picking the object up, the pair stands as far apart as its grip
+    points, which no plan asks of it. The synchronization lag is the trackers' own (|tau1 - tau2|, trajectory seconds)
     over the plan flight ("carry") where both planned speeds are at least 0.05 m/s; ``observed_lag`` is the same
     figure measured from the positions as `dualcarry analyze` does (tracking errors show in it)."""
     formation = r.map.formation
     ideal, lo, hi = float(formation.ideal_distance), float(formation.min_distance), float(formation.max_distance)
     d = r.distance
-    carried = r.carrying if r.carrying.any() else np.ones(len(d), dtype=bool)
+    flown = r.carrying & r.in_state("carry")
+    carried = flown if flown.any() else np.ones(len(d), dtype=bool)
     dev = d[carried] - ideal
     inside = (d[carried] >= lo) & (d[carried] <= hi)
     traj = r.plan.trajectory
@@ -143,7 +270,7 @@ def summarize(r: SimResult) -> dict[str, Any]:
         "max_distance": float(d[carried].max()) if len(dev) else None,
         "within_limits": bool(inside.all()) if len(dev) else None,
         "within_limits_share": float(inside.mean()) if len(dev) else None,
-        "distance_over": "carrying" if r.carrying.any() else "whole run",
+        "distance_over": "plan flight carrying" if flown.any() else "whole run",
         "carrying_time": float(r.carrying.sum() * tp.control_period),
         "limits": {"ideal_distance": ideal, "min_distance": lo, "max_distance": hi},
         "sync": {
@@ -183,6 +310,15 @@ def summarize(r: SimResult) -> dict[str, Any]:
         },
         "phases": phases,
         "events": [e for e in r.events if e["kind"] == "sync"],
+        "object": object_summary(r),
+        "max_thrust": r.max_thrust,
+        "thrust_margin": _thrust_margin(r),
         "wall_time": r.wall_time,
         "realtime_factor": duration / r.wall_time if r.wall_time > 0 else None,
     }
+
+
+def _thrust_margin(r: SimResult) -> dict[str, float | None]:
+    """Each UAV's least thrust margin over the samples in which the object is carried, else the whole run."""
+    carried = r.object.carried if r.object is not None else np.zeros(len(r.thrust), dtype=bool)
+    return thrust_margins(r.thrust, carried)

@@ -1,7 +1,8 @@
 """The simulation loop: per control step, the mission decides, each UAV's handshake lets its tracker sample its
-trajectory (or holds it), the trackers solve their QPs (Rust), the UAVs fly one control period (Rust), the object
-follows the grippers, and the gripper boards send their status through their pseudo-terminals at 10 Hz of
-simulated time. Everything runs on one simulated clock, so the result depends only on the inputs and the seed."""
+trajectory (or holds it), the trackers solve their QPs (Rust), the UAVs and the object hanging from their grippers
+fly one control period together (Rust, `_core.PairPlant`), the grippers' magnets take hold where they touch the
+object, and the gripper boards send their status through their pseudo-terminals at 10 Hz of simulated time.
+Everything runs on one simulated clock, so the result depends only on the inputs and the seed."""
 
 from __future__ import annotations
 
@@ -17,8 +18,8 @@ from ..planfile import PlanDocument
 from .grippers import SimulatedGripper
 from .handshake import InProcessLink, SetpointSync, SyncSettings
 from .mission import MissionFailed, carry_mission, full_mission
-from .params import UAVS, SimOptions, TrackerParams
-from .result import SimResult, summarize
+from .params import CAPTURE_RADIUS, CONTACT_TOLERANCE, UAVS, ObjectParams, SimOptions, TrackerParams
+from .result import ObjectTrack, SimResult, summarize
 
 Progress = Callable[[float, float], None]
 
@@ -30,6 +31,27 @@ class _Pending:
         self.at = at
         self.number = number
         self.points = np.ascontiguousarray(points, dtype=np.float64)
+
+
+class UavView:
+    """One UAV of the pair as the mission and `dualcarry ros sim` see it. The two UAVs move together (the object
+    couples them): `step` of each view records its tracker, and the pair flies once both have stepped."""
+
+    def __init__(self, sim: Simulation, u: int) -> None:
+        self.sim = sim
+        self.u = u
+
+    def position(self) -> tuple[float, float, float]:
+        return self.sim.pair.position(self.u)
+
+    def velocity(self) -> tuple[float, float, float]:
+        return self.sim.pair.velocity(self.u)
+
+    def on_floor(self) -> bool:
+        return bool(self.sim.pair.on_floor(self.u))
+
+    def step(self, tracker: Any, duration: float) -> None:
+        self.sim.view_step(self.u, tracker, duration)
 
 
 class Simulation:
@@ -60,13 +82,32 @@ class Simulation:
         link = InProcessLink(self.clock, options.link_latency)
         settings = SyncSettings(enabled=options.sync, timeout=options.sync_timeout)
         self.syncs = [SetpointSync(end, self.dt, settings) for end in link.ends]
-        self._endpoints = np.array([traj.uav1[0, :2], traj.uav2[0, :2]])
+        f = m.formation
+        self.formation = (float(f.ideal_distance), float(f.min_distance), float(f.max_distance))
+        self.object_params = options.object or ObjectParams.of_map(m)
+        self.dynamics = options.object_dynamics
+        try:
+            self.geometry: dict[str, float] = _core.object_geometry(self.object_params.to_core(), self.formation)
+        except ValueError as err:
+            from ..errors import InputError
+
+            raise InputError(f"object: {str(err).removeprefix('invalid input: ')}") from None
         starts = self._start_positions()
         core_tracker = tracker.to_core()
         self.trackers = [_core.MpcTracker(core_tracker, tuple(p)) for p in starts]
         wind = options.wind.to_core()
         plant = options.plant.to_core()
-        self.plants = [_core.UavPlant(plant, wind, _seed(options.seed, u), tuple(p)) for u, p in enumerate(starts)]
+        seeds = (_seed(options.seed, 0), _seed(options.seed, 1))
+        positions = (tuple(starts[0]), tuple(starts[1]))
+        if self.dynamics:
+            self.pair = _core.PairPlant(
+                plant, wind, seeds, positions, object=self.object_params.to_core(), formation=self.formation
+            )
+        else:
+            self.pair = _core.PairPlant(plant, wind, seeds, positions)
+        self.plants = [UavView(self, 0), UavView(self, 1)]
+        self._view_trackers: list[Any] = [None, None]
+        self.max_thrust = float(self.pair.max_thrust())
         self.pending: list[_Pending | None] = [None, None]
         self.trajectory_number = 0
         self.tau = [0.0, 0.0]
@@ -75,15 +116,35 @@ class Simulation:
         self.events: list[dict[str, Any]] = []
         self.object_carried = options.mission == "carry"
         self.grippers: list[SimulatedGripper] = []
+        self.drop: MissionFailed | None = None
+        self._touching = [False, False]
         if options.grippers:
             try:
                 for u, name in enumerate(UAVS):
-                    self.grippers.append(
-                        SimulatedGripper(name, self.clock, _seed(options.seed, 10 + u), options.gripper_faults[u])
-                    )
+                    g = SimulatedGripper(name, self.clock, _seed(options.seed, 10 + u), options.gripper_faults[u])
+                    self.grippers.append(g)
+                    if options.joints[u] == "locked":  # a board starts free
+                        g.set_joint(True)
             except BaseException:
                 self.close()
                 raise
+        for u in range(2):
+            # The physical joint is the board's (what it did with the protocol's 0x04), or the option alone.
+            locked = self.grippers[u].joint_locked if self.grippers else options.joints[u] == "locked"
+            self.pair.set_joint(u, locked)
+        if self.dynamics:
+            if options.mission == "full":
+                start = traj.uav1[0, :2], traj.uav2[0, :2]
+                centre = 0.5 * (start[0] + start[1])
+                yaw = math.atan2(start[1][1] - start[0][1], start[1][0] - start[0][0])
+                self.pair.place_object((float(centre[0]), float(centre[1])), yaw)
+            else:
+                self.pair.hang_object()
+            grips = self.pair.grip_points()
+            assert grips is not None
+            self._endpoints = np.array([grips[0][:2], grips[1][:2]])
+        else:
+            self._endpoints = np.array([traj.uav1[0, :2], traj.uav2[0, :2]])
         self.reports: list[tuple[bool, bool]] = [(False, False), (False, False)]
         self._gripper_log: list[list[tuple[float, int, int, int, int]]] = [[], []]
         self._rows: list[tuple[Any, ...]] = []
@@ -163,16 +224,51 @@ class Simulation:
         return True
 
     def on_object(self) -> list[bool]:
+        """Whether each gripper's magnets rest on the object."""
+        if self.dynamics:
+            return [bool(self.pair.touches(u)) for u in range(2)]
         return [plant.on_floor() for plant in self.plants]
+
+    def hang_depth(self, u: int) -> float:
+        """How far below UAV u's centre its magnets hang (its string, or its locked link)."""
+        return float(self.geometry["locked_length" if self.pair_joint_locked(u) else "string_length"])
+
+    def pair_joint_locked(self, u: int) -> bool:
+        if self.grippers:
+            return bool(self.grippers[u].joint_locked)
+        return self.options.joints[u] == "locked"
+
+    def contact_height(self, u: int) -> float:
+        """UAV u's altitude when its magnets touch the object lying on the ground."""
+        return float(self.geometry["height"]) + self.hang_depth(u)
+
+    def drop_height(self) -> float:
+        """The UAVs' altitude at which the object, hanging between them as they are now, clears the ground by the
+        mission's drop clearance (its bottom; its grip points are on its top)."""
+        p = self.positions()
+        d = float(np.hypot(*(p[1, :2] - p[0, :2])))
+        depth = max(self.hang_depth(0), self.hang_depth(1))
+        if self.dynamics and not any(self.pair_joint_locked(u) for u in range(2)):
+            hang = _core.object_hang(self.object_params.to_core(), self.formation, d)
+            if hang is not None:
+                depth = float(hang["depth"])
+        return float(self.geometry["height"]) + depth + self.mp.drop_clearance
 
     def switch_grippers(self, on: bool) -> None:
         for g in self.grippers:
             g.switch(on)
-        if not on and self.object_carried:
-            self._drop()
+        if not on:
+            if self.dynamics:
+                for u in range(2):
+                    self.pair.let_go(u)
+            elif self.object_carried:
+                self._drop()
+        self._update_contact()
 
     def reported_holding(self) -> list[bool]:
         if not self.grippers:
+            if self.dynamics:
+                return [bool(self.pair.holding(u)) for u in range(2)]
             return [self.object_carried, self.object_carried]
         return [holding for _, holding in self.reports]
 
@@ -191,17 +287,56 @@ class Simulation:
         self._endpoints = self.positions()[:, :2]
 
     def _update_contact(self) -> None:
-        mp = self.mp
+        if self.dynamics:
+            self._update_magnets()
+            return
+        # No object dynamics: the object follows the grippers once both hold it (the model before issue #24).
         pos = self.positions()
-        for u, plant in enumerate(self.plants):
-            near = math.hypot(pos[u, 0] - self._endpoints[u, 0], pos[u, 1] - self._endpoints[u, 1]) <= mp.contact_radius
+        for u in range(2):
+            near = math.hypot(pos[u, 0] - self._endpoints[u, 0], pos[u, 1] - self._endpoints[u, 1]) <= CAPTURE_RADIUS
             over_object = self.object_carried or near
-            plant.set_floor(mp.contact_height if over_object else mp.gripper_offset)
-            touching = self.object_carried or (near and pos[u, 2] <= mp.contact_height + 0.005)
+            contact = self.contact_height(u)
+            self.pair.set_floor(u, contact if over_object else self.hang_depth(u))
+            touching = self.object_carried or (near and pos[u, 2] <= contact + CONTACT_TOLERANCE)
             if self.grippers:
                 self.grippers[u].set_contact(touching)
         if self.grippers and not self.object_carried and all(g.attached_physically for g in self.grippers):
             self.object_carried = True  # both magnets hold it: it goes where they go
+
+    def _update_magnets(self) -> None:
+        """Each board learns whether the object touches its magnets; a magnet that is on takes hold when it comes
+        into contact (or is switched on in contact): one pulled off the object does not grab it again as it
+        falls away."""
+        for u in range(2):
+            touching = bool(self.pair.touches(u))
+            started = touching and not self._touching[u]
+            self._touching[u] = touching
+            if not self.grippers:
+                continue
+            g = self.grippers[u]
+            was_on = g.attached_physically
+            g.set_contact(touching)
+            if g.attached_physically and (started or not was_on) and not self.pair.holding(u):
+                self.pair.attach(u)
+
+    def view_step(self, u: int, tracker: Any, duration: float) -> None:
+        """UAV u's part of a control period (`UavView.step`): the pair flies when both UAVs have stepped."""
+        self._view_trackers[u] = tracker
+        if all(t is not None for t in self._view_trackers):
+            self._fly_pair(self._view_trackers[0], self._view_trackers[1], duration)
+            self._view_trackers = [None, None]
+
+    def _fly_pair(self, tracker1: Any, tracker2: Any, duration: float) -> None:
+        for u, force in self.pair.step(tracker1, tracker2, duration):
+            if self.grippers:
+                self.grippers[u].set_contact(False)
+            if self.drop is None:
+                limit = self.geometry["holding_force"]
+                self.drop = MissionFailed(
+                    "object_dropped",
+                    f"the pull on {UAVS[u]}'s gripper reached {force:.1f} N, over its {limit:g} N holding force: "
+                    "the object came off",
+                )
 
     # ------------------------------------------------------------------------------------------------ the loop
     def stalled(self, u: int) -> bool:
@@ -227,9 +362,8 @@ class Simulation:
             self.tau[u] = step.tau
             self.trackers[u].step(step.tau, step.hold)
             out.append((step.index, step.waiting, step.peer_lost, False))
-        for u, plant in enumerate(self.plants):
-            # A stalled tracker's model state is frozen: its UAV's controller keeps following that last command.
-            plant.step(self.trackers[u], self.h)
+        # A stalled tracker's model state is frozen: its UAV's controller keeps following that last command.
+        self._fly_pair(self.trackers[0], self.trackers[1], self.h)
         return out
 
     def _tick_grippers(self) -> None:
@@ -272,6 +406,9 @@ class Simulation:
                 self.t = self.step_count * self.h
                 self._update_contact()
                 self._tick_grippers()
+                if self.drop is not None and failure is None:
+                    failure = self.drop
+                    self.enter(failure.state, failure.detail)
                 if self.state not in self.states:
                     self.states.append(self.state)
                 self._rows.append(
@@ -294,6 +431,8 @@ class Simulation:
                 if progress is not None and self.t - last_progress >= 1.0:
                     last_progress = self.t
                     progress(self.t, max_time)
+                if failure is not None:
+                    break
         finally:
             self.close()
         wall = time.perf_counter() - wall
@@ -305,7 +444,7 @@ class Simulation:
         rows = self._rows
         n = len(rows)
         cols = list(zip(*rows)) if rows else [()] * 13
-        hist = [p.history() for p in self.plants]
+        hist = self.pair.history()
 
         def column(i: int, dtype: Any) -> np.ndarray:
             return np.asarray(cols[i], dtype=dtype).reshape(n)
@@ -314,10 +453,11 @@ class Simulation:
         grippers = [np.asarray(log, dtype=np.float64).reshape(-1, 5) for log in self._gripper_log]
         result = SimResult(
             t=column(0, np.float64),
-            uav1=hist[0][:, :9],
-            uav2=hist[1][:, :9],
-            command1=hist[0][:, 9:],
-            command2=hist[1][:, 9:],
+            uav1=hist["uav1"],
+            uav2=hist["uav2"],
+            command1=hist["command1"],
+            command2=hist["command2"],
+            thrust=hist["thrust"],
             setpoint=np.column_stack([column(2, np.int64), column(3, np.int64)]).reshape(n, 2),
             tau=np.column_stack([column(4, np.float64), column(5, np.float64)]).reshape(n, 2),
             waiting=np.column_stack([column(6, bool), column(7, bool)]).reshape(n, 2),
@@ -336,6 +476,9 @@ class Simulation:
             failure=None if failure is None else failure.detail,
             qp=qp,
             wall_time=wall,
+            object=ObjectTrack.of(hist, self) if self.dynamics else None,
+            geometry=dict(self.geometry),
+            max_thrust=self.max_thrust,
         )
         result.summary = summarize(result)
         return result

@@ -107,42 +107,68 @@ fn tracker_refuses_bad_parameters() {
     assert!(Tracker::new(bad, [0.0; 3]).is_err());
 }
 
+fn lone_pair(wind: Wind, seed: u64, z: f64) -> PairFlight {
+    PairFlight::new(PlantParams::default(), wind, [seed, seed + 1], [[0.0, 0.0, z], [5.0, 0.0, z]], None).unwrap()
+}
+
+fn hover_at(z: f64) -> Command {
+    Command { position: [0.0, 0.0, z], velocity: [0.0; 3], acceleration: [0.0; 3] }
+}
+
 #[test]
 fn plant_follows_a_steady_command_and_rejects_steady_wind() {
     let wind = Wind { mean_x: 3.0, ..Wind::default() };
-    let mut plant = Plant::new(PlantParams::default(), wind, 1, [0.0, 0.0, 2.0]).unwrap();
-    let hover = Command { position: [0.0, 0.0, 2.0], velocity: [0.0; 3], acceleration: [0.0; 3] };
+    let mut pair = lone_pair(wind, 1, 2.0);
+    let other = Command { position: [5.0, 0.0, 2.0], ..hover_at(2.0) };
     let mut worst: f64 = 0.0;
     for _ in 0..400 {
-        plant.step(&hover, 0.05);
-        worst = worst.max(plant.position[0].abs());
+        pair.step(&[hover_at(2.0), other], 0.05);
+        worst = worst.max(pair.mech.pos[0][0].abs());
     }
     assert!(worst > 0.02, "the wind should push it: {worst}");
-    assert!(plant.position[0].abs() < 0.01, "the integral removes the steady offset: {:?}", plant.position);
+    assert!(pair.mech.pos[0][0].abs() < 0.01, "the integral removes the steady offset: {:?}", pair.mech.pos[0]);
 }
 
 #[test]
 fn plant_stays_on_its_floor() {
-    let mut plant = Plant::new(PlantParams::default(), Wind::default(), 1, [0.0, 0.0, 1.0]).unwrap();
-    plant.set_floor(0.5);
-    let down = Command { position: [0.0, 0.0, 0.0], velocity: [0.0, 0.0, -0.5], acceleration: [0.0; 3] };
+    let mut pair = lone_pair(Wind::default(), 1, 1.0);
+    let floor = PlantParams::default().landing_height;
+    let down = Command { position: [0.0, 0.0, -1.0], velocity: [0.0, 0.0, -0.5], acceleration: [0.0; 3] };
     for _ in 0..200 {
-        plant.step(&down, 0.05);
-        assert!(plant.position[2] >= 0.5);
+        pair.step(&[down, down], 0.05);
+        assert!(pair.mech.pos[0][2] >= floor - 1e-9, "{:?}", pair.mech.pos[0]);
     }
-    assert!(plant.on_floor());
+    assert!(pair.mech.on_floor[0]);
+    // Told to climb, it leaves the floor again.
+    for _ in 0..40 {
+        pair.step(&[hover_at(1.0), hover_at(1.0)], 0.05);
+    }
+    assert!(!pair.mech.on_floor[0] && pair.mech.pos[0][2] > 0.5, "{:?}", pair.mech.pos[0]);
+}
+
+#[test]
+fn thrust_limits_keep_the_thrust_up_tilted_and_bounded() {
+    let p = PlantParams::default();
+    for demand in [[30.0, -40.0, 3.0], [0.0, 0.0, 50.0], [5.0, 0.0, -20.0], [1.0, 2.0, 0.5]] {
+        let a = plant::limit_thrust(demand, p.thrust_to_weight, p.max_tilt_deg);
+        let t = [a[0], a[1], a[2] + 9.81];
+        let size = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        assert!(t[2] >= 0.0 && size <= p.thrust_to_weight * 9.81 + 1e-9, "{demand:?} -> {a:?}");
+        assert!(t[0].hypot(t[1]) <= t[2] * p.max_tilt_deg.to_radians().tan() + 1e-9, "{demand:?} -> {a:?}");
+    }
+    // Within the limits a demand passes unchanged.
+    assert_eq!(plant::limit_thrust([1.0, 2.0, 0.5], 2.0, 60.0), [1.0, 2.0, 0.5]);
 }
 
 #[test]
 fn gusts_are_seeded() {
     let wind = Wind { gust: 1.0, gust_time: 1.0, ..Wind::default() };
     let fly = |seed| {
-        let mut p = Plant::new(PlantParams::default(), wind.clone(), seed, [0.0, 0.0, 2.0]).unwrap();
-        let c = Command { position: [0.0, 0.0, 2.0], velocity: [0.0; 3], acceleration: [0.0; 3] };
+        let mut p = lone_pair(wind.clone(), seed, 2.0);
         for _ in 0..100 {
-            p.step(&c, 0.05);
+            p.step(&[hover_at(2.0), hover_at(2.0)], 0.05);
         }
-        p.position
+        p.mech.pos[0]
     };
     assert_eq!(fly(3), fly(3));
     assert_ne!(fly(3), fly(4));
