@@ -342,7 +342,7 @@ def object_figures(
     height: np.ndarray,
     slack: np.ndarray,
 ) -> dict[str, Any]:
-    """The object's figures: per UAV its string's tension (max, mean), the swing (max, rms; degrees) and the height
+    """The object's figures: per UAV its string's tension (max, mean, min), the swing (max, rms; degrees) and the height
     of the object's top (min, max) over the samples ``over``; the slack intervals (``slack`` (N, 2): a holding
     gripper's string went slack in the sample, each sample covering ``period`` s up to its time) and each
     string's slack time over the whole flight."""
@@ -350,7 +350,8 @@ def object_figures(
     if over.any():
         tn = tension[over]
         out["tension"] = {
-            UAV_NAMES[u]: {"max": float(tn[:, u].max()), "mean": float(tn[:, u].mean())} for u in range(2)
+            UAV_NAMES[u]: {"max": float(tn[:, u].max()), "mean": float(tn[:, u].mean()), "min": float(tn[:, u].min())}
+            for u in range(2)
         }
         sw = swing[over]
         sw = sw[np.isfinite(sw)]

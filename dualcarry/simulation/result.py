@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .. import _core
 from ..analysis.metrics import SYNC_MIN_SPEED, Aligned, compare_plan, object_figures, thrust_margins
 from ..planfile import PlanDocument
 from .params import UAVS, SimOptions, TrackerParams
@@ -184,6 +185,12 @@ def object_summary(r: SimResult) -> dict[str, Any]:
     }
     if o is None:
         return out
+    # The static hang at the ideal distance: each string's tension when the pair flies as planned, at rest.
+    f = r.map.formation
+    formation = (float(f.ideal_distance), float(f.min_distance), float(f.max_distance))
+    decided = {k: v for k, v in g.items() if k != "hanging_mass"}  # every length given: the run's own object
+    hang = _core.object_hang(decided, formation, formation[0])
+    out["nominal_tension"] = None if hang is None else float(hang["tension"])
     h = r.tracker.control_period
     carried = o.carried
     out["carried_time"] = float(carried.sum() * h)
