@@ -227,7 +227,10 @@ fn command_of(t: &Tracker) -> Command {
     Command { position: t.position(), velocity: t.velocity(), acceleration: t.acceleration() }
 }
 
-fn triple(p: V3) -> (f64, f64, f64) {
+/// A point as Python sees it.
+type Point3 = (f64, f64, f64);
+
+fn triple(p: V3) -> Point3 {
     (p[0], p[1], p[2])
 }
 
@@ -363,7 +366,7 @@ impl PyPair {
     }
 
     /// The object's grip points 1 and 2 now, or None without an object.
-    fn grip_points(&self) -> Option<((f64, f64, f64), (f64, f64, f64))> {
+    fn grip_points(&self) -> Option<(Point3, Point3)> {
         self.inner.mech.body.as_ref().map(|_| (triple(self.inner.mech.pos[2]), triple(self.inner.mech.pos[3])))
     }
 

@@ -137,7 +137,7 @@ impl Geometry {
     /// The static symmetric hang at UAV distance `distance`; None when the strings cannot span it.
     pub fn hang(&self, distance: f64) -> Option<Hang> {
         let sin = (distance - self.length) / (2.0 * self.string_length);
-        if !(sin.abs() < 1.0) {
+        if sin.is_nan() || sin.abs() >= 1.0 {
             return None;
         }
         let cos = (1.0 - sin * sin).sqrt();

@@ -178,8 +178,9 @@ fn solve(a: &mut [[f64; ROWS]; ROWS], b: &mut [f64; ROWS], m: usize) -> [f64; RO
         for r in 0..m {
             if r != p && a[r][col] != 0.0 {
                 let f = a[r][col] / a[p][col];
-                for c in col..m {
-                    a[r][c] -= f * a[p][c];
+                let pivot_row = a[p];
+                for (x, y) in a[r][col..m].iter_mut().zip(&pivot_row[col..m]) {
+                    *x -= f * y;
                 }
                 b[r] -= f * b[p];
             }
@@ -556,12 +557,12 @@ impl Mechanics {
     pub fn body_forces(&self, air: V3) -> [V3; 2] {
         let mut out = [[0.0; 3]; 2];
         if let Some(b) = &self.body {
-            for i in 0..2 {
+            for (i, f) in out.iter_mut().enumerate() {
                 let w = 0.5 * b.mass + b.end_mass[i];
                 for k in 0..3 {
-                    out[i][k] = -w * b.drag * (self.vel[2 + i][k] - air[k]);
+                    f[k] = -w * b.drag * (self.vel[2 + i][k] - air[k]);
                 }
-                out[i][2] -= b.end_weight(i);
+                f[2] -= b.end_weight(i);
             }
         }
         out

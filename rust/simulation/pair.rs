@@ -167,10 +167,9 @@ impl PairFlight {
         self.mech.body = Some(body);
         let m = self.plants[0].params.mass;
         self.mech.uav_mass = [m - g.gripper_mass; 2];
-        for u in 0..2 {
+        for (u, e) in ends.iter().enumerate() {
             // The string pulls UAV u towards its grip point with the static tension; the thrust holds it.
             let p = self.mech.pos[u];
-            let e = ends[u];
             let chord = [e[0] - p[0], e[1] - p[1], e[2] - p[2]];
             let len = (chord[0] * chord[0] + chord[1] * chord[1] + chord[2] * chord[2]).sqrt();
             let pull = chord.map(|c| hang.tension * c / len);
@@ -235,14 +234,14 @@ impl PairFlight {
         body.taut[u] = false;
         let (na, nd) = (a + if u == 0 { g.gripper_mass } else { 0.0 }, d + if u == 1 { g.gripper_mass } else { 0.0 });
         let det = na * nd - b * b;
-        for k in 0..3 {
+        for (k, w) in uav_velocity.iter().enumerate() {
             let (v1, v2) = (self.mech.vel[2][k], self.mech.vel[3][k]);
             let mut m1 = a * v1 + b * v2;
             let mut m2 = b * v1 + d * v2;
             if u == 0 {
-                m1 += g.gripper_mass * uav_velocity[k];
+                m1 += g.gripper_mass * w;
             } else {
-                m2 += g.gripper_mass * uav_velocity[k];
+                m2 += g.gripper_mass * w;
             }
             if body.pinned[0].is_some() && body.pinned[1].is_some() {
                 continue; // lying on the ground: it stays at rest
@@ -266,8 +265,8 @@ impl PairFlight {
         body.taut[u] = false;
         let (mu, mg) = (self.mech.uav_mass[u], g.gripper_mass);
         let end = self.mech.vel[2 + u];
-        for k in 0..3 {
-            self.mech.vel[u][k] = (mu * self.mech.vel[u][k] + mg * end[k]) / (mu + mg);
+        for (v, e) in self.mech.vel[u].iter_mut().zip(end) {
+            *v = (mu * *v + mg * e) / (mu + mg);
         }
         self.mech.uav_mass[u] = mu + mg;
     }

@@ -185,9 +185,9 @@ impl Plant {
     /// gravity aside) and its integral holds it at zero position error (within the integral's limit).
     pub fn settle(&mut self, a: [f64; 3]) {
         let p = &self.params;
-        for i in 0..3 {
-            self.integral[i] = if p.integral_gain > 0.0 {
-                (a[i] / p.integral_gain).clamp(-p.integral_limit, p.integral_limit)
+        for (integral, a) in self.integral.iter_mut().zip(a) {
+            *integral = if p.integral_gain > 0.0 {
+                (a / p.integral_gain).clamp(-p.integral_limit, p.integral_limit)
             } else {
                 0.0
             };

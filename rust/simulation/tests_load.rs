@@ -66,6 +66,7 @@ fn level_ends(g: &Geometry, d: f64, z: f64, depth: f64) -> (V3, V3, [V3; 2]) {
 fn static_tension_is_the_closed_form_over_the_distance_band() {
     let g = geometry();
     let weight = g.hanging_mass() * G;
+    let (mut worst, mut worst_angle): (f64, f64) = (0.0, 0.0);
     for i in 0..=12 {
         let d = 2.2 + 0.1 * i as f64;
         // Start slack, 4 cm higher than it can hang, off-centre: it drops, jerks taut, swings, and the drag
@@ -87,11 +88,17 @@ fn static_tension_is_the_closed_form_over_the_distance_band() {
             // The string's angle from the vertical: asin((d - L) / 2s).
             let angle = f[0].abs().atan2(-f[2]).to_degrees(); // the string pulls its UAV down and in
             assert!((angle - sin.asin().to_degrees()).abs() < 0.05, "d = {d:.1}: angle {angle:.3}");
+            worst = worst.max(err);
+            worst_angle = worst_angle.max((angle - sin.asin().to_degrees()).abs());
         }
         // The hang's own formula agrees with the mechanics.
         let hang = g.hang(d).unwrap();
         assert!((hang.tension - expected).abs() < 1e-9 && (hang.depth - g.string_length * cos).abs() < 1e-12);
     }
+    println!(
+        "static tension, 2.2-3.4 m: largest error {:.1e} %, string angle within {worst_angle:.1e} deg",
+        100.0 * worst
+    );
 }
 
 /// Times between successive upward zero crossings of `x` (linear interpolation), averaged.
@@ -143,6 +150,7 @@ fn bifilar_pendulum_periods() {
     let (t, yaw) = trace(&mut m, 30.0, |m| (m.pos[3][1] - m.pos[2][1]).atan2(m.pos[3][0] - m.pos[2][0]));
     let expected = 2.0 * std::f64::consts::PI * (inertia * s / (m_total * G * r * r)).sqrt();
     let measured = period(&t, &yaw);
+    println!("bifilar torsion: {measured:.4} s against {expected:.4} s");
     assert!((measured - expected).abs() / expected < 0.01, "torsion: {measured:.4} s against {expected:.4} s");
 
     // A bar whose inertia is not a uniform bar's (RotorTM's long wooden bar, held 0.38 m apart, no grippers).
@@ -167,6 +175,7 @@ fn bifilar_pendulum_periods() {
     let (t, yaw) = trace(&mut m, 30.0, |m| (m.pos[3][1] - m.pos[2][1]).atan2(m.pos[3][0] - m.pos[2][0]));
     let expected = 2.0 * std::f64::consts::PI * (0.004053 * 0.5 / (0.104 * G * 0.19 * 0.19)).sqrt();
     let measured = period(&t, &yaw);
+    println!("bifilar torsion, RotorTM's bar: {measured:.4} s against {expected:.4} s");
     assert!((measured - expected).abs() / expected < 0.01, "torsion, given inertia: {measured:.4} s, {expected:.4} s");
 
     // Swing along the bar and across it: every point moves on a circle of radius s, T = 2π √(s / g).
@@ -182,6 +191,7 @@ fn bifilar_pendulum_periods() {
         let mut m = rig(&g, ANCHOR, p1, p2, swung, 0.0);
         let (t, x) = trace(&mut m, 30.0, |m| m.centre()[axis]);
         let measured = period(&t, &x);
+        println!("swing along axis {axis}: {measured:.4} s against {expected:.4} s");
         assert!((measured - expected).abs() / expected < 0.01, "swing axis {axis}: {measured:.4} s, {expected:.4} s");
     }
 }
@@ -334,9 +344,9 @@ fn the_hanging_pair_holds_still_and_the_strings_carry_the_weight() {
     let vertical: f64 = last.link_force.iter().map(|f| -f[2]).sum();
     let weight = g.hanging_mass() * G;
     assert!((vertical - weight).abs() / weight < 1e-3, "{vertical} N against {weight} N");
-    for u in 0..2 {
+    for (u, start) in starts.iter().enumerate() {
         let p = pair.mech.pos[u];
-        assert!((p[0] - starts[u][0]).abs() < 1e-3 && (p[2] - starts[u][2]).abs() < 1e-3, "{p:?}");
+        assert!((p[0] - start[0]).abs() < 1e-3 && (p[2] - start[2]).abs() < 1e-3, "{p:?}");
         assert!(last.thrust[u] > 0.5 && last.thrust[u] < 1.0);
         assert_eq!(last.slack[u], 0.0);
     }
