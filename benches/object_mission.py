@@ -24,9 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import dualcarry as dc  # noqa: E402
 from dualcarry.maps.generate import random_map  # noqa: E402
-from dualcarry.planning import to_document  # noqa: E402
+from dualcarry.pipeline import finish  # noqa: E402
 from dualcarry.simulation import ObjectParams, SimOptions, Stall, Wind  # noqa: E402
-from dualcarry.trajectories import finish_plan  # noqa: E402
 
 #: The disturbances, each flown with and without the handshake.
 CASES: dict[str, dict[str, Any]] = {
@@ -69,7 +68,7 @@ def main() -> None:
         if not result.success:
             continue
         used.append(seed)
-        doc = finish_plan(m, to_document(result))
+        doc = finish(result)
         for case, kw in CASES.items():
             for label, sync in (("sync", True), ("no sync", False)):
                 r = dc.simulate(doc, SimOptions(sync=sync, object=obj, seed=seed, **kw), map=m)

@@ -14,12 +14,11 @@ import dualcarry as dc
 from dualcarry.analysis import analyze
 from dualcarry.errors import InputError
 from dualcarry.maps.generate import random_map
+from dualcarry.pipeline import finish
 from dualcarry.planfile import save_plan
-from dualcarry.planning import to_document
 from dualcarry.simulation import ObjectParams, SimOptions
 from dualcarry.simulation.log import write_log
 from dualcarry.simulation.params import parse_joints, parse_object
-from dualcarry.trajectories import finish_plan
 
 MAP = """\
 name: object-map
@@ -105,7 +104,7 @@ def held_out() -> tuple[object, object]:
     m = random_map(1)
     result = dc.plan(m, algorithm="trrt-path", seed=1)
     assert result.success, result.reason
-    return m, finish_plan(m, to_document(result))
+    return m, finish(result)
 
 
 @functools.cache

@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from .. import __version__
+from .._core import __version__
 from ..errors import DualcarryError
 from ..signals import TERMINATED_EXIT, SignalGuard, Terminated, stdout_gone
 
@@ -76,10 +76,11 @@ from .gripper_cmd import gripper as _gripper  # noqa: E402
 
 main.add_command(_gripper)
 
-from .analyze_cmd import analyze_cmd, convert_cmd  # noqa: E402
+from .analyze_cmd import analyze_cmd, convert_cmd, recover_cmd  # noqa: E402
 
 main.add_command(analyze_cmd)
 main.add_command(convert_cmd)
+main.add_command(recover_cmd)
 
 from .export_cmd import export_cmd  # noqa: E402
 

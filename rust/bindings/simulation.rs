@@ -12,15 +12,15 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use super::convert::rows;
 use super::params::{param_value, plain_object};
-use crate::params::ParamValue;
-use crate::simulation::load::G;
-use crate::simulation::mechanics::V3;
-use crate::simulation::{
-    swing_angle, Body, Command, Event, Formation, Geometry, Joint, Link, LoadParams, Mechanics, MpcParams, PairFlight,
-    PlantParams, Tracker, Trajectory, Wind,
+use crate::{
+    swing_angle, Command, CoreError, Event, Joint, Link, LoadParams, Mechanics, MpcParams, ObjectBody as Body,
+    ObjectFormation as Formation, ObjectGeometry as Geometry, ObjectSample, PairFlight, ParamValue, PlantParams,
+    Tracker, Trajectory, Wind, GRAVITY as G, GRIP_CAPTURE_RADIUS, GRIP_CONTACT_TOLERANCE,
 };
-use crate::CoreError;
+
+type V3 = [f64; 3];
 
 /// A parameter set from a flat dict, each value set (and checked) by the core. A macro rather than a generic
 /// function: the parameter sets share their methods by declaration, not by a trait.
@@ -54,8 +54,8 @@ fn simulation_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("wind", values_dict(py, Wind::default().values())?)?;
     d.set_item("object", values_dict(py, LoadParams::default().values())?)?;
     let contact = PyDict::new(py);
-    contact.set_item("capture_radius", crate::simulation::pair::CAPTURE_RADIUS)?;
-    contact.set_item("tolerance", crate::simulation::pair::CONTACT_TOLERANCE)?;
+    contact.set_item("capture_radius", GRIP_CAPTURE_RADIUS)?;
+    contact.set_item("tolerance", GRIP_CONTACT_TOLERANCE)?;
     d.set_item("contact", contact)?;
     Ok(d)
 }
@@ -141,7 +141,7 @@ fn point(p: (f64, f64, f64)) -> [f64; 3] {
     [p.0, p.1, p.2]
 }
 
-/// The MPC tracker of one UAV (`crate::simulation::mpc`) with the trajectory it follows.
+/// The MPC tracker of one UAV (the core's `simulation::mpc`) with the trajectory it follows.
 #[pyclass(name = "MpcTracker", module = "dualcarry._core")]
 struct PyTracker {
     inner: Tracker,
@@ -161,12 +161,7 @@ impl PyTracker {
 
     /// Follow `points` ((K, 3) setpoints every `dt` seconds) from now on.
     fn set_trajectory(&mut self, points: PyReadonlyArray2<'_, f64>, dt: f64) -> PyResult<()> {
-        let a = points.as_array();
-        if a.ncols() != 3 {
-            return Err(CoreError::Shape(format!("trajectory points must be (K, 3), got {:?}", a.shape())).into());
-        }
-        let pts = a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-        self.trajectory = Trajectory::new(dt, pts)?;
+        self.trajectory = Trajectory::new(dt, rows(&points, "trajectory points")?)?;
         Ok(())
     }
 
@@ -217,7 +212,7 @@ impl PyTracker {
     }
 }
 
-/// The two UAVs and the object (`crate::simulation::pair`); each control period is recorded.
+/// The two UAVs and the object (the core's `simulation::pair`); each control period is recorded.
 #[pyclass(name = "PairPlant", module = "dualcarry._core")]
 struct PyPair {
     inner: PairFlight,
@@ -386,9 +381,12 @@ impl PyPair {
     /// mean), `slack` (N, 2: share of the period a holding gripper's string was slack), `holding` (N, 2),
     /// `magnet` (N, 2: the pull through each gripper's magnets, N), `object` (N, 12: grip points 1 and 2,
     /// positions then velocities; NaN without object), `swing` (N: degrees, NaN unless both hold it),
-    /// `grounded` (N, 2: a grip point on the ground).
-    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let h = &self.inner.history;
+    /// `grounded` (N, 2: a grip point on the ground). From control period `start` on (all by default): a log
+    /// written while the simulation runs takes the periods since its last batch.
+    #[pyo3(signature = (start=0))]
+    fn history<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyDict>> {
+        let all = &self.inner.history;
+        let h = &all[start.min(all.len())..];
         let n = h.len();
         let shape = |e: numpy::ndarray::ShapeError| CoreError::Shape(e.to_string());
         let d = PyDict::new(py);
@@ -401,7 +399,7 @@ impl PyPair {
                 Array2::from_shape_vec((n, 9), flat).map_err(shape)?.into_pyarray(py),
             )?;
         }
-        let pairs = |f: &dyn Fn(&crate::simulation::Sample) -> [f64; 2]| -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pairs = |f: &dyn Fn(&ObjectSample) -> [f64; 2]| -> PyResult<Bound<'py, PyArray2<f64>>> {
             let flat: Vec<f64> = h.iter().flat_map(f).collect();
             Ok(Array2::from_shape_vec((n, 2), flat).map_err(shape)?.into_pyarray(py))
         };
@@ -422,7 +420,7 @@ impl PyPair {
     }
 }
 
-/// The object's mechanics alone (`crate::simulation::mechanics`): two UAVs as point masses driven by given
+/// The object's mechanics alone (the core's `simulation::mechanics`): two UAVs as point masses driven by given
 /// thrusts, the object held by both grippers on free strings. For the RotorTM bench and closed-form checks.
 #[pyclass(name = "ObjectRig", module = "dualcarry._core")]
 struct PyRig {

@@ -16,9 +16,9 @@ mod tests;
 #[cfg(test)]
 mod tests_load;
 
-pub use load::{swing_angle, Formation, Geometry, Hang, LoadParams};
+pub use load::{swing_angle, Formation, Geometry, Hang, LoadParams, G};
 pub use mechanics::{Body, Joint, Link, Mechanics};
 pub use mpc::{AxisLimits, MpcParams, StepOutcome, Tracker, TrackerStats};
-pub use pair::{Event, PairFlight, Sample};
+pub use pair::{Event, PairFlight, Sample, CAPTURE_RADIUS, CONTACT_TOLERANCE};
 pub use plant::{Command, Plant, PlantParams, Wind};
 pub use trajectory::Trajectory;
