@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import pytest
 from conftest import assert_one_line_error, run_cli
 from sim_helpers import np1_plan_file
@@ -165,3 +166,20 @@ def test_analyze_reads_the_object_back_from_a_simulated_log(tmp_path):
     assert got["swing"]["max_deg"] == pytest.approx(want["swing"]["max_deg"], rel=1e-6)
     assert got["thrust_margin"] == pytest.approx(r.summary["thrust_margin"], abs=1e-9)
     assert got["slack_time"] == pytest.approx(want["slack_time"], abs=1e-9)
+
+
+def test_the_reported_string_forces_are_what_moves_the_object():
+    """Newton's second law on the hanging body (object and both grippers, their centre of mass the grip points'
+    midpoint) over every control period it is carried: the strings' mean forces on it (minus their reported pull
+    on the UAVs) and gravity against its change of momentum, in all three axes."""
+    for sync in (True, False):
+        r = flown(sync)
+        o = r.object
+        h = r.tracker.control_period
+        m = r.geometry["hanging_mass"]
+        both = o.carried[1:] & o.carried[:-1]
+        assert both.sum() > 500
+        accel = (o.velocity[1:] - o.velocity[:-1]) / h
+        on_object = -o.string_force[1:].sum(axis=1)
+        residual = on_object - m * (accel + np.array([0.0, 0.0, 9.81]))
+        assert np.abs(residual[both]).max() < 1e-6 * m * 9.81, np.abs(residual[both]).max()
