@@ -19,7 +19,8 @@ if TYPE_CHECKING:
 LIMIT_TOLERANCE = 1e-9
 #: Gravity (m/s²), as the core's.
 G = 9.81
-#: "At rest" for the static check: the last this many seconds of the plan flight, the pair settled on its goal.
+#: The static check's window: the last this many seconds of the plan flight, the pair stopped on its goal (the
+#: object may still swing; its largest speed there is reported).
 REST_WINDOW = 1.0
 
 
@@ -203,8 +204,8 @@ def object_summary(r: SimResult) -> dict[str, Any]:
 
 
 def static_check(r: SimResult) -> dict[str, Any] | None:
-    """At rest (the last `REST_WINDOW` s of the plan flight, the object carried): the strings' vertical forces on
-    the UAVs against the hanging weight. None when the flight did not end carrying it."""
+    """At the end (the last `REST_WINDOW` s of the plan flight, the object carried): the strings' mean vertical
+    forces on the UAVs against the hanging weight. None when the flight did not end carrying it."""
     o = r.object
     if o is None:
         return None
