@@ -183,3 +183,34 @@ def test_the_reported_string_forces_are_what_moves_the_object():
         on_object = -o.string_force[1:].sum(axis=1)
         residual = on_object - m * (accel + np.array([0.0, 0.0, 9.81]))
         assert np.abs(residual[both]).max() < 1e-6 * m * 9.81, np.abs(residual[both]).max()
+
+
+def test_a_gripper_pulled_past_its_holding_force_drops_the_object_and_stops_the_mission():
+    from sim_helpers import np1_plan
+
+    m, doc = np1_plan()
+    # UAV 2 1 s late without the handshake stretches the strings to 43 N (docs/simulation.md); these magnets hold 30.
+    r = dc.simulate(
+        doc, SimOptions(sync=False, start_offset=(0.0, 1.0), object=ObjectParams(holding_force=30.0)), map=m
+    )
+    assert not r.ok and r.mission_state == "object_dropped"
+    assert "30 N holding force" in r.failure and "came off" in r.failure
+    dropped = r.summary["object"]["dropped"]
+    assert dropped is not None and 0 < dropped["t"] == pytest.approx(r.t[-1])
+    assert not r.object.holding[-1].all()  # it came off a gripper: the pair no longer carries it
+    assert r.object.tension[:-1].max() <= 30.0 + 5.0  # the pull that broke it, not more
+
+
+def test_a_locked_joint_is_set_through_the_protocol_and_flown_as_a_rigid_link():
+    from sim_helpers import np1_plan
+
+    m, doc = np1_plan()
+    r = dc.simulate(doc, SimOptions(mission="full", joints=("locked", "free")), map=m)
+    assert r.ok, r.failure
+    assert r.summary["object"]["joints"] == ["locked", "free"]
+    # UAV 1's grip point stays 0.15 m straight below it while carried; UAV 2's hangs on its string.
+    carried = r.object.carried
+    below = r.uav1[carried, :3] - r.object.ends[carried, 0]
+    assert np.abs(below[:, :2]).max() < 1e-6 and np.abs(below[:, 2] - r.geometry["locked_length"]).max() < 1e-6
+    chord = np.linalg.norm(r.uav2[carried, :3] - r.object.ends[carried, 1], axis=1)
+    assert chord.max() <= r.geometry["string_length"] + 1e-6

@@ -369,13 +369,18 @@ class Gripper:
             self.baseline = (first.hall1, first.hall2)
         return self.status()
 
-    def set_joint(self, locked: bool) -> Status:
+    def lock_joint(self, locked: bool) -> p.AttachedState:
+        """Lock or free the joint, confirmed by a state showing it (no status query afterwards: for a caller that
+        watches the stream itself, as `switch`). Returns the confirming AttachedState."""
         self._need_thesis("joint")
-        self.request(
+        return self.request(
             p.joint_request(locked),
             lambda m: m if isinstance(m, p.AttachedState) and m.joint_locked == locked else None,
             f"{'locking' if locked else 'freeing'} the joint",
         )
+
+    def set_joint(self, locked: bool) -> Status:
+        self.lock_joint(locked)
         return self.status()
 
     def get_thresholds(self) -> p.Thresholds:

@@ -66,9 +66,10 @@ class SimulatedGripper:
             self._contact = False  # the magnets let go; the board drops the object itself
 
     def set_joint(self, locked: bool) -> None:
-        """Locks or frees the joint through the protocol (0x04, confirmed by the board's attached state)."""
+        """Locks or frees the joint through the protocol (0x04, confirmed by the board's attached state; its status
+        goes out on the simulation's clock, so no status is waited for)."""
         try:
-            self.client.set_joint(locked)
+            self.client.lock_joint(locked)
         except DeviceError as err:
             raise JobFailed(f"{self.name} gripper: {err}") from None
 
