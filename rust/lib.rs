@@ -11,7 +11,8 @@
 //!    grid worlds);
 //! 3. `grid`: rasterisation, grid search and the guiding path, on a world;
 //! 4. `planning`: the planners, on a world and a guiding path;
-//! 5. `trajectory` (time-optimal profiles), `simulation` (MPC tracker, UAV plant), `flightlog` (log scanner):
+//! 5. `trajectory` (time-optimal profiles), `simulation` (MPC tracker, UAV plant, the carried object),
+//!    `flightlog` (log scanner):
 //!    independent of each other and of the layers above the leaves;
 //! 6. `bindings` (feature `python`): the Python module `dualcarry._core`.
 
@@ -74,6 +75,9 @@ pub use planning::{
 
 pub use flightlog::{crc32, decode_pose, ChannelKind, ChunkReport, Pose, PoseColumns, RawMessage, Scanner};
 pub use simulation::{
-    AxisLimits, Command, MpcParams, Plant, PlantParams, StepOutcome, Tracker, TrackerStats, Trajectory, Wind,
+    swing_angle, AxisLimits, Body as ObjectBody, Command, Event, Formation as ObjectFormation,
+    Geometry as ObjectGeometry, Hang, Joint, Link, LoadParams, Mechanics, MpcParams, PairFlight, Plant, PlantParams,
+    Sample as ObjectSample, StepOutcome, Tracker, TrackerStats, Trajectory, Wind,
+    CAPTURE_RADIUS as GRIP_CAPTURE_RADIUS, CONTACT_TOLERANCE as GRIP_CONTACT_TOLERANCE, G as GRAVITY,
 };
 pub use trajectory::{time_optimal, Limits, PathPoint};

@@ -26,6 +26,7 @@ from .metrics import (
     compare_plan,
     distance_stats,
     gripper_events,
+    log_object,
 )
 from .reading import read_log, scan_log
 
@@ -226,4 +227,5 @@ def analyze(
         map=map_obj,
         plan_trajectory=planned,
         notes=notes,
+        object=log_object(log, phases),
     )

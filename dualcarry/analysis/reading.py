@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, JobFailed
-from ..logtopics import POSE_TOPIC_RULES, gripper_topic_rank
+from ..logtopics import OBJECT_ODOMETRY_TOPIC, POSE_TOPIC_RULES, gripper_topic_rank
 from .bags import log_kind, scan_bag
 from .channels import PROGRESS_MIN_BYTES, FlightLog, GripperTrack, LogScan, PoseTrack
 from .mcapscan import scan_mcap
@@ -88,7 +88,11 @@ def select_poses(
             raise InputError("--uav1-topic and --uav2-topic name the same topic")
         return fixed[1], fixed[2], notes
     taken = {t.topic for t in fixed.values() if t is not None}
-    candidates = sorted((t for t in scan.poses.values() if t.topic not in taken), key=lambda t: t.topic)
+    # A simulated log's object pose is not a UAV's.
+    candidates = sorted(
+        (t for t in scan.poses.values() if t.topic not in taken and t.topic != OBJECT_ODOMETRY_TOPIC),
+        key=lambda t: t.topic,
+    )
     if not candidates or len(candidates) + len(taken) < 2:
         have = [t.topic for t in scan.poses.values()]
         raise NoPoses(
@@ -178,6 +182,7 @@ def read_log(
         damaged = f"{err}; the log is damaged: {scan.damage.warnings[-1]}"
         raise (NoPoses(damaged, scan) if isinstance(err, NoPoses) else JobFailed(damaged)) from None
     grippers = select_grippers(scan, gripper_topics)
+    object_pose = next((t for t in scan.poses.values() if t.topic == OBJECT_ODOMETRY_TOPIC), None)
     return FlightLog(
         Path(path),
         uav1,
@@ -188,4 +193,6 @@ def read_log(
         time,
         notes,
         scan.metadata,
+        scan.series,
+        object_pose,
     )

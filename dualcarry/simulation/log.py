@@ -13,9 +13,20 @@ Foxglove and any ROS 2 MCAP reader take as they are.
   every control step, the horizontal UAV distance; `/distance_limits/min`, `/max`, `/ideal`, the formation's
   distances at the first and the last instant; `/map`, the map's markers, and `/tf_static`, each
   `uavN/world_origin` on `map`, once at the start (with the map at hand).
+- `/uavN/thrust_ratio`, std_msgs/msg/Float64, every control step: its thrust over its largest (the step's peak);
+
+with the object's dynamics (`dualcarry.logtopics`):
+
+- `/object/odometry`, nav_msgs/msg/Odometry, every control step: the object's centre (the midpoint of its grip
+  points), the bar's direction (grip point 1 to 2) as the orientation, its velocity (in that frame);
+- `/object/swing`, std_msgs/msg/Float64, every control step while both grippers hold it: degrees;
+- `/uavN/string/force`, geometry_msgs/msg/WrenchStamped, every control step: the string's force on the UAV (N,
+  map frame; the step's mean, 0 while the gripper holds nothing); its size is the string's tension;
+- `/uavN/string/slack`, std_msgs/msg/Bool, on change: the holding gripper's string went slack in the step.
 
 Times are simulated seconds from 0 (header stamps = log times). Metadata record "dualcarry": the map (name, file,
-sha256), the formation's limits, the flight limits, the tracker's rate and horizon and the options, written first;
+sha256), the formation's limits, the flight limits, the tracker's rate and horizon, the UAVs' largest thrust, the
+object's parameters and the options, written first;
 at the end again with the final state and the summary (JSON), and a "rosbag2" record with the bag metadata.
 
 `SimLog` writes the log while the simulation runs (`simulate -o`): each half second of simulated time is encoded
@@ -38,21 +49,34 @@ if TYPE_CHECKING:
     from ..planfile import PlanDocument
 
 from .. import rosmsgs
+from ..logtopics import (
+    OBJECT_ODOMETRY_TOPIC,
+    OBJECT_SWING_TOPIC,
+    STRING_FORCE_TOPIC,
+    STRING_SLACK_TOPIC,
+    THRUST_RATIO_TOPIC,
+)
 from ..recording import ChunkedWriter, RecordingFile
 from .params import UAVS, SimOptions, TrackerParams
-from .result import SimResult
+from .result import ObjectTrack, SimResult
 
 ODOMETRY = "nav_msgs/Odometry"
 COMMAND = "trajectory_msgs/MultiDOFJointTrajectoryPoint"
 INT32 = "std_msgs/Int32"
 STRING = "std_msgs/String"
 GRIPPER = "mrs_modules_msgs/GripperDiagnostics"
+FLOAT64 = "std_msgs/Float64"
+BOOL = "std_msgs/Bool"
+WRENCH = "geometry_msgs/WrenchStamped"
 TOPICS = {
     "odometry": "/{uav}/odometry",
     "command": "/{uav}/tracker/command",
     "setpoint": "/{uav}/tracker/setpoint_index",
     "sync": "/{uav}/tracker/sync",
     "gripper": "/{uav}/gripper/status",
+    "thrust": THRUST_RATIO_TOPIC,
+    "force": STRING_FORCE_TOPIC,
+    "slack": STRING_SLACK_TOPIC,
     "mission": "/mission/state",
     "distance": "/distance",
     "limit_min": "/distance_limits/min",
@@ -60,8 +84,11 @@ TOPICS = {
     "limit_ideal": "/distance_limits/ideal",
     "map": "/map",
     "tf": "/tf_static",
+    "object": OBJECT_ODOMETRY_TOPIC,
+    "swing": OBJECT_SWING_TOPIC,
 }
-FLOAT64 = "std_msgs/Float64"
+#: The frame of the object's odometry and of the string forces: the map's (every UAV's world origin is it).
+WORLD_FRAME = "world"
 MARKER_ARRAY = "visualization_msgs/MarkerArray"
 TF = "tf2_msgs/TFMessage"
 LIMITS = (("limit_min", "min_distance"), ("limit_max", "max_distance"), ("limit_ideal", "ideal_distance"))
@@ -121,6 +148,49 @@ def _command(t: np.ndarray, command: np.ndarray, tau: np.ndarray, heading: float
         values[f"transforms.0.translation.{axis}"] = command[:, k]
         values[f"velocities.0.linear.{axis}"] = command[:, 3 + k]
         values[f"accelerations.0.linear.{axis}"] = command[:, 6 + k]
+    return layout.encode(len(t), values)
+
+
+def _object_odometry(t: np.ndarray, ends: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """The object's pose: its centre, and the rotation taking x onto the bar's direction (yaw, then pitch)."""
+    layout = rosmsgs.CdrLayout(ODOMETRY, strings={"header.frame_id": WORLD_FRAME, "child_frame_id": "object"})
+    _, sec, nsec = _stamps(t)
+    centre = ends.mean(axis=1)
+    axis = ends[:, 1] - ends[:, 0]
+    axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    yaw = np.arctan2(axis[:, 1], axis[:, 0])
+    pitch = -np.arcsin(np.clip(axis[:, 2], -1.0, 1.0))
+    cy, sy, cp, sp = np.cos(yaw / 2), np.sin(yaw / 2), np.cos(pitch / 2), np.sin(pitch / 2)
+    # The velocity in the object's frame (ROS: the twist is in the child frame): Rᵀ v, R = Rz(yaw) Ry(pitch).
+    c, s = np.cos(yaw), np.sin(yaw)
+    forward = c * velocity[:, 0] + s * velocity[:, 1]
+    side = -s * velocity[:, 0] + c * velocity[:, 1]
+    ca, sa = np.cos(pitch), np.sin(pitch)
+    return layout.encode(
+        len(t),
+        {
+            "header.stamp.sec": sec,
+            "header.stamp.nanosec": nsec,
+            "pose.pose.position.x": centre[:, 0],
+            "pose.pose.position.y": centre[:, 1],
+            "pose.pose.position.z": centre[:, 2],
+            "pose.pose.orientation.w": cy * cp,
+            "pose.pose.orientation.x": -sy * sp,
+            "pose.pose.orientation.y": cy * sp,
+            "pose.pose.orientation.z": sy * cp,
+            "twist.twist.linear.x": ca * forward - sa * velocity[:, 2],
+            "twist.twist.linear.y": side,
+            "twist.twist.linear.z": sa * forward + ca * velocity[:, 2],
+        },
+    )
+
+
+def _wrench(t: np.ndarray, force: np.ndarray) -> np.ndarray:
+    _, sec, nsec = _stamps(t)
+    layout = rosmsgs.CdrLayout(WRENCH, strings={"header.frame_id": WORLD_FRAME})
+    values: dict[str, Any] = {"header.stamp.sec": sec, "header.stamp.nanosec": nsec}
+    for k, axis in enumerate("xyz"):
+        values[f"wrench.force.{axis}"] = force[:, k]
     return layout.encode(len(t), values)
 
 
@@ -188,7 +258,8 @@ def _strings(texts: list[str]) -> list[bytes]:
 class Steps:
     """Control steps of a run, from some step on (a batch of `SimLog.write`; a whole `SimResult` is one): their
     times, each UAV's state and command (N, 9), trajectory times, setpoints and handshake states (N, 2), the
-    gripper samples taken meanwhile (per UAV, (M, 5)) and the mission states entered (events)."""
+    gripper samples taken meanwhile (per UAV, (M, 5)) and the mission states entered (events); each UAV's thrust
+    ratio (N, 2) and, with the object's dynamics, its `ObjectTrack` over the same steps."""
 
     t: np.ndarray
     states: tuple[np.ndarray, np.ndarray]
@@ -200,6 +271,8 @@ class Steps:
     stalled: np.ndarray
     grippers: tuple[np.ndarray, np.ndarray]
     events: list[dict[str, Any]] = field(default_factory=list)
+    thrust: np.ndarray | None = None
+    object: ObjectTrack | None = None
 
     @classmethod
     def of(cls, r: SimResult) -> Steps:
@@ -214,6 +287,8 @@ class Steps:
             r.stalled,
             (r.grippers[0], r.grippers[1]),
             [e for e in r.events if e["kind"] == "state"],
+            r.thrust if len(r.thrust) == len(r.t) else None,
+            r.object,
         )
 
 
@@ -234,8 +309,11 @@ def sync_status(r: SimResult | Steps, u: int) -> list[str]:
     return out
 
 
-def run_metadata(m: Any, doc: PlanDocument, tracker: TrackerParams, o: SimOptions) -> dict[str, str]:
-    """The "dualcarry" metadata record as known when the run starts: what the analyzer and a reader need."""
+def run_metadata(
+    m: Any, doc: PlanDocument, tracker: TrackerParams, o: SimOptions, carried: dict[str, Any]
+) -> dict[str, str]:
+    """The "dualcarry" metadata record as known when the run starts: what the analyzer and a reader need.
+    ``carried``: `object_metadata`."""
     f = m.formation
     return {
         "generator": "dualcarry simulate",
@@ -247,6 +325,10 @@ def run_metadata(m: Any, doc: PlanDocument, tracker: TrackerParams, o: SimOption
         "max_distance": repr(float(f.max_distance)),
         "max_speed": repr(float(m.flight.max_speed)),
         "max_acceleration": repr(float(m.flight.max_acceleration)),
+        "max_thrust": repr(float(carried["max_thrust"])),
+        "object": json.dumps(_clean(carried["geometry"]), allow_nan=False),
+        "object_dynamics": "true" if carried["dynamics"] else "false",
+        "joints": json.dumps(list(o.joints)),
         "plan_algorithm": str(doc.algorithm),
         "plan_seed": str(doc.seed),
         "dt": repr(float(doc.trajectory.dt)) if doc.trajectory is not None else "",
@@ -262,10 +344,16 @@ def run_metadata(m: Any, doc: PlanDocument, tracker: TrackerParams, o: SimOption
     }
 
 
+def object_metadata(geometry: dict[str, float], dynamics: bool, max_thrust: float) -> dict[str, Any]:
+    """What `run_metadata` records of the object and the UAVs' thrust."""
+    return {"geometry": geometry, "dynamics": dynamics, "max_thrust": max_thrust}
+
+
 def metadata(r: SimResult) -> dict[str, str]:
     """The "dualcarry" metadata record of a finished run: `run_metadata`, the final state and the summary."""
+    carried = object_metadata(r.geometry, r.object is not None, r.max_thrust)
     return {
-        **run_metadata(r.map, r.plan, r.tracker, r.options),
+        **run_metadata(r.map, r.plan, r.tracker, r.options, carried),
         "mission_state": r.mission_state,
         "summary": json.dumps(_clean(r.summary), allow_nan=False),
     }
@@ -292,6 +380,9 @@ CHANNELS = {
             ("setpoint", INT32),
             ("sync", STRING),
             ("gripper", GRIPPER),
+            ("thrust", FLOAT64),
+            ("force", WRENCH),
+            ("slack", BOOL),
         )
     },
     "mission": (TOPICS["mission"], STRING),
@@ -299,6 +390,8 @@ CHANNELS = {
     **{key: (TOPICS[key], FLOAT64) for key, _ in LIMITS},
     "map": (TOPICS["map"], MARKER_ARRAY),
     "tf": (TOPICS["tf"], TF),
+    "object": (TOPICS["object"], ODOMETRY),
+    "swing": (TOPICS["swing"], FLOAT64),
 }
 #: Simulated time each written batch spans (s): one chunk each, so a kill loses at most this much of the log.
 BATCH_PERIOD = 0.5
@@ -329,6 +422,7 @@ class SimLog:
         self.counts = {key: 0 for key in CHANNELS}
         self.last_setpoint: list[int | None] = [None, None]
         self.last_sync: list[str | None] = [None, None]
+        self.last_slack: list[bool | None] = [None, None]
         self.first: int | None = None
         self.last = 0
 
@@ -336,7 +430,8 @@ class SimLog:
     def for_simulation(cls, path: str | Path, sim: Any) -> SimLog:
         traj = sim.doc.trajectory
         headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
-        return cls(path, run_metadata(sim.map, sim.doc, sim.tracker_params, sim.options), headings, sim.map)
+        carried = object_metadata(dict(sim.geometry), bool(sim.dynamics), float(sim.max_thrust))
+        return cls(path, run_metadata(sim.map, sim.doc, sim.tracker_params, sim.options, carried), headings, sim.map)
 
     def _channel(self, key: str) -> int:
         if key not in self.channels:
@@ -381,6 +476,18 @@ class SimLog:
                 grip = _gripper(samples)
                 gns, _, _ = _stamps(samples[:, 0])
                 messages += [(int(gns[i]), f"gripper{u}", grip[i].tobytes()) for i in range(len(samples))]
+            if s.thrust is not None and len(s.t):
+                ratio = rosmsgs.CdrLayout(FLOAT64).encode(len(ns), {"data": s.thrust[:, u]})
+                messages += [(int(ns[i]), f"thrust{u}", ratio[i].tobytes()) for i in range(len(ns))]
+            if s.object is not None and len(s.t):
+                force = _wrench(s.t, s.object.string_force[:, u])
+                messages += [(int(ns[i]), f"force{u}", force[i].tobytes()) for i in range(len(ns))]
+                flags = [bool(f) for f in s.object.slack_flags[:, u]]
+                changed = self._on_change(flags, self.last_slack[u])
+                if changed:
+                    encoded = rosmsgs.CdrLayout(BOOL).encode(len(changed), {"data": [int(flags[i]) for i in changed]})
+                    messages += [(int(ns[i]), f"slack{u}", row.tobytes()) for i, row in zip(changed, encoded)]
+                    self.last_slack[u] = flags[changed[-1]]
         if len(s.t):
             d = np.hypot(*(s.states[1][:, :2] - s.states[0][:, :2]).T)
             distance = rosmsgs.CdrLayout(FLOAT64).encode(len(ns), {"data": d})
@@ -389,6 +496,12 @@ class SimLog:
                 messages += self._limits(int(ns[0]))
                 messages.append((int(ns[0]), "map", _map_markers(self.map, float(self.map.flight.altitude))))
                 messages.append((int(ns[0]), "tf", _frames(int(ns[0]))))
+        if s.object is not None and len(s.t):
+            odo = _object_odometry(s.t, s.object.ends, s.object.velocity)
+            messages += [(int(ns[i]), "object", odo[i].tobytes()) for i in range(len(ns))]
+            held = np.flatnonzero(np.isfinite(s.object.swing))
+            swing = rosmsgs.CdrLayout(FLOAT64).encode(len(held), {"data": s.object.swing[held]})
+            messages += [(int(ns[i]), "swing", row.tobytes()) for i, row in zip(held, swing)]
         texts = _strings([e["state"] + (f": {e['detail']}" if e["detail"] else "") for e in s.events])
         messages += [(int(round(e["t"] * 1e9)), "mission", data) for e, data in zip(s.events, texts)]
         messages.sort(key=lambda m: m[0])  # stable: equal times keep the order above
@@ -466,7 +579,8 @@ def write_log(r: SimResult, path: str | Path) -> Path:
     """Writes a finished run to ``path`` (a `dualcarry.recording` file) and returns it."""
     traj = r.plan.trajectory
     headings = (float(traj.uav1[0, 3]), float(traj.uav2[0, 3])) if traj is not None else (0.0, 0.0)
-    log = SimLog(path, run_metadata(r.map, r.plan, r.tracker, r.options), headings, r.map)
+    carried = object_metadata(r.geometry, r.object is not None, r.max_thrust)
+    log = SimLog(path, run_metadata(r.map, r.plan, r.tracker, r.options, carried), headings, r.map)
     try:
         log.write(Steps.of(r))
     except BaseException:
