@@ -113,22 +113,18 @@ def test_plan_reports_the_figures_of_its_path_in_its_cost(cost):
 
 def test_asymmetric_cost_changes_the_planner_not_only_the_report():
     # The body expansion keeps d = l wherever the map allows, so only a map that forces the pair to close up
-    # (a generated tight bend) shows the transition test weighing the two kinds differently.
+    # shows the transition test weighing the two kinds differently.
     from dualcarry.maps.generate import generated_map
 
-    # A contiguous seed range; a bend that lets the pair through within 5 cm of l (the transition test's two
-    # kinds then price nearly the same path) is no case for this test, but at least three of the six must force.
-    forced = changed = 0
-    for seed in range(100, 106):
-        m = generated_map("bend", seed)
+    # A contiguous seed range of the generator's acute corners, each of which forces the pair to close up by
+    # construction (issue #21), so the two kinds price different paths.
+    for seed in range(6):
+        m = generated_map("acute", seed)
         thesis = dc.plan(m, algorithm="trrt-path", seed=1)
         asym = dc.plan(m, algorithm="trrt-path", seed=1, cost="asymmetric")
-        assert thesis.success and asym.success, f"bend-{seed}"
-        if thesis.stats["max_deviation"] > 0.05 + 1e-9:
-            forced += 1
-            changed += not np.array_equal(thesis.path, asym.path)
-    assert forced >= 3, f"only {forced} of the bends forced a deviation"
-    assert changed == forced, "the transition test saw the same costs"
+        assert thesis.success and asym.success, f"acute-{seed}"
+        assert thesis.stats["max_deviation"] > 0.05, f"acute-{seed}: the corner forced no deviation"
+        assert not np.array_equal(thesis.path, asym.path), f"acute-{seed}: the transition test saw the same costs"
 
 
 def test_failed_run_has_no_figures():

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -11,9 +11,6 @@ from .. import _core
 from ..analysis.metrics import SYNC_MIN_SPEED, Aligned, compare_plan, object_figures, thrust_margins
 from ..planfile import PlanDocument
 from .params import UAVS, SimOptions, TrackerParams
-
-if TYPE_CHECKING:
-    from .runner import Simulation
 
 #: Tolerance of the limit checks on the tracker's model state (rounding only: the tracker clips to the limits).
 LIMIT_TOLERANCE = 1e-9
@@ -47,7 +44,7 @@ class ObjectTrack:
     grounded: np.ndarray
 
     @classmethod
-    def of(cls, history: dict[str, np.ndarray], sim: Simulation) -> ObjectTrack:
+    def of(cls, history: dict[str, np.ndarray]) -> ObjectTrack:
         o = history["object"]
         ends = o[:, :6].reshape(-1, 2, 3)
         force = history["link_force"]

@@ -410,7 +410,7 @@ class Simulation:
             (grippers[0], grippers[1]),
             events,
             hist["thrust"],
-            ObjectTrack.of(hist, self) if self.dynamics else None,
+            ObjectTrack.of(hist) if self.dynamics else None,
         )
 
     def run(self, progress: Progress | None = None, log_path: str | Path | None = None) -> SimResult:
@@ -536,7 +536,7 @@ class Simulation:
             failure=None if failure is None else failure.detail,
             qp=qp,
             wall_time=wall,
-            object=ObjectTrack.of(hist, self) if self.dynamics else None,
+            object=ObjectTrack.of(hist) if self.dynamics else None,
             geometry=dict(self.geometry),
             max_thrust=self.max_thrust,
         )

@@ -282,7 +282,10 @@ impl<S: ConfigSpace + ?Sized> Refiner<'_, S> {
     }
 
     fn score(&self, path: Vec<Config>) -> Option<Scored> {
-        let stats = path_statistics(&path, self.problem.ideal_distance, self.params.cost).ok()?;
+        let (l, kind) = (self.problem.ideal_distance, self.params.cost);
+        // Zero up to rounding as 0, as every reported figure (`planning::quality`): the progress's last point is the
+        // plan's own figures.
+        let stats = path_statistics(&path, l, kind).ok()?.without_rounding(&path, l, kind);
         let objective = objective(&stats, self.params.integrated_cost_weight);
         objective.is_finite().then_some(Scored { path, stats, objective })
     }
