@@ -750,7 +750,12 @@ mod tests {
             assert!(w[1].objective < w[0].objective && w[1].max_deviation <= w[0].max_deviation, "{w:?}");
             assert!(w[1].time >= w[0].time);
         }
-        let stats = path_statistics(&out.path, problem.ideal_distance, params.cost).unwrap();
+        // The progress reports figures zero up to rounding, as every reported figure.
+        let stats = path_statistics(&out.path, problem.ideal_distance, params.cost).unwrap().without_rounding(
+            &out.path,
+            problem.ideal_distance,
+            params.cost,
+        );
         let last = out.progress.last().unwrap();
         assert_eq!(
             (last.length, last.integrated_cost, last.max_deviation),
