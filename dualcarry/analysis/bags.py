@@ -415,7 +415,9 @@ def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[
     reader = Sqlite3Reader(path)
     try:
         reader.open()
-    except (ReaderError, apsw.Error, UnicodeDecodeError) as err:  # a text column that is not UTF-8 too
+    # UnicodeDecodeError: a text column that is not UTF-8; KeyError: a definition encoding rosbags does not know
+    # (found by fuzzing)
+    except (ReaderError, apsw.Error, UnicodeDecodeError, KeyError) as err:
         why = " ".join(str(err).split())
         p.damage.warnings.append(f"{path.name}: rosbags cannot open it ({why}); reading what SQLite still returns")
         p.damage.truncated = True

@@ -149,7 +149,8 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
                     result.messages += 1
                     if progress is not None and i % 4096 == 0:
                         progress(i, total)
-            except (ReaderError, OSError, ValueError, KeyError, struct.error) as err:
+            # AssertionError: rosbags asserts that a chunk's records agree with its index (found by fuzzing)
+            except (ReaderError, OSError, ValueError, KeyError, struct.error, AssertionError) as err:
                 raise _unreadable(source, err) from None
             writer.finish()
     finally:
