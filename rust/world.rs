@@ -30,6 +30,7 @@ mod spec;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use bezier::unit_quadratic_roots;
 pub use bezier::BezierMotion;
 use clearance::{ClearanceGrid, BOUND_MARGIN};
 pub use grid::{CellRect, GridFrame, GridSpec, MAX_GRID_CELLS};

@@ -15,7 +15,7 @@ use super::transition::{config_cost, distance_cost, uav_distance};
 use super::Config;
 use crate::world::body::{Body, BodyMotion};
 use crate::world::curve::{pairwise_sum, uav_speeds, BodyCurve, CLEARANCE_TOLERANCE, GL16_W, GL16_X};
-use crate::world::{segment_min_distance, BezierMotion, World};
+use crate::world::{segment_min_distance, unit_quadratic_roots, BezierMotion, World};
 use crate::CoreError;
 
 /// Gauss–Legendre nodes on [0, 1] (from ±0.18343…, ±0.52553…, ±0.79666…, ±0.96028… on [−1, 1]) and weights
@@ -205,23 +205,10 @@ fn body_integrals(
 /// The parameters in (0, 1) where the quadratic Bézier `d0, d1, d2` crosses `ideal_distance`, in order.
 fn crossings(d0: f64, d1: f64, d2: f64, ideal_distance: f64) -> Vec<f64> {
     let (a, b, c) = (d0 - 2.0 * d1 + d2, 2.0 * (d1 - d0), d0 - ideal_distance);
-    let mut roots = vec![];
-    if a.abs() < 1e-15 * (d0.abs() + d1.abs() + d2.abs()) {
-        if b != 0.0 {
-            roots.push(-c / b);
-        }
-    } else {
-        let disc = b * b - 4.0 * a * c;
-        if disc > 0.0 {
-            let q = -0.5 * (b + b.signum() * disc.sqrt());
-            roots.push(q / a);
-            if q != 0.0 {
-                roots.push(c / q);
-            }
-        }
-    }
-    roots.retain(|t| *t > 0.0 && *t < 1.0);
-    roots.sort_by(f64::total_cmp);
+    // A leading coefficient at rounding level is a straight motion in d: its root is the line's.
+    let a = if a.abs() < 1e-15 * (d0.abs() + d1.abs() + d2.abs()) { 0.0 } else { a };
+    let mut roots = unit_quadratic_roots(a, b, c);
+    roots.dedup(); // a touching (double) root splits the integral once
     roots
 }
 

@@ -108,7 +108,7 @@ impl BezierMotion {
 }
 
 /// The roots of `a t² + b t + c` strictly inside (0, 1), in increasing order (numerically stable form).
-fn unit_quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+pub(crate) fn unit_quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
     let mut roots = Vec::with_capacity(2);
     if a == 0.0 {
         if b != 0.0 {
