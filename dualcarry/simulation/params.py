@@ -316,28 +316,31 @@ def parse_wind(spec: str | None) -> Wind:
     return Wind(mean_x=values[0], mean_y=values[1], gust=values[2] if len(values) == 3 else 0.0)
 
 
+def _parse_choices(
+    specs: tuple[str, ...] | list[str], option: str, noun: str, choices: tuple[str, ...], default: str | None
+) -> list[str | None]:
+    """``UAV=CHOICE`` words, one per UAV (case-insensitive), over ``default`` for a UAV not named."""
+    out: list[str | None] = [default, default]
+    for spec in specs:
+        u, rest = _split(spec, option, f"UAV={noun.upper()}, {noun.upper()} one of {', '.join(choices)}")
+        choice = rest.lower()
+        if choice not in choices:
+            raise InputError(f"{option} {spec!r}: unknown {noun} {rest!r} (choose {', '.join(choices)})")
+        out[u] = choice
+    return out
+
+
 def parse_gripper_faults(specs: tuple[str, ...] | list[str]) -> tuple[str | None, str | None]:
     """``["uav2=never-attach"]`` -> (None, "never-attach")."""
-    out: list[str | None] = [None, None]
-    for spec in specs:
-        u, rest = _split(spec, "--gripper-fault", f"UAV=FAULT, FAULT one of {', '.join(GRIPPER_FAULTS)}")
-        fault = rest.lower()
-        if fault not in GRIPPER_FAULTS:
-            raise InputError(f"--gripper-fault {spec!r}: unknown fault {rest!r} (choose {', '.join(GRIPPER_FAULTS)})")
-        out[u] = fault
+    out = _parse_choices(specs, "--gripper-fault", "fault", GRIPPER_FAULTS, None)
     return out[0], out[1]
 
 
 def parse_joints(specs: tuple[str, ...] | list[str]) -> tuple[str, str]:
     """``["uav1=locked"]`` -> ("locked", "free")."""
-    out = ["free", "free"]
-    for spec in specs:
-        u, rest = _split(spec, "--joint", f"UAV=JOINT, JOINT one of {', '.join(JOINTS)}")
-        joint = rest.lower()
-        if joint not in JOINTS:
-            raise InputError(f"--joint {spec!r}: unknown joint {rest!r} (choose {', '.join(JOINTS)})")
-        out[u] = joint
-    return out[0], out[1]
+    first, second = _parse_choices(specs, "--joint", "joint", JOINTS, "free")
+    assert first is not None and second is not None  # the default is a joint
+    return first, second
 
 
 def parse_object(specs: tuple[str, ...] | list[str]) -> dict[str, float]:

@@ -437,18 +437,8 @@ impl<'a> JudgedGrid<'a> {
         let reach = needed_width(world);
         let mut own = vec![false; grid.rows * grid.cols];
         for centre in [start, goal] {
-            let Some(cell) = grid.cell_of(centre) else { continue };
-            let span = (reach / grid.resolution).ceil() as isize + 1;
-            for r in cell[0] as isize - span..=cell[0] as isize + span {
-                for c in cell[1] as isize - span..=cell[1] as isize + span {
-                    if r < 0 || c < 0 || r as usize >= grid.rows || c as usize >= grid.cols {
-                        continue;
-                    }
-                    let p = grid.cell_centre([r as usize, c as usize]);
-                    if (p[0] - centre[0]).hypot(p[1] - centre[1]) <= reach {
-                        own[r as usize * grid.cols + c as usize] = true;
-                    }
-                }
+            for i in cells_within(grid, centre, reach) {
+                own[i] = true;
             }
         }
         let value: Vec<f64> = gg.distance.iter().zip(&own).map(|(&d, &o)| if o { f64::INFINITY } else { d }).collect();
@@ -518,22 +508,33 @@ impl<'a> JudgedGrid<'a> {
 
     /// Closes the cells within `radius` of `point`: a way through there is no longer looked for.
     fn close(&self, free: &mut [bool], point: [f64; 2], radius: f64) {
-        let grid = &self.gg.grid;
-        let Some(cell) = grid.cell_of(point) else { return };
-        let span = (radius / grid.resolution).ceil() as isize + 1;
-        for r in cell[0] as isize - span..=cell[0] as isize + span {
-            for c in cell[1] as isize - span..=cell[1] as isize + span {
-                if r < 0 || c < 0 || r as usize >= grid.rows || c as usize >= grid.cols {
-                    continue;
-                }
-                let i = r as usize * grid.cols + c as usize;
-                let p = grid.cell_centre([r as usize, c as usize]);
-                if (p[0] - point[0]).hypot(p[1] - point[1]) <= radius && !self.own[i] {
-                    free[i] = false;
-                }
+        for i in cells_within(&self.gg.grid, point, radius) {
+            if !self.own[i] {
+                free[i] = false;
             }
         }
     }
+}
+
+/// The indices (row-major) of the grid's cells whose centres lie within `radius` of `point`; none when the point
+/// is off the grid.
+fn cells_within(grid: &OccupancyGrid, point: [f64; 2], radius: f64) -> Vec<usize> {
+    let Some(cell) = grid.cell_of(point) else { return Vec::new() };
+    let span = (radius / grid.resolution).ceil() as isize + 1;
+    let rows =
+        (cell[0] as isize - span).max(0) as usize..=((cell[0] as isize + span).max(0) as usize).min(grid.rows - 1);
+    let cols =
+        (cell[1] as isize - span).max(0) as usize..=((cell[1] as isize + span).max(0) as usize).min(grid.cols - 1);
+    let mut out = Vec::new();
+    for r in rows {
+        for c in cols.clone() {
+            let p = grid.cell_centre([r, c]);
+            if (p[0] - point[0]).hypot(p[1] - point[1]) <= radius {
+                out.push(r * grid.cols + c);
+            }
+        }
+    }
+    out
 }
 
 /// The bottleneck of the widest path from `s` to `g`: the largest `t` such that the cells with
