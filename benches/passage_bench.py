@@ -33,6 +33,9 @@ import numpy as np
 
 from dualcarry.maps.generate import doorway_text
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference_geometry import polygon_gap  # noqa: E402
+
 TARGET = 0.5  # s, wall time of a plan that fails on a door too narrow
 
 
@@ -49,21 +52,11 @@ def timed(args: list[str]) -> tuple[float, float, subprocess.CompletedProcess[st
 
 def wall_gap(text: str) -> float:
     """The door's width: the smallest distance between the edges of the map's first two polygons (the wall's two
-    pieces), from the map file's numbers."""
+    pieces), from the map file's numbers (by the independent checker's numpy, not by the core)."""
     import yaml
 
-    walls = [np.asarray(o["polygon"], dtype=float) for o in yaml.safe_load(text)["obstacles"][:2]]
-
-    def point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-        return float(np.linalg.norm(p - (a + t * (b - a))))
-
-    edges = [[(w[i], w[(i + 1) % len(w)]) for i in range(len(w))] for w in walls]
-    return min(
-        min(point_segment(c, e, f), point_segment(d, e, f), point_segment(e, c, d), point_segment(f, c, d))
-        for c, d in edges[0]
-        for e, f in edges[1]
-    )
+    first, second = (np.asarray(o["polygon"], dtype=float) for o in yaml.safe_load(text)["obstacles"][:2])
+    return polygon_gap(first, second)
 
 
 def main() -> int:

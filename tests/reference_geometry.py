@@ -93,6 +93,14 @@ def segment_segment_distance(a: FloatArray, b: FloatArray, c: FloatArray, d: Flo
     return np.asarray(np.where(segments_intersect(a, b, c, d), 0.0, dist))
 
 
+def polygon_gap(p: ArrayLike, q: ArrayLike) -> float:
+    """The smallest distance between the boundaries of the closed polygons p (K, 2) and q (M, 2): over every
+    pair of their edges (0 where edges meet)."""
+    a, c = _rows(p, 2), _rows(q, 2)
+    b, d = np.roll(a, -1, axis=0), np.roll(c, -1, axis=0)
+    return float(segment_segment_distance(a[:, None], b[:, None], c[None], d[None]).min())
+
+
 def _inside_polygon(p: FloatArray, poly: FloatArray) -> NDArray[np.bool_]:
     """Even-odd rule: whether each point p (N, 2) lies inside the closed polygon (K, 2) (boundary undecided)."""
     inside = np.zeros(len(p), dtype=bool)

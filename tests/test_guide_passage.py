@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from conftest import MAPS, assert_one_line_error, run_cli
+from reference_geometry import polygon_gap
 
 import dualcarry as dc
 from dualcarry import grid
@@ -99,19 +100,9 @@ def test_plan_flies_the_guide_map_show_draws(tmp_path, monkeypatch):
 
 def wall_gap(m) -> float:
     """The door's width on a `doorway_map`, recomputed from the map's own polygons (the two wall pieces): the
-    smallest distance between their edges, by numpy, not by the core."""
-    walls = [np.asarray(o.points, dtype=float) for o in m.obstacles[:2]]
-
-    def point_segment(p, a, b):
-        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-        return float(np.linalg.norm(p - (a + t * (b - a))))
-
-    edges = [[(w[i], w[(i + 1) % len(w)]) for i in range(len(w))] for w in walls]
-    return min(
-        min(point_segment(c, e, f), point_segment(d, e, f), point_segment(e, c, d), point_segment(f, c, d))
-        for c, d in edges[0]
-        for e, f in edges[1]
-    )
+    smallest distance between their edges, by the independent checker's numpy, not by the core."""
+    first, second = (np.asarray(o.points, dtype=float) for o in m.obstacles[:2])
+    return polygon_gap(first, second)
 
 
 def test_doors_around_the_pairs_width_on_generated_maps(tmp_path):
