@@ -51,8 +51,7 @@ class RecordOptions:
     def __post_init__(self) -> None:
         if self.compression not in COMPRESSIONS:
             raise InputError(f"compression {self.compression!r}: one of {', '.join(COMPRESSIONS)}")
-        if self.duration is not None and not self.duration > 0:
-            raise InputError(f"duration {self.duration} s: must be positive")
+        runtime.check_duration(self.duration)
 
 
 @dataclass

@@ -29,6 +29,12 @@ REFUSAL_LOG_PERIOD = 1.0  # s: refusals of one kind are logged at most this ofte
 _UAV_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
+def check_duration(duration: float | None) -> None:
+    """A node's run length: None (until SIGINT/SIGTERM) or a positive number of seconds; InputError otherwise."""
+    if duration is not None and not duration > 0:
+        raise InputError(f"duration {duration} s: must be positive")
+
+
 def namespace(uav: str) -> str:
     """The namespace of a UAV's nodes and topics ("uav1" -> "/uav1"); InputError for a name ROS refuses."""
     if not _UAV_NAME.match(uav):

@@ -69,8 +69,7 @@ class SimNodeOptions:
             raise InputError(f"odometry rate {self.odometry_rate} Hz: between 1 and 1000")
         if self.grippers is not None and not Path(self.grippers).is_dir():
             raise InputError(f"{self.grippers}: no such folder for the gripper boards' links")
-        if self.duration is not None and not self.duration > 0:
-            raise InputError(f"duration {self.duration} s: must be positive")
+        runtime.check_duration(self.duration)
 
 
 @dataclass
