@@ -52,27 +52,27 @@ def cost(q: np.ndarray, ideal: float) -> np.ndarray:
     return np.asarray(dc._core.distance_cost(d, ideal))
 
 
-def resampled_cost(path: np.ndarray, ideal: float, step: float = STEP) -> float:
-    """Eq. 6.1 summed over the path with every edge cut so that no UAV moves more than `step` per piece."""
+def resampled(path: np.ndarray, step: float) -> np.ndarray:
+    """The path's states with every edge cut into ceil(max(|Δp1|, |Δp2|) / step) equal pieces (no UAV moves more
+    than `step` per piece), each resulting state once, start and goal included."""
     states = [path[:1]]
     for a, b in zip(path[:-1], path[1:]):
         w = max(math.hypot(b[0] - a[0], b[1] - a[1]), math.hypot(b[2] - a[2], b[3] - a[3]))
         n = max(1, math.ceil(w / step - 1e-9))
         t = (np.arange(1, n + 1) / n)[:, None]
         states.append(a + t * (b - a))
-    return float(cost(np.vstack(states), ideal).sum())
+    return np.vstack(states)
+
+
+def resampled_cost(path: np.ndarray, ideal: float, step: float = STEP) -> float:
+    """Eq. 6.1 summed over the path with every edge cut so that no UAV moves more than `step` per piece."""
+    return float(cost(resampled(path, step), ideal).sum())
 
 
 def interpolated_mean_cost(path: np.ndarray, ideal: float, spacing: float = 0.02) -> float:
     """Eq. 6.1 averaged over the path interpolated every `spacing` metres (no UAV moves more than that between
     two states): the cost per state of the motion itself, independent of how many nodes a planner returns."""
-    states = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        w = max(math.hypot(b[0] - a[0], b[1] - a[1]), math.hypot(b[2] - a[2], b[3] - a[3]))
-        n = max(1, math.ceil(w / spacing - 1e-9))
-        t = (np.arange(1, n + 1) / n)[:, None]
-        states.append(a + t * (b - a))
-    return float(cost(np.vstack(states), ideal).mean())
+    return float(cost(resampled(path, spacing), ideal).mean())
 
 
 def agreement(exe: Path, m, n: int = 20000, seed: int = 7) -> tuple[int, int]:
