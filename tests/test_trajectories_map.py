@@ -3,12 +3,18 @@
 import numpy as np
 import pytest
 from test_trajectories_blending import assert_checked, curve_configs
-from traj_helpers import MAPS, POSES, assert_flyable, dense_body_cost, dense_cost, jittered_path, plan_doc
+from traj_helpers import (
+    MAPS,
+    POSES,
+    assert_flyable,
+    assert_smoothing_gains,
+    jittered_path,
+    plan_doc,
+)
 
 import dualcarry as dc
 from dualcarry.errors import JobFailed
-from dualcarry.trajectories import body as bd
-from dualcarry.trajectories import configs, finish_plan, plan_trajectory, sample_path, smooth_path, summed_length
+from dualcarry.trajectories import configs, finish_plan, plan_trajectory, sample_path, smooth_path
 
 
 @pytest.fixture(scope="module", params=sorted(POSES))
@@ -21,23 +27,8 @@ def case(request):
 def test_smoothing_shortens_keeps_feasibility_and_cost(case):
     m, raw, result = case
     path = result.path
-    assert np.array_equal(path[0], raw[0]) and np.array_equal(path[-1], raw[-1])
     assert np.asarray(m.feasible(path)).all()
-    # the smoothed path is flown as straight motions in body coordinates, each checked by the world
-    motions = bd.straight(bd.bodies(path)[:-1], bd.bodies(path)[1:])
-    assert np.asarray(m.body_motion_feasible(motions[:, 0], motions[:, 1], motions[:, 2])).all()
-    ideal = m.formation.ideal_distance
-    cost0, dev0 = dense_cost(raw, ideal)  # as made: straight 4-D segments
-    flown0, _, before = dense_body_cost(raw, ideal)  # the same path flown in body coordinates
-    cost1, dev1, after = dense_body_cost(path, ideal)
-    print(
-        f"{m.name}: summed UAV length {before:.2f} -> {after:.2f} m ({100 * (1 - after / before):.1f} % shorter), "
-        f"cost {cost0:.4g} (flown {flown0:.4g}) -> {cost1:.4g}, max |d-l| {dev0:.4f} -> {dev1:.4f}, "
-        f"nodes {len(raw)} -> {len(path)}"
-    )
-    assert after < before and after < summed_length(raw)
-    assert cost1 <= flown0 * (1 + 1e-3) + 1e-9
-    assert dev1 <= dev0 + 1e-9
+    flown0, after = assert_smoothing_gains(m, raw, path)
     assert result.stats["length_after"] == pytest.approx(after, rel=1e-4)
     assert result.stats["integrated_cost_after"] <= result.stats["integrated_cost_body_before"]
     assert result.stats["integrated_cost_body_before"] == pytest.approx(flown0, rel=1e-2)

@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 from conftest import MAPS, assert_one_line_error, run_cli
 from test_trajectories_blending import assert_checked
-from traj_helpers import assert_flyable, dense_body_cost, dense_cost
+from traj_helpers import assert_flyable, assert_smoothing_gains
 
 import dualcarry as dc
 from dualcarry.planfile import load_plan
-from dualcarry.trajectories import body as bd
 from dualcarry.trajectories import (
     configs,
     plan_trajectory,
@@ -18,7 +17,6 @@ from dualcarry.trajectories import (
     sample_path,
     slowdowns,
     smooth_path,
-    summed_length,
     trajectory_figures,
 )
 
@@ -35,23 +33,7 @@ def planned(request):
 
 def test_smoothing_shortens_planned_paths_without_raising_cost(planned):
     m, raw, result = planned
-    path = result.path
-    assert np.array_equal(path[0], raw[0]) and np.array_equal(path[-1], raw[-1])
-    # the smoothed path is flown as straight motions in body coordinates: each one checked by the world
-    b = bd.bodies(path)
-    motions = bd.straight(b[:-1], b[1:])
-    assert np.asarray(m.body_motion_feasible(motions[:, 0], motions[:, 1], motions[:, 2])).all()
-    ideal = m.formation.ideal_distance
-    (cost0, dev0), (cost_flown0, _, before) = dense_cost(raw, ideal), dense_body_cost(raw, ideal)
-    cost1, dev1, after = dense_body_cost(path, ideal)
-    print(
-        f"{m.name}: summed UAV length {before:.2f} -> {after:.2f} m ({100 * (1 - after / before):.1f} % shorter, "
-        f"-{before - after:.2f} m), integrated cost {cost0:.4g} (flown {cost_flown0:.4g}) -> {cost1:.4g}, "
-        f"max |d-l| {dev0:.4f} -> {dev1:.4f}, nodes {len(raw)} -> {len(path)}"
-    )
-    assert after < before and after < summed_length(raw)
-    assert cost1 <= cost_flown0 * (1 + 1e-3) + 1e-9
-    assert dev1 <= dev0 + 1e-9
+    assert_smoothing_gains(m, raw, result.path)
 
 
 def test_planned_trajectories_are_feasible_and_within_limits(planned):

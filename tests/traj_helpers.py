@@ -7,11 +7,14 @@ from conftest import MAPS
 
 import dualcarry as dc
 from dualcarry.planfile import PlanDocument
+from dualcarry.trajectories import body as bd
+from dualcarry.trajectories import summed_length
 
 __all__ = [
     "MAPS",
     "POSES",
     "assert_flyable",
+    "assert_smoothing_gains",
     "dense_body_cost",
     "dense_cost",
     "formation_path",
@@ -141,6 +144,30 @@ def dense_body_cost(path, ideal, per_metre=200):
         length += 2 * float(step.sum())
         dev = max(dev, float(np.abs(d - ideal).max()))
     return total, dev, length
+
+
+def assert_smoothing_gains(m, raw: np.ndarray, path: np.ndarray) -> tuple[float, float]:
+    """What smoothing `raw` into `path` on map `m` must keep, checked independently: the same ends, every straight
+    body motion of `path` feasible, its summed UAV length shorter, its integrated cost no higher than `raw` flown in
+    body coordinates, its max |d - l| no larger. Returns (`raw`'s flown cost, `path`'s summed length)."""
+    assert np.array_equal(path[0], raw[0]) and np.array_equal(path[-1], raw[-1])
+    # the smoothed path is flown as straight motions in body coordinates: each one checked by the world
+    b = bd.bodies(path)
+    motions = bd.straight(b[:-1], b[1:])
+    assert np.asarray(m.body_motion_feasible(motions[:, 0], motions[:, 1], motions[:, 2])).all()
+    ideal = m.formation.ideal_distance
+    cost0, dev0 = dense_cost(raw, ideal)  # as made: straight 4-D segments
+    flown0, _, before = dense_body_cost(raw, ideal)  # the same path flown in body coordinates
+    cost1, dev1, after = dense_body_cost(path, ideal)
+    print(
+        f"{m.name}: summed UAV length {before:.2f} -> {after:.2f} m ({100 * (1 - after / before):.1f} % shorter, "
+        f"-{before - after:.2f} m), integrated cost {cost0:.4g} (flown {flown0:.4g}) -> {cost1:.4g}, "
+        f"max |d-l| {dev0:.4f} -> {dev1:.4f}, nodes {len(raw)} -> {len(path)}"
+    )
+    assert after < before and after < summed_length(raw)
+    assert cost1 <= flown0 * (1 + 1e-3) + 1e-9
+    assert dev1 <= dev0 + 1e-9
+    return flown0, after
 
 
 def formation_path(m, poses, *, steps=40, jitter=0.15, seed=0) -> np.ndarray:
