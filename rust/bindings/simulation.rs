@@ -462,18 +462,8 @@ impl PyRig {
         let pos = rows4(positions, "positions")?;
         let mut inner = Mechanics::new([uav_masses.0, uav_masses.1], [pos[0], pos[1]]);
         inner.pos = pos;
-        let taut = [0, 1].map(|u| inner.chord(u) >= g.string_length - 1e-9);
-        inner.body = Some(Body {
-            mass: g.mass,
-            length: g.length,
-            inertia: g.inertia,
-            end_mass: [g.gripper_mass; 2],
-            drag: g.drag,
-            rest_height: f64::NEG_INFINITY,
-            links: [Some(Link { joint: Joint::Free, length: g.string_length }); 2],
-            pinned: [None; 2],
-            taut,
-        });
+        let taut = inner.strings_at_length(g.string_length);
+        inner.body = Some(Body::held(&g, f64::NEG_INFINITY, taut));
         Ok(PyRig { inner })
     }
 

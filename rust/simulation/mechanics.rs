@@ -24,6 +24,7 @@
 //! negative (a string that would push, a ground that would pull) is released. Without impacts and with
 //! conservative forces RATTLE is symplectic: the energy error stays bounded, O(h²), and does not drift.
 
+use super::load::Geometry;
 pub use super::load::G;
 
 pub type V3 = [f64; 3];
@@ -89,6 +90,23 @@ pub struct Body {
 }
 
 impl Body {
+    /// The object of `g` held by both grippers on free strings of its string length, each gripper's mass at its
+    /// grip point, off the ground; `rest_height`: its grip points' height when it lies on the ground; `taut`:
+    /// each string taut now (`Mechanics::strings_at_length`).
+    pub fn held(g: &Geometry, rest_height: f64, taut: [bool; 2]) -> Body {
+        Body {
+            mass: g.mass,
+            length: g.length,
+            inertia: g.inertia,
+            end_mass: [g.gripper_mass; 2],
+            drag: g.drag,
+            rest_height,
+            links: [Some(Link { joint: Joint::Free, length: g.string_length }); 2],
+            pinned: [None; 2],
+            taut,
+        }
+    }
+
     /// The per-axis mass matrix B of the grip points: (B₁₁, B₁₂, B₂₂).
     pub fn mass_matrix(&self) -> (f64, f64, f64) {
         let (quarter, spin) = (0.25 * self.mass, self.inertia / (self.length * self.length));
@@ -571,5 +589,10 @@ impl Mechanics {
     /// The distance between UAV u and its grip point (the string's chord).
     pub fn chord(&self, u: usize) -> f64 {
         norm(sub(self.pos[u], self.pos[2 + u]))
+    }
+
+    /// Whether each UAV's string of `length` is taut at the present positions: its chord at the length (to 1 nm).
+    pub fn strings_at_length(&self, length: f64) -> [bool; 2] {
+        [0, 1].map(|u| self.chord(u) >= length - 1e-9)
     }
 }

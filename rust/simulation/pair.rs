@@ -157,10 +157,7 @@ impl PairFlight {
             [mid[0] - half * dir[0], mid[1] - half * dir[1], mid[2]],
             [mid[0] + half * dir[0], mid[1] + half * dir[1], mid[2]],
         ];
-        let mut body = Self::empty_body(&g);
-        body.end_mass = [g.gripper_mass; 2];
-        body.links = [Some(Link { joint: Joint::Free, length: g.string_length }); 2];
-        body.taut = [true; 2];
+        let body = Body::held(&g, g.height, [true; 2]);
         self.mech.pos[2] = ends[0];
         self.mech.pos[3] = ends[1];
         self.mech.vel = [[0.0; 3]; 4];

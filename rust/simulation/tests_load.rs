@@ -18,18 +18,8 @@ fn rig(g: &Geometry, uav: f64, p1: V3, p2: V3, ends: [V3; 2], drag: f64) -> Mech
     let mut m = Mechanics::new([uav; 2], [p1, p2]);
     m.pos[2] = ends[0];
     m.pos[3] = ends[1];
-    let taut = [0, 1].map(|u| m.chord(u) >= g.string_length - 1e-9);
-    m.body = Some(Body {
-        mass: g.mass,
-        length: g.length,
-        inertia: g.inertia,
-        end_mass: [g.gripper_mass; 2],
-        drag,
-        rest_height: -1e9,
-        links: [Some(Link { joint: Joint::Free, length: g.string_length }); 2],
-        pinned: [None; 2],
-        taut,
-    });
+    let taut = m.strings_at_length(g.string_length);
+    m.body = Some(Body { drag, ..Body::held(g, -1e9, taut) });
     m
 }
 
