@@ -15,7 +15,7 @@ use pyo3::types::PyDict;
 use super::convert::rows;
 use super::params::{param_value, plain_object};
 use crate::{
-    swing_angle, Command, CoreError, Event, Joint, Link, LoadParams, Mechanics, MpcParams, ObjectBody as Body,
+    swing_angle, Command, CoreError, Event, LoadParams, Mechanics, MpcParams, ObjectBody as Body,
     ObjectFormation as Formation, ObjectGeometry as Geometry, ObjectSample, PairFlight, ParamValue, PlantParams,
     Tracker, Trajectory, Wind, GRAVITY as G, GRIP_CAPTURE_RADIUS, GRIP_CONTACT_TOLERANCE,
 };

@@ -230,27 +230,51 @@ fn random_curve(rng: &mut Pcg64Mcg) -> BezierMotion {
     let a = random_pair(rng, 2.0..38.0, 2.0..18.0, 2.3..3.3);
     let far = random_pair(rng, 2.0..38.0, 2.0..18.0, 2.3..3.3);
     let off = random_pair(rng, 2.0..38.0, 2.0..18.0, 2.3..3.3);
-    let b: Config = std::array::from_fn(|i| a[i] + (far[i] - a[i]) * 0.3);
-    let c: Config = std::array::from_fn(|i| (a[i] + b[i]) / 2.0 + (off[i] - a[i]) * 0.15);
-    BezierMotion { start: a, control: c, end: b }
+    let (control, end) = control_and_end(a, far, off);
+    BezierMotion { start: a, control, end }
 }
 
-#[test]
-fn no_curved_motion_called_feasible_passes_an_infeasible_configuration() {
-    let mut rng = Pcg64Mcg::seed_from_u64(12);
+/// The control point and the end of a random curved motion from `a`: the end 0.3 of the way to `far`, the control
+/// point the chord's middle pulled 0.15 of the way from `a` to `off` (in whichever coordinates the motion has).
+fn control_and_end(a: [f64; 4], far: [f64; 4], off: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let end: [f64; 4] = std::array::from_fn(|i| a[i] + (far[i] - a[i]) * 0.3);
+    let control = std::array::from_fn(|i| (a[i] + end[i]) / 2.0 + (off[i] - a[i]) * 0.15);
+    (control, end)
+}
+
+/// The property of every motion check: of 3000 motions drawn by `draw` from `seed`, each one that `feasible` calls
+/// feasible passes only feasible configurations at 401 points along it (`at`); more than 300 must be feasible for
+/// the property to be checked.
+fn assert_feasible_motions_pass_feasible_configurations<M: std::fmt::Debug>(
+    seed: u64,
+    draw: impl Fn(&mut Pcg64Mcg) -> M,
+    feasible: impl Fn(&World, &M) -> bool,
+    at: impl Fn(&M, f64) -> Config,
+) {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let w = cluttered();
     let mut feasible_motions = 0;
     for _ in 0..3000 {
-        let motion = random_curve(&mut rng);
-        if w.bezier_motion_feasible(&motion) {
+        let motion = draw(&mut rng);
+        if feasible(&w, &motion) {
             feasible_motions += 1;
             for k in 0..=400 {
-                let q = motion.at(k as f64 / 400.0);
+                let q = at(&motion, k as f64 / 400.0);
                 assert!(w.config_feasible(&q), "{motion:?} at {k}");
             }
         }
     }
     assert!(feasible_motions > 300, "the property needs feasible motions to check: {feasible_motions}");
+}
+
+#[test]
+fn no_curved_motion_called_feasible_passes_an_infeasible_configuration() {
+    assert_feasible_motions_pass_feasible_configurations(
+        12,
+        random_curve,
+        |w, m| w.bezier_motion_feasible(m),
+        |m, t| m.at(t),
+    );
 }
 
 #[test]
@@ -355,27 +379,18 @@ fn random_body_motion(rng: &mut Pcg64Mcg) -> body::BodyMotion {
         ]
     };
     let (a, far, off) = (b(), b(), b());
-    let e: body::Body = std::array::from_fn(|i| a[i] + (far[i] - a[i]) * 0.3);
-    let c: body::Body = std::array::from_fn(|i| (a[i] + e[i]) / 2.0 + (off[i] - a[i]) * 0.15);
-    body::BodyMotion { start: a, control: c, end: e }
+    let (control, end) = control_and_end(a, far, off);
+    body::BodyMotion { start: a, control, end }
 }
 
 #[test]
 fn no_body_motion_called_feasible_passes_an_infeasible_configuration() {
-    let mut rng = Pcg64Mcg::seed_from_u64(21);
-    let w = cluttered();
-    let mut feasible_motions = 0;
-    for _ in 0..3000 {
-        let motion = random_body_motion(&mut rng);
-        if w.body_motion_feasible(&motion) {
-            feasible_motions += 1;
-            for k in 0..=400 {
-                let q = motion.at(k as f64 / 400.0);
-                assert!(w.config_feasible(&q), "{motion:?} at {k}");
-            }
-        }
-    }
-    assert!(feasible_motions > 300, "the property needs feasible motions to check: {feasible_motions}");
+    assert_feasible_motions_pass_feasible_configurations(
+        21,
+        random_body_motion,
+        |w, m| w.body_motion_feasible(m),
+        |m, t| m.at(t),
+    );
 }
 
 #[test]
