@@ -16,7 +16,7 @@ import math
 import sys
 from pathlib import Path
 
-MAPS = Path(__file__).resolve().parents[1] / "maps"  # shipped in the wheel (pyproject's [tool.maturin] include)
+MAPS = Path(__file__).resolve().parents[1] / "maps"  # shipped in the wheel through the link dualcarry/data/maps
 
 FORMATION = {"ideal_distance": 3.0, "min_distance": 2.2, "max_distance": 3.4, "uav_radius": 0.5, "object_width": 0.4}
 

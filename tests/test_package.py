@@ -28,14 +28,19 @@ def test_the_shipped_maps_have_one_source_the_top_level_maps_folder():
 
     assert SHIPPED_DIR.resolve() == (ROOT / "maps").resolve()
     assert shipped_names() == sorted(p.stem for p in (ROOT / "maps").glob("*.yaml")) and shipped_names()
-    assert not list((ROOT / "dualcarry").rglob("*.yaml")), "a map file inside the package: maps/ is the one source"
+    link = ROOT / "dualcarry" / "data" / "maps"
+    assert link.is_symlink() and link.readlink() == Path("..", "..", "maps"), "dualcarry/data/maps -> ../../maps"
+    inside = [p for p in (ROOT / "dualcarry").rglob("*.yaml") if not p.is_relative_to(link)]
+    assert not inside, f"a map file inside the package: maps/ is the one source: {inside}"
 
 
-def test_the_build_carries_the_maps_folder_into_the_wheel_and_the_sdist():
+def test_the_build_carries_the_maps_inside_the_package_and_the_folder_into_the_sdist():
+    """The wheel takes the maps through the package's link (scripts/check-wheel runs `map list` from an installed
+    wheel and finds no top-level `maps` folder in site-packages); the sdist keeps maps/ itself."""
     maturin = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["maturin"]
-    include = [entry for entry in maturin.get("include", []) if isinstance(entry, dict)]
-    maps = [entry for entry in include if entry["path"] == "maps/*.yaml"]
-    assert maps and set(maps[0]["format"]) == {"sdist", "wheel"}
+    include = {entry["path"]: entry["format"] for entry in maturin.get("include", []) if isinstance(entry, dict)}
+    assert include.get("dualcarry/data/maps/*.yaml") == "wheel" and include.get("maps/*.yaml") == "sdist"
+    assert not [path for path, format in include.items() if path.startswith("maps/") and "wheel" in format]
 
 
 def test_map_list_names_every_shipped_map_from_any_folder(tmp_path):

@@ -1,9 +1,11 @@
 """The shipped maps (``maps/*.yaml`` at the repository's top level, written by ``scripts/make_maps.py``): the
 thesis's four Table 6.1 benchmark maps and its four chapter 7 experiment maps.
 
-They have one source, the top-level ``maps/`` folder beside the package: maturin's ``include`` (pyproject's
-``[tool.maturin]``) puts that folder into the wheel at the same place beside ``dualcarry/``, so an installed
-wheel finds them exactly as a checkout or an editable install does.
+They have one source, the top-level ``maps/`` folder. The package reaches it through the link
+``dualcarry/data/maps -> ../../maps``; the wheel's ``include`` (pyproject's ``[tool.maturin]``) takes the files
+through that link and carries them inside the package (``dualcarry/data/maps/`` in site-packages, no top-level
+``maps`` folder there), so an installed wheel finds them at the same place in the package as a checkout or an
+editable install does.
 
 Every command and `dualcarry.load_map` take a shipped map by its name (``narrow-passage-1``) wherever they take
 a map file; a file that exists always wins over a shipped name.
@@ -15,8 +17,9 @@ import os
 from importlib import resources
 from pathlib import Path
 
-#: The folder of the shipped map files: ``maps/`` beside the package, in a checkout as in an installed wheel.
-SHIPPED_DIR = Path(str(resources.files("dualcarry"))).parent / "maps"
+#: The folder of the shipped map files: the package's ``data/maps``, resolved (in a checkout, through the link, the
+#: top-level ``maps/``; in an installed wheel, the copy inside the package).
+SHIPPED_DIR = Path(str(resources.files("dualcarry").joinpath("data", "maps"))).resolve()
 _SUFFIXES = (".yaml", ".yml")
 
 
