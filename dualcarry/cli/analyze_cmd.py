@@ -6,11 +6,14 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from .options import MAP, check_file, choice, dumps, emit_json, json_option, output_option, say, say_wrote
+
+if TYPE_CHECKING:
+    from .sweep_cmd import EngineArgs
 
 
 def _engine_options(command: Any) -> Any:
@@ -87,12 +90,7 @@ def analyze_cmd(
     no_progress: bool,
     quiet: bool,
     table: Path | None,
-    scheduler: str | None,
-    workers: int | None,
-    batch_size: int | None,
-    tls_ca_file: str | None,
-    tls_cert: str | None,
-    tls_key: str | None,
+    engine: EngineArgs,
 ) -> None:
     """Analyse a flight log (MCAP, a ROS 1 .bag, a rosbag2 folder or .db3 file): distance between the UAVs
     against the ideal, planned and limit values, tracking and synchronization against a plan, gripper
@@ -112,7 +110,6 @@ def analyze_cmd(
     from ..analysis import Analysis, analyze, analyze_log, report
     from ..errors import InputError
 
-    engine_given = scheduler or workers or batch_size or tls_ca_file or tls_cert or tls_key
     # how every log is read, alone or as a row of the --table
     reading: dict[str, Any] = dict(
         plan=plan,
@@ -129,7 +126,7 @@ def analyze_cmd(
     if table is None:
         if len(logs) > 1:
             raise InputError(f"{len(logs)} logs: analysing several needs --table FILE (one row per log)")
-        if engine_given:
+        if engine.given():
             raise InputError("--scheduler, --workers, --batch-size and the TLS files go with --table")
     else:
         for value, option in (
@@ -141,10 +138,7 @@ def analyze_cmd(
         ):
             if value is not None:
                 raise InputError(f"{option} is for one log; with --table every log gets one row")
-        from .sweep_cmd import build_engine
-
-        engine = build_engine(scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key, no_progress)
-        _fleet(logs, table, as_json, quiet, engine, **reading)
+        _fleet(logs, table, as_json, quiet, engine.build(progress=not no_progress), **reading)
         return
     log = logs[0]
 

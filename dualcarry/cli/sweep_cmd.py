@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import functools
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -12,9 +14,63 @@ from ..errors import InputError
 from .options import check_file, emit_json, json_option, output_option, say, say_wrote, split_list
 
 
+@dataclass(frozen=True)
+class EngineArgs:
+    """Where the runs go, as the command line says it: ``--scheduler``, ``--workers``, ``--batch-size`` and the TLS
+    files (`engine_options`), one object for every command that takes them."""
+
+    scheduler: str | None = None
+    workers: int | None = None
+    batch_size: int | None = None
+    tls_ca_file: str | None = None
+    tls_cert: str | None = None
+    tls_key: str | None = None
+
+    def given(self) -> bool:
+        """Whether any of them was given."""
+        return any(getattr(self, f.name) for f in fields(self))
+
+    def build(self, progress: bool) -> Any:
+        """The `EngineOptions` they give; TLS files need a tls:// scheduler and are checked before any work."""
+        from ..sweep.engine import EngineOptions
+
+        tls = {"tls_ca_file": self.tls_ca_file, "tls_client_cert": self.tls_cert, "tls_client_key": self.tls_key}
+        given = {k: v for k, v in tls.items() if v is not None}
+        security = None
+        if self.scheduler is not None and self.workers is not None:
+            raise InputError("--workers sizes the embedded LocalCluster: it cannot be given with --scheduler")
+        if given:
+            if self.scheduler is None or not self.scheduler.startswith("tls://"):
+                raise InputError("--tls-ca-file, --tls-cert and --tls-key are for a tls:// --scheduler")
+            for option, value in given.items():
+                if not Path(value).is_file():
+                    raise InputError(f"{value}: no such file (--{option.replace('_client', '').replace('_', '-')})")
+            from ..sweep.engine import require_extra
+
+            require_extra("distributed")
+            from distributed.security import Security
+
+            security = Security(**given, require_encryption=True)
+        return EngineOptions(
+            scheduler=self.scheduler,
+            workers=self.workers,
+            security=security,
+            batch_size=self.batch_size,
+            progress=progress,
+        )
+
+
 def engine_options(command: Any, progress: bool = True) -> Any:
     """``--scheduler``, ``--workers``, ``--batch-size``, the TLS files and ``--no-progress`` (unless ``progress``
-    is False): where the runs go (shared with `analyze --table`)."""
+    is False): where the runs go (shared with `analyze --table`). The command takes the first six as one
+    ``engine`` (`EngineArgs`)."""
+    names = [f.name for f in fields(EngineArgs)]
+
+    @functools.wraps(command)
+    def packed(*args: Any, **kwargs: Any) -> Any:
+        engine = EngineArgs(**{name: kwargs.pop(name) for name in names})
+        return command(*args, engine=engine, **kwargs)
+
     decorators = [
         click.option(
             "--scheduler",
@@ -34,43 +90,10 @@ def engine_options(command: Any, progress: bool = True) -> Any:
     ]
     if progress:
         decorators.append(click.option("--no-progress", is_flag=True, help="No progress bar on stderr."))
+    wrapped: Any = packed
     for decorator in reversed(decorators):
-        command = decorator(command)
-    return command
-
-
-def build_engine(
-    scheduler: str | None,
-    workers: int | None,
-    batch_size: int | None,
-    tls_ca_file: str | None,
-    tls_cert: str | None,
-    tls_key: str | None,
-    no_progress: bool,
-) -> Any:
-    """The `EngineOptions` of the command line; TLS files need a tls:// scheduler and are checked before any work."""
-    from ..sweep.engine import EngineOptions
-
-    tls = {"tls_ca_file": tls_ca_file, "tls_client_cert": tls_cert, "tls_client_key": tls_key}
-    given = {k: v for k, v in tls.items() if v is not None}
-    security = None
-    if scheduler is not None and workers is not None:
-        raise InputError("--workers sizes the embedded LocalCluster: it cannot be given with --scheduler")
-    if given:
-        if scheduler is None or not scheduler.startswith("tls://"):
-            raise InputError("--tls-ca-file, --tls-cert and --tls-key are for a tls:// --scheduler")
-        for option, value in given.items():
-            if not Path(value).is_file():
-                raise InputError(f"{value}: no such file (--{option.replace('_client', '').replace('_', '-')})")
-        from ..sweep.engine import require_extra
-
-        require_extra("distributed")
-        from distributed.security import Security
-
-        security = Security(**given, require_encryption=True)
-    return EngineOptions(
-        scheduler=scheduler, workers=workers, security=security, batch_size=batch_size, progress=not no_progress
-    )
+        wrapped = decorator(wrapped)
+    return wrapped
 
 
 class SweepGroup(click.Group):
@@ -103,12 +126,7 @@ def sweep_group() -> None:
 def run_cmd(
     sweep_file: Path,
     output: Path | None,
-    scheduler: str | None,
-    workers: int | None,
-    batch_size: int | None,
-    tls_ca_file: str | None,
-    tls_cert: str | None,
-    tls_key: str | None,
+    engine: EngineArgs,
     no_progress: bool,
     as_json: bool,
 ) -> None:
@@ -124,8 +142,7 @@ def run_cmd(
     target = check_file(output or Path("results.parquet"), "results")
     assert target is not None
     checked = load_spec(sweep_file)  # every entry checked before any work (exit 2)
-    engine = build_engine(scheduler, workers, batch_size, tls_ca_file, tls_cert, tls_key, no_progress)
-    outcome = run_sweep(checked, target, engine)
+    outcome = run_sweep(checked, target, engine.build(progress=not no_progress))
     if as_json:
         emit_json(outcome.to_dict())
     say(
