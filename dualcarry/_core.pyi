@@ -1,7 +1,7 @@
 """Type stub of the compiled core (`rust/bindings/`). Complete: tests/test_stub.py compares its names with the
 module's, and the sections marked GENERATED are written from the core by scripts/update_stub.py."""
 
-from typing import Any, ClassVar, TypedDict, Unpack
+from typing import Any, ClassVar, Self, TypedDict, Unpack
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,7 +14,10 @@ class CoreJobFailed(RuntimeError): ...
 # ---- planner parameters and choices (rust/planning/params.rs, rust/grid/guide.rs) --------------------------
 
 class _Choice:
-    def __init__(self, value: Any) -> None: ...
+    # a choice enum of the core: built from a member or its name; members() in the core's order
+    def __init__(self, value: Self | str) -> None: ...
+    @classmethod
+    def members(cls) -> list[Self]: ...
     @property
     def value(self) -> str: ...
     @property
@@ -32,9 +35,6 @@ class Algorithm(_Choice):
     TRRT: ClassVar[Algorithm]
     TRRT_PATH: ClassVar[Algorithm]
     # END GENERATED Algorithm
-    def __init__(self, value: Algorithm | str) -> None: ...
-    @classmethod
-    def members(cls) -> list[Algorithm]: ...
     @property
     def guided(self) -> bool: ...
     @property
@@ -45,9 +45,6 @@ class GuideMethod(_Choice):
     ASTAR: ClassVar[GuideMethod]
     DIJKSTRA: ClassVar[GuideMethod]
     # END GENERATED GuideMethod
-    def __init__(self, value: GuideMethod | str) -> None: ...
-    @classmethod
-    def members(cls) -> list[GuideMethod]: ...
 
 class TransitionKind(_Choice):
     # BEGIN GENERATED TransitionKind (scripts/update_stub.py)
@@ -55,18 +52,12 @@ class TransitionKind(_Choice):
     JAILLET: ClassVar[TransitionKind]
     LOCAL: ClassVar[TransitionKind]
     # END GENERATED TransitionKind
-    def __init__(self, value: TransitionKind | str) -> None: ...
-    @classmethod
-    def members(cls) -> list[TransitionKind]: ...
 
 class CostKind(_Choice):
     # BEGIN GENERATED CostKind (scripts/update_stub.py)
     THESIS: ClassVar[CostKind]
     ASYMMETRIC: ClassVar[CostKind]
     # END GENERATED CostKind
-    def __init__(self, value: CostKind | str) -> None: ...
-    @classmethod
-    def members(cls) -> list[CostKind]: ...
 
 class _PlanParamsFields(TypedDict, total=False):
     """The keywords PlanParams takes: every field, each as a caller may give it (a choice also by name)."""
