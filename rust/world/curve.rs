@@ -654,12 +654,21 @@ impl Ord for Interval {
     }
 }
 
+/// A lower bound on the pair distance over a piece of motion whose ends are `f0` and `f1` from the obstacles and
+/// along which no point moves farther than `travel`: the distance changes no faster than the pair moves, so it
+/// cannot fall below `(f0 + f1 − travel) / 2`, nor below 0 (a distance). The floor at 0 is what ends the search
+/// once a contact is seen: without it every piece of a motion that lies in contact would be halved down to the
+/// tolerance (up to millions of evaluations on a path whose straight lines between samples cut a corner).
+fn interval_bound(f0: f64, f1: f64, travel: f64) -> f64 {
+    (0.5 * (f0 + f1 - travel)).max(0.0)
+}
+
 impl World {
     /// The smallest pair distance (`World::pair_distance`: both UAV discs and the object rectangle to the nearest
     /// obstacle or border edge) anywhere along `motions`, to within `tolerance` metres: the returned value is one
     /// the pair reaches, and none along the motions is lower by more than `tolerance`. Branch and bound on the
     /// motion parameter: the distance changes no faster than the fastest point of the pair moves, so on an
-    /// interval with end values f0, f1 and speed bound V it is at least `(f0 + f1 − V·Δt) / 2`; the interval with
+    /// interval with end values f0, f1 and speed bound V it is at least `(f0 + f1 − V·Δt) / 2` and at least 0; the interval with
     /// the lowest such bound is halved until no bound is below the best value found minus `tolerance`.
     pub fn min_pair_distance<M: PairMotion>(&self, motions: &[M], tolerance: f64) -> f64 {
         let width = self.formation.object_width;
@@ -671,7 +680,7 @@ impl World {
             let (f0, f1) = (self.pair_distance(&m.config_at(0.0)), self.pair_distance(&m.config_at(1.0)));
             evaluations += 2;
             best = best.min(f0).min(f1);
-            let bound = 0.5 * (f0 + f1 - speeds[k]);
+            let bound = interval_bound(f0, f1, speeds[k]);
             heap.push(Interval { bound, motion: k, t0: 0.0, t1: 1.0, f0, f1 });
         }
         while let Some(iv) = heap.pop() {
@@ -687,7 +696,7 @@ impl World {
             best = best.min(fm);
             let v = speeds[iv.motion];
             for (t0, t1, f0, f1) in [(iv.t0, mid, iv.f0, fm), (mid, iv.t1, fm, iv.f1)] {
-                let bound = 0.5 * (f0 + f1 - v * (t1 - t0));
+                let bound = interval_bound(f0, f1, v * (t1 - t0));
                 if bound < best - tolerance {
                     heap.push(Interval { bound, motion: iv.motion, t0, t1, f0, f1 });
                 }

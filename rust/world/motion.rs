@@ -16,6 +16,11 @@ pub const CONTACT_TOLERANCE: f64 = 1e-9;
 /// A motion that needs more conservative-advancement steps than this is reported infeasible (it grazes an
 /// obstacle so closely that it could not be flown anyway); a safe answer, never a wrong "feasible".
 pub const MAX_ADVANCEMENT_STEPS: usize = 100_000;
+/// A motion that would take more advancement steps than this at its start's clearance is probed first
+/// (`World::probe_finds_contact`).
+const PROBE_ABOVE_STEPS: f64 = 4.0;
+/// At most this many probes along one motion (t = 1/2, 1/4, 3/4, … down to sixteenths).
+const MAX_PROBES: usize = 15;
 
 impl World {
     /// Whether every configuration on the straight segment `a -> b` is feasible, checked continuously
@@ -79,16 +84,52 @@ impl World {
         if speed == 0.0 {
             return true;
         }
+        let mut clearance = self.pair_clearance(&at(0.0));
+        if clearance <= CONTACT_TOLERANCE {
+            return false;
+        }
+        if self.probe_finds_contact(&at, speed / clearance) {
+            return false;
+        }
         let mut t = 0.0;
         for _ in 0..MAX_ADVANCEMENT_STEPS {
-            let clearance = self.pair_clearance(&at(t));
-            if clearance <= CONTACT_TOLERANCE {
-                return false;
-            }
             t += clearance / speed;
             if t >= 1.0 {
                 return true;
             }
+            clearance = self.pair_clearance(&at(t));
+            if clearance <= CONTACT_TOLERANCE {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// Whether one of a few configurations spread along a motion (t = 1/2, 1/4, 3/4, 1/8, …) touches an
+    /// obstacle: a quick "infeasible" for a long motion that cuts through one, which conservative advancement
+    /// would only reach after many ever shorter steps as it closes in on the contact. `steps` is the number of
+    /// advancement steps the motion would take at its start's clearance; below `PROBE_ABOVE_STEPS` nothing is
+    /// probed (a planner's short steps). The answer never changes: a configuration at clearance 0 is one that
+    /// advancement cannot step past (every point inside a step has a positive clearance), so it would end in
+    /// "infeasible" too.
+    fn probe_finds_contact(&self, at: &impl Fn(f64) -> Config, steps: f64) -> bool {
+        if steps <= PROBE_ABOVE_STEPS {
+            return false;
+        }
+        let probes = (steps as usize).min(MAX_PROBES);
+        let mut done = 0;
+        let mut denominator = 2usize;
+        while done < probes {
+            for numerator in (1..denominator).step_by(2) {
+                if done == probes {
+                    break;
+                }
+                if self.pair_clearance(&at(numerator as f64 / denominator as f64)) <= 0.0 {
+                    return true;
+                }
+                done += 1;
+            }
+            denominator *= 2;
         }
         false
     }
