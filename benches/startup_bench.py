@@ -68,6 +68,8 @@ def heavy_imports(args: list[str], cwd: str) -> list[str]:
     out = os.path.join(cwd, ".imported")
     code = PROBE.format(heavy=HEAVY)
     subprocess.run([sys.executable, "-c", code, out, *args], cwd=cwd, capture_output=True, timeout=120)
+    if not os.path.exists(out):  # the command did not get as far as its exit handler
+        return ["(not run)"]
     with open(out) as fh:
         return fh.read().split()
 
@@ -122,6 +124,8 @@ def main() -> int:
         )
         for name, r in rows.items():
             mark = "ok" if r["median_wall"] <= r["target"] else "SLOW"
+            if r["exit_status"] != [0]:
+                mark = f"FAILED (exit status {r['exit_status']})"
             print(
                 f"{name:28s} {r['median_wall']:11.3f} {r['min_wall']:9.3f} {r['median_cpu']:10.3f} "
                 f"{r['target']:7.2f}  {' '.join(r['heavy_imports']) or '-'}  {mark}"
