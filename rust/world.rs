@@ -20,6 +20,7 @@ use parry2d_f64::utils::point_in_poly2d;
 
 use crate::error::CoreError;
 
+mod area;
 mod bezier;
 pub mod body;
 mod clearance;

@@ -196,32 +196,13 @@ class Map:
 
     def free_area(self, resolution: float = 0.05) -> float:
         """Area inside the border not covered by obstacles (m²), counted on a grid of cell centres ``resolution``
-        apart: the cells whose centre has a positive clearance. Counted coarse to fine: a block of cells whose
-        centre is farther from every obstacle and the border than the block's half diagonal is free as a whole
-        (clearance is a distance), so only the blocks near an edge are split; the count is the fine grid's."""
+        apart: the cells whose centre has a positive clearance. Counted in the core, coarse to fine
+        (`World::free_cells`: a block of cells far enough from every edge is free as a whole); the count is the fine
+        grid's."""
         xmin, ymin, xmax, ymax = self.bounds
         xs = np.arange(xmin + resolution / 2, xmax, resolution)  # the fine grid's cell centres
         ys = np.arange(ymin + resolution / 2, ymax, resolution)
-        nx, ny = len(xs), len(ys)
-        size = 32  # fine cells per block side at the coarsest level
-        i, j = np.meshgrid(np.arange(0, nx, size), np.arange(0, ny, size))
-        blocks = np.column_stack([i.ravel(), j.ravel()])  # each block's first fine cell (column, row)
-        free = 0
-        while len(blocks):
-            if size == 1:  # single cells: their centres, as the fine grid has them
-                points = np.column_stack([xs[blocks[:, 0]], ys[blocks[:, 1]]])
-                free += int(np.count_nonzero(self.clearance(points) > 0.0))
-                break
-            centre = (blocks + size / 2) * resolution + (xmin, ymin)
-            whole = self.clearance(centre) > size * resolution * np.sqrt(0.5)
-            done = blocks[whole]
-            columns = np.minimum(done[:, 0] + size, nx) - done[:, 0]  # a block at the far edge is cut there
-            rows = np.minimum(done[:, 1] + size, ny) - done[:, 1]
-            free += int(np.sum(columns * rows))
-            size //= 2
-            rest = blocks[~whole]
-            children = np.concatenate([rest + (di, dj) for di in (0, size) for dj in (0, size)])
-            blocks = children[(children[:, 0] < nx) & (children[:, 1] < ny)]
+        free = self.world.free_cells(xs, ys, (xmin, ymin), resolution)
         return float(free) * resolution * resolution
 
     def __repr__(self) -> str:

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -222,6 +222,21 @@ impl PyWorld {
         let world = Arc::clone(&self.inner);
         let out: Vec<f64> = py.detach(move || points.iter().map(|pt| world.clearance(*pt)).collect());
         Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// How many cell centres `(xs[i], ys[j])` of a grid `resolution` apart, its first cell's lower-left corner at
+    /// `origin`, have a positive clearance (`World::free_cells`; `Map.free_area`).
+    fn free_cells(
+        &self,
+        py: Python<'_>,
+        xs: PyReadonlyArray1<'_, f64>,
+        ys: PyReadonlyArray1<'_, f64>,
+        origin: [f64; 2],
+        resolution: f64,
+    ) -> PyResult<u64> {
+        let (xs, ys) = (xs.as_slice()?.to_vec(), ys.as_slice()?.to_vec());
+        let world = Arc::clone(&self.inner);
+        Ok(py.detach(move || world.free_cells(&xs, &ys, origin, resolution)))
     }
 
     /// Why configuration `q` is infeasible, as `(kind, part, obstacle, distance)`, or None when it is
