@@ -323,13 +323,20 @@ impl World {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Metres from `p` to the nearest obstacle or border edge; 0 inside an obstacle or outside the border.
+    /// Metres from `p` to the nearest obstacle or border edge; 0 inside an obstacle or outside the border (and
+    /// within `CONTACT_TOLERANCE` of one).
     pub fn clearance(&self, p: [f64; 2]) -> f64 {
         let pt = Point2::new(p[0], p[1]);
         if !(p[0].is_finite() && p[1].is_finite() && point_in_poly2d(&pt, &self.border)) {
             return 0.0;
         }
-        self.scene.distance_to_point(&Isometry::identity(), &pt, true)
+        let distance = self.scene.distance_to_point(&Isometry::identity(), &pt, true);
+        // parry gives a few 1e-15 m for a point inside an obstacle on an edge shared by two of its convex pieces
+        if distance <= motion::CONTACT_TOLERANCE {
+            0.0
+        } else {
+            distance
+        }
     }
 
     /// The point of an obstacle or border edge nearest to `p` (the one at [`World::clearance`] from it); `p` itself
