@@ -52,3 +52,19 @@ def test_plan_without_plot_loads_no_heavy_library_and_with_plot_draws(tmp_path):
 def test_version_and_map_check_load_no_heavy_library(tmp_path):
     assert probe("--version", cwd=tmp_path) == {"status": 0, "loaded": []}
     assert probe("map", "check", "narrow-passage-1", cwd=tmp_path) == {"status": 0, "loaded": []}
+
+
+def test_map_check_does_not_load_hashlib_and_a_plan_still_records_the_map_identity(tmp_path):
+    """hashlib's OpenSSL takes milliseconds to load: the map's sha256 is worked out when something asks for it."""
+    r = subprocess.run(
+        [sys.executable, "-c", PROBE.format(heavy=("hashlib",)), "map", "check", "narrow-passage-1"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 0 and json.loads(r.stdout.splitlines()[-1]) == {"status": 0, "loaded": []}, r.stderr
+    from dualcarry.maps import load_map
+
+    m = load_map("narrow-passage-1")
+    assert m.sha256 == __import__("hashlib").sha256(m.file.read_bytes()).hexdigest()

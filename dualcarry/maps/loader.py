@@ -6,7 +6,7 @@ Every problem is a `MapError` whose message is one line: ``FILE:LINE: KEY.PATH: 
 
 from __future__ import annotations
 
-import hashlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -71,7 +71,7 @@ def resolve_map(doc: PlanDocument, plan_file: str | Path | None = None, map_file
 def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None) -> Map:
     """Validate a map given as YAML text or bytes; `source` names it in messages."""
     data = raw.encode() if isinstance(raw, str) else raw
-    sha256 = hashlib.sha256(data).hexdigest()
+    sha256 = _digest(data)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
@@ -85,7 +85,18 @@ def parse_map(raw: bytes | str, source: str = "<map>", file: Path | None = None)
     return _build(reader, nodes[0], sha256, file)
 
 
-def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
+def _digest(data: bytes) -> Callable[[], str]:
+    """The sha256 of ``data``, worked out when first asked for (`Map.sha256`)."""
+
+    def sha256() -> str:
+        import hashlib  # here: its OpenSSL takes milliseconds to load, and `map check` never needs it
+
+        return hashlib.sha256(data).hexdigest()
+
+    return sha256
+
+
+def _build(r: NodeReader, root: Node, sha256: Callable[[], str], file: Path | None) -> Map:
     # An occupancy-grid map (docs/maps.md) takes its border from the grid instead of 'border'.
     gridded = isinstance(root, MappingNode) and any(
         isinstance(k, ScalarNode) and k.value == "occupancy" for k, _ in root.value
@@ -96,6 +107,7 @@ def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
     name = r.text(top["name"][1], "name")
     description = r.text(top["description"][1], "description") if "description" in top else ""
     occupancy = None
+    identity: str | Callable[[], str] = sha256
     if gridded:
         from .occupancy import combined_sha256, occupancy_from_node
 
@@ -107,7 +119,7 @@ def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
             )
         occupancy = occupancy_from_node(r, top["occupancy"][1], file.parent if file is not None else Path("."))
         border = occupancy.corners()
-        sha256 = combined_sha256(sha256, occupancy)
+        identity = combined_sha256(sha256(), occupancy)
     else:
         border = r.polygon(top["border"][1], "border")
 
@@ -149,7 +161,7 @@ def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
             name=name,
             description=description,
             file=file,
-            sha256=sha256,
+            sha256=identity,
             border=border,
             obstacles=obstacles,
             formation=formation,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,7 +79,7 @@ class Map:
         name: str,
         description: str,
         file: Path | None,
-        sha256: str,
+        sha256: str | Callable[[], str],
         border: np.ndarray,
         obstacles: list[Polygon | Circle],
         formation: Formation,
@@ -91,7 +92,7 @@ class Map:
         self.name = name
         self.description = description
         self.file = file
-        self.sha256 = sha256
+        self._sha256 = sha256
         self.border = border
         self.obstacles = obstacles
         self.formation = formation
@@ -126,6 +127,15 @@ class Map:
     @property
     def goal_config(self) -> np.ndarray:
         return pair_config(self.goal, self.formation.ideal_distance)
+
+    @property
+    def sha256(self) -> str:
+        """The map's identity (its file's sha256; an occupancy map's grid YAML and image too), which a plan
+        records: worked out on first use from what the loader gave, so that commands that never need it (`map
+        check`) do not load hashlib's OpenSSL."""
+        if callable(self._sha256):
+            self._sha256 = self._sha256()
+        return self._sha256
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:

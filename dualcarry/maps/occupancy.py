@@ -16,7 +16,6 @@ The pair may use exactly the cells map_server calls free (0), and the unknown on
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -327,6 +326,8 @@ def occupancy_values(gray: np.ndarray, alpha: np.ndarray | None, params: GridYam
 
 
 def _file_sha256(*paths: Path) -> str:
+    import hashlib  # here, not at the top: this module loads with every map, hashlib's OpenSSL only for grids
+
     h = hashlib.sha256()
     for p in paths:
         data = p.read_bytes()
@@ -338,6 +339,8 @@ def _file_sha256(*paths: Path) -> str:
 def combined_sha256(map_sha256: str, grid: OccupancyGrid) -> str:
     """The identity of an occupancy map: its file's sha256 and the grid's (YAML and image), hashed together, so
     a plan made on it no longer matches once the image changes."""
+    import hashlib
+
     return hashlib.sha256(f"{map_sha256}:{grid.sha256}".encode()).hexdigest()
 
 
