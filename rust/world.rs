@@ -25,6 +25,8 @@ mod bezier;
 pub mod body;
 mod clearance;
 pub mod curve;
+#[cfg(test)]
+pub(crate) mod fixtures;
 pub mod grid;
 mod motion;
 mod spec;

@@ -673,10 +673,8 @@ fn widest_way_in(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{Formation, Obstacle, WorldSpec};
-
-    const FORMATION: Formation =
-        Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
+    use crate::world::fixtures::FORMATION;
+    use crate::world::{Obstacle, WorldSpec};
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
         Obstacle::Polygon(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]])

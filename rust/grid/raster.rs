@@ -155,12 +155,10 @@ impl OccupancyGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{Formation, Obstacle, WorldSpec};
+    use crate::world::fixtures::FORMATION;
+    use crate::world::{Obstacle, WorldSpec};
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
-
-    const FORMATION: Formation =
-        Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
 
     fn world() -> World {
         World::new(WorldSpec {

@@ -121,14 +121,8 @@ fn convex_depth(points: &[Point2<f64>], p: Point2<f64>) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use crate::world::{Formation, Obstacle, World, WorldSpec};
-
-    const FORMATION: Formation =
-        Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
-
-    fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
-        vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-    }
+    use crate::world::fixtures::{rect, FORMATION};
+    use crate::world::{Obstacle, World, WorldSpec};
 
     #[test]
     fn blocked_depth_is_the_depth_inside_an_obstacle_and_the_distance_outside_the_border() {

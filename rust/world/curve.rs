@@ -715,16 +715,10 @@ impl World {
 mod tests {
     use super::*;
     use crate::world::body::config_of;
-    use crate::world::{uav_distance, Formation, Obstacle, WorldSpec};
+    use crate::world::fixtures::{rect, FORMATION};
+    use crate::world::{uav_distance, Obstacle, WorldSpec};
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
-
-    const FORMATION: Formation =
-        Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
-
-    fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
-        vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-    }
 
     /// A 40 × 20 m room with a pillar and a box.
     fn room() -> World {

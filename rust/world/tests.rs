@@ -1,13 +1,7 @@
+use super::fixtures::{rect, FORMATION};
 use super::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-
-const FORMATION: Formation =
-    Formation { ideal_distance: 3.0, min_distance: 2.2, max_distance: 3.4, uav_radius: 0.5, object_width: 0.4 };
-
-fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
-    vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-}
 
 fn world(obstacles: Vec<Obstacle>) -> World {
     World::new(WorldSpec { border: rect(0.0, 0.0, 40.0, 20.0), obstacles, formation: FORMATION }).unwrap()
