@@ -12,6 +12,8 @@
 //! conservative advancement), `bezier` (quadratic Bézier motions in configuration space), `body` (the pair
 //! in body coordinates and its motions), `curve` (the blended body curve a plan flies), `grid` (worlds of occupancy grids).
 
+use std::sync::OnceLock;
+
 use nalgebra::{Point2, Vector2};
 use parry2d_f64::math::Isometry;
 use parry2d_f64::query::{self, PointQuery};
@@ -98,7 +100,9 @@ pub struct World {
     pieces_of: Vec<Vec<usize>>,
     outside_border: Vec<usize>,
     uav: Ball,
-    coarse: ClearanceGrid,
+    /// The clearance lattice (`World::coarse`): a grid world's from the start, a polygon world's built on first
+    /// use, so that a world only checked at a few points (`map check`) never pays for it.
+    coarse: OnceLock<ClearanceGrid>,
     /// The occupancy grid the world was built from (`World::from_grid`), `None` for polygon maps.
     grid: Option<GridFrame>,
 }
@@ -169,14 +173,14 @@ impl World {
             pieces_of,
             outside_border: Vec::new(),
             uav: Ball::new(f.uav_radius),
-            coarse: ClearanceGrid::empty(),
+            coarse: OnceLock::new(),
             grid,
         };
         world.outside_border = (0..obstacle_count).filter(|&i| world.obstacle_wholly_outside(i)).collect();
-        world.coarse = match &world.grid {
-            Some(frame) => world.grid_lattice(frame)?,
-            None => ClearanceGrid::new(bounds, |p| world.clearance(p)),
-        };
+        if let Some(frame) = &world.grid {
+            let lattice = world.grid_lattice(frame)?;
+            world.coarse = OnceLock::from(lattice);
+        }
         Ok(world)
     }
 
@@ -269,17 +273,25 @@ impl World {
             return false;
         }
         let r = self.formation.uav_radius;
-        if self.coarse.upper_bound([q[0], q[1]]) < r - BOUND_MARGIN
-            || self.coarse.upper_bound([q[2], q[3]]) < r - BOUND_MARGIN
-        {
-            return false;
+        // the lattice's bounds settle most configurations, once it is built; they never change the answer
+        let lattice = self.coarse.get();
+        if let Some(lattice) = lattice {
+            if lattice.upper_bound([q[0], q[1]]) < r - BOUND_MARGIN
+                || lattice.upper_bound([q[2], q[3]]) < r - BOUND_MARGIN
+            {
+                return false;
+            }
         }
         if !point_in_poly2d(&Point2::new(q[0], q[1]), &self.border) {
             return false;
         }
-        let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
-        if self.coarse.lower_bound(centre) > self.reach(d) + BOUND_MARGIN || self.parts_lower_bound(q) > BOUND_MARGIN {
-            return true;
+        if let Some(lattice) = lattice {
+            let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
+            if lattice.lower_bound(centre) > self.reach(d) + BOUND_MARGIN
+                || self.parts_lower_bound(lattice, q) > BOUND_MARGIN
+            {
+                return true;
+            }
         }
         !self.pair_shapes(q).parts().iter().any(|(_, iso, shape)| self.touches_scene(iso, *shape))
     }

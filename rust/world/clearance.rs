@@ -22,12 +22,6 @@ pub(super) struct ClearanceGrid {
 }
 
 impl ClearanceGrid {
-    /// A lattice that knows nothing (every bound uninformative): the world's while its own is computed, which
-    /// needs the world's exact clearance.
-    pub(super) fn empty() -> Self {
-        ClearanceGrid { origin: [0.0; 2], yaw: 0.0, spacing: 1.0, cols: 0, rows: 0, values: Vec::new() }
-    }
-
     /// Lattice nodes over `bounds`, about `TARGET_NODES` of them, at least 0.25 m apart.
     const TARGET_NODES: f64 = 20_000.0;
 
@@ -70,14 +64,19 @@ impl ClearanceGrid {
 pub(super) const BOUND_MARGIN: f64 = 1e-7;
 
 impl World {
+    /// The clearance lattice, built on first use for a polygon world (about `ClearanceGrid::TARGET_NODES` exact
+    /// clearances); a grid world's is built with the world.
+    pub(super) fn coarse(&self) -> &ClearanceGrid {
+        self.coarse.get_or_init(|| ClearanceGrid::new(self.bounds, |p| self.clearance(p)))
+    }
+
     /// A lower bound, from the lattice alone, on the distance from every part of the pair at `q` to the
     /// obstacles and the border: each UAV disc is its centre's bound less `uav_radius`; the object rectangle
     /// (length d, width w) lies within `ρ = √((s/2)² + (w/2)²)` of the points spaced `s ≤ w` along its axis, so
     /// it is at least their smallest bound less `ρ` away. Negative when the lattice cannot tell.
-    pub(super) fn parts_lower_bound(&self, q: &Config) -> f64 {
+    pub(super) fn parts_lower_bound(&self, lattice: &ClearanceGrid, q: &Config) -> f64 {
         let f = &self.formation;
-        let mut bound =
-            (self.coarse.lower_bound([q[0], q[1]]).min(self.coarse.lower_bound([q[2], q[3]]))) - f.uav_radius;
+        let mut bound = (lattice.lower_bound([q[0], q[1]]).min(lattice.lower_bound([q[2], q[3]]))) - f.uav_radius;
         if bound <= 0.0 {
             return bound;
         }
@@ -89,7 +88,7 @@ impl World {
         for k in 0..n {
             let t = (k as f64 + 0.5) / pieces;
             let c = [q[0] + (q[2] - q[0]) * t, q[1] + (q[3] - q[1]) * t];
-            bound = bound.min(self.coarse.lower_bound(c) - rho);
+            bound = bound.min(lattice.lower_bound(c) - rho);
             if bound <= 0.0 {
                 return bound;
             }
@@ -163,12 +162,13 @@ impl World {
     /// coarse bound where it is informative, the exact distance otherwise.
     pub(super) fn pair_clearance(&self, q: &Config) -> f64 {
         let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
-        let coarse = self.coarse.lower_bound(centre) - self.reach(uav_distance(q));
-        if coarse > 0.5 * self.coarse.spacing {
+        let lattice = self.coarse();
+        let coarse = lattice.lower_bound(centre) - self.reach(uav_distance(q));
+        if coarse > 0.5 * lattice.spacing {
             return coarse;
         }
-        let parts = self.parts_lower_bound(q);
-        if parts > 0.5 * self.coarse.spacing {
+        let parts = self.parts_lower_bound(lattice, q);
+        if parts > 0.5 * lattice.spacing {
             return parts;
         }
         self.pair_distance(q)
