@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 
 import pytest
@@ -11,7 +12,7 @@ from sim_helpers import np1_plan, np1_plan_file
 
 from dualcarry.errors import InputError
 from dualcarry.planfile import save_plan
-from dualcarry.simulation import Stall, Wind
+from dualcarry.simulation import SimOptions, Stall, Wind
 from dualcarry.simulation.params import parse_gripper_faults, parse_stalls, parse_start_offsets, parse_wind
 
 
@@ -94,3 +95,9 @@ def test_bad_plans_are_refused(tmp_path, plan_file):
     assert_one_line_error(run_cli("simulate", no_trajectory), 2, "no sampled trajectory")
     failed = save_plan(doc.__class__(**{**doc.__dict__, "success": False, "reason": "node limit"}), tmp_path / "f.json")
     assert_one_line_error(run_cli("simulate", failed), 1, "the plan failed")
+
+
+@pytest.mark.parametrize("ramp", [-1.0, math.nan, math.inf])
+def test_a_bad_sync_ramp_is_refused(ramp):
+    with pytest.raises(InputError, match="the sync ramp must be a non-negative number of seconds"):
+        SimOptions(sync_ramp=ramp)

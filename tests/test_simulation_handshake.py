@@ -27,10 +27,10 @@ class Clock:
         return self.t
 
 
-def pair(latency: float = 0.0, enabled: bool = True, timeout: float = 1.0):
+def pair(latency: float = 0.0, enabled: bool = True, timeout: float = 1.0, ramp: float = 0.0):
     clock = Clock()
     link = InProcessLink(clock, latency)
-    settings = SyncSettings(enabled=enabled, timeout=timeout)
+    settings = SyncSettings(enabled=enabled, timeout=timeout, ramp=ramp)
     return clock, SetpointSync(link.ends[0], DT, settings), SetpointSync(link.ends[1], DT, settings)
 
 
@@ -63,6 +63,67 @@ def test_late_peer_holds_the_early_one_at_its_first_setpoint():
     for k in range(12, 60):
         assert abs(log[k][0].index - log[k][1].index) <= 1
     assert log[-1][0].tau == pytest.approx(log[-1][1].tau, abs=PERIOD + 1e-9)
+
+
+def test_with_a_ramp_the_pair_starts_together_from_rest():
+    ramp = 1.5
+    clock, a, b = pair(latency=0.005, ramp=ramp)
+    log = fly(clock, (a, b), 120, start=(0, 12))  # b starts 0.6 s late: a waits at its first setpoint
+    assert all(log[k][0].tau == 0.0 for k in range(13))
+    for u in (0, 1):
+        taus = [row[u].tau for row in log[12:]]
+        for k in range(1, len(taus)):
+            # the rate grows by PERIOD / ramp a step up to 1: never faster than that, at most a setpoint slower
+            ideal = sum(min(1.0, (j - 0.5) * PERIOD / ramp) * PERIOD for j in range(1, k + 1))
+            assert taus[k] - taus[k - 1] <= min(1.0, k * PERIOD / ramp) * PERIOD + 1e-9, (u, k)
+            assert ideal - DT <= taus[k] <= ideal + 1e-9, (u, k)
+    # both ramp together, never a setpoint apart, and neither is held once both have started
+    assert all(abs(row[0].tau - row[1].tau) <= PERIOD + 1e-9 for row in log[13:])
+    assert not any(row[u].hold for row in log[14:] for u in (0, 1))
+    # the ramp costs half its length of trajectory time
+    assert log[-1][1].tau == pytest.approx((120 - 13) * PERIOD - ramp / 2, abs=DT)
+
+
+def test_with_a_ramp_both_start_again_together_after_a_stall():
+    ramp = 1.5
+    clock, a, b = pair(latency=0.005, ramp=ramp)
+    frozen = range(60, 80)  # a's computer stalls 1 s; it resumes from rest
+
+    def active(k, u):
+        if u == 0 and k == frozen.stop:
+            a.resume()
+        return not (u == 0 and k in frozen)
+
+    log = fly(clock, (a, b), 200, active=active, length=80)
+    after = log[frozen.stop + int(2 * ramp / PERIOD) :]
+    # b held while a was frozen; a little later both run at the full rate, level, and neither waits any more
+    assert any(log[k][1].hold for k in frozen)
+    assert not any(row[u].waiting for row in after for u in (0, 1))
+    assert all(abs(row[0].tau - row[1].tau) <= PERIOD + 1e-9 for row in after)
+    assert a.rate == b.rate == 1.0
+    assert all(
+        step.index <= log[k - 1][1 - u].index + 1
+        for k, row in enumerate(log)
+        for u, step in enumerate(row)
+        if step is not None and k > 0 and log[k - 1][1 - u] is not None
+    )
+
+
+def test_without_sync_there_is_no_ramp():
+    clock, a, b = pair(enabled=False, ramp=1.5)
+    log = fly(clock, (a, b), 20)
+    assert log[10][0].tau == pytest.approx(10 * PERIOD)
+
+
+def test_a_step_only_shortened_by_the_peer_is_no_hold():
+    clock, a, b = pair()
+    a.start(1, 50)
+    b.start(1, 50)
+    a.step(PERIOD), b.step(PERIOD)  # both at setpoint 0
+    a.tau = 0.17  # a little ahead within setpoint 0, b announced 0: a may go to the start of setpoint 1
+    step = a.step(PERIOD)
+    assert step.waiting and step.tau == pytest.approx(DT) and not step.hold
+    assert a.step(PERIOD).hold  # now held for the whole step: hold the setpoint over the horizon
 
 
 def test_setpoint_i_plus_1_only_after_the_peer_reached_i():
@@ -168,6 +229,8 @@ def test_silence_counts_from_when_the_link_came_up():
     "make",
     [
         lambda: SyncSettings(timeout=0),
+        lambda: SyncSettings(ramp=-1.0),
+        lambda: SyncSettings(ramp=math.inf),
         lambda: SetpointSync(InProcessLink(Clock()).ends[0], 0.0),
         lambda: InProcessLink(Clock(), latency=-1),
     ],

@@ -65,14 +65,20 @@ class SetpointTransport(Protocol):
 @dataclass(frozen=True)
 class SyncSettings:
     """``enabled``: wait for the peer (False: fly independently, still announcing). ``timeout``: seconds of peer
-    silence after which the tracker holds its current setpoint."""
+    silence after which the tracker holds its current setpoint. ``ramp``: seconds over which the trajectory
+    time's rate grows linearly from 0 to 1 when the pair starts a trajectory together (both start from rest, so
+    the plan's first acceleration comes in smoothly instead of as a step that swings a hanging load); 0: the rate
+    is 1 from the first step (the thesis's handshake). Only with ``enabled``."""
 
     enabled: bool = True
     timeout: float = 1.0
+    ramp: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.timeout) and self.timeout > 0):
             raise ValueError(f"sync timeout must be a positive number of seconds, got {self.timeout}")
+        if not (math.isfinite(self.ramp) and self.ramp >= 0):
+            raise ValueError(f"sync ramp must be a non-negative number of seconds, got {self.ramp}")
 
 
 @dataclass(frozen=True)
@@ -81,19 +87,17 @@ class SyncStep:
     with the peer lost: hold the setpoint at ``tau`` over the whole horizon). ``index`` is the setpoint now in its
     horizon (announced); ``waiting``: the peer held it back (sampling slowed); ``peer_lost``: the peer is silent
     beyond the timeout; ``peer_index``: the peer's setpoint on this trajectory as last heard (`NOT_STARTED` when
-    none)."""
+    none); ``hold``: see below."""
 
     tau: float
     index: int
     waiting: bool
     peer_lost: bool
     peer_index: int
-
-    @property
-    def hold(self) -> bool:
-        """Hold the setpoint at ``tau`` over the whole horizon: while waiting for the peer or without word from
-        it. (Sampling the trajectory ahead of a frozen ``tau`` would let the MPC creep on along it.)"""
-        return self.waiting or self.peer_lost
+    #: Hold the setpoint at ``tau`` over the whole horizon: held back for the whole step (``tau`` did not move)
+    #: or without word from the peer. (Sampling the trajectory ahead of a frozen ``tau`` would let the MPC creep
+    #: on along it; a step only shortened by the peer goes on sampling ahead.)
+    hold: bool = False
 
 
 class SetpointSync:
@@ -110,6 +114,8 @@ class SetpointSync:
         self.tau = 0.0
         self.index = NOT_STARTED
         self._fresh = False
+        #: The trajectory time's rate (trajectory seconds per second) as the ramp has it.
+        self.rate = 0.0
 
     def start(self, trajectory: int, length: int) -> None:
         """Start tracking trajectory number ``trajectory`` (numbers increase) of ``length`` setpoints: the next
@@ -123,6 +129,11 @@ class SetpointSync:
         self.tau = 0.0
         self.index = NOT_STARTED
         self._fresh = True
+
+    def resume(self) -> None:
+        """The tracker's loop resumes after it was frozen (its computer stalled: no steps): its trajectory time
+        starts again from rest, with the ramp."""
+        self.rate = 0.0
 
     @property
     def started(self) -> bool:
@@ -148,25 +159,45 @@ class SetpointSync:
         waiting = False
         if self.length == 0:  # nothing to track yet: only the heartbeat
             self.transport.announce(Announcement(self.trajectory, self.index))
-            return SyncStep(self.tau, self.index, False, lost, peer_index)
+            return SyncStep(self.tau, self.index, False, lost, peer_index, lost)
         end = (self.length - 1) * self.dt
+        ramp = self.settings.ramp if self.settings.enabled else 0.0
+        e = max(elapsed, 0.0)
+        rate, behind = 1.0, False
         if self._fresh:
             proposed = 0.0
             self._fresh = False
+            rate = self.rate = 0.0
+        elif ramp > 0:
+            # the rate grows only while the peer is not a setpoint behind: the two ramp together
+            behind = peer_index < self.index
+            rate = self.rate if behind else min(1.0, self.rate + e / ramp)
+            proposed = min(self.tau + 0.5 * (self.rate + rate) * e, end)
         else:
-            proposed = min(self.tau + max(elapsed, 0.0), end)
+            proposed = min(self.tau + e, end)
         if lost:
             proposed = self.tau if self.started else 0.0
         elif self.settings.enabled:
-            # Setpoint i + 1 enters the horizon only once the peer has reached i.
+            # Setpoint i + 1 enters the horizon only once the peer has reached i. With a ramp the two are not on
+            # the same grid of control steps: what is heard of the peer is a step old, so the limit lies that step
+            # into setpoint i + 1 (never further: the index stays at most one past the peer's), or the one ahead
+            # by a step would wait at every setpoint.
             limit = (peer_index + 1) * self.dt
+            if ramp > 0 and peer_index != NOT_STARTED:
+                limit += min(e, 0.5 * self.dt)
             if proposed > limit + _EPS:
                 waiting = True
                 proposed = max(min(proposed, limit), self.tau if self.started else 0.0)
+            elif behind and self.started and proposed <= self.tau + _EPS < end:
+                waiting = True  # at rest, and the peer a setpoint behind: it holds this one back
+        held = lost or (waiting and proposed <= self.tau + _EPS)
+        # Held, the reference stands still: the rate falls as it would rise (a short wait costs little of it, a
+        # long one brings it to rest); else it is the ramp's.
+        self.rate = max(0.0, self.rate - e / ramp) if held and ramp > 0 else rate
         self.tau = proposed
         self.index = min(int(math.floor(self.tau / self.dt + _EPS)), self.length - 1)
         self.transport.announce(Announcement(self.trajectory, self.index))
-        return SyncStep(self.tau, self.index, waiting, lost, peer_index)
+        return SyncStep(self.tau, self.index, waiting, lost, peer_index, held)
 
 
 class InProcessLink:

@@ -160,7 +160,9 @@ class SimOptions:
 
     ``mission``: "carry" (fly the plan holding the object) or "full" (figure 5.1: approach, land on the object,
     attach, take off, fly the plan, descend, release, confirm, take off). ``sync``: the setpoint handshake
-    (False: figure 5.2's independent trajectories). ``start_offset[u]``: UAV u starts every trajectory that many
+    (False: figure 5.2's independent trajectories); ``sync_ramp``: its time scaling, the seconds over which the
+    trajectory time's rate grows from rest to 1 (`SyncSettings.ramp`, docs/simulation.md "The handshake"; 0: the
+    thesis's step). ``start_offset[u]``: UAV u starts every trajectory that many
     seconds late. ``gripper_faults[u]``: None or "never-attach". Both also take a mapping by UAV
     (``start_offset={"uav2": 0.6}``) or the command line's words (``["uav2=0.6"]``), ``wind`` the command line's
     ``"VX,VY[,GUST]"``; they are stored as the pair. ``tracker``: None takes the defaults with the
@@ -173,6 +175,7 @@ class SimOptions:
     mission: str = "carry"
     sync: bool = True
     sync_timeout: float = 1.0
+    sync_ramp: float = 1.5
     link_latency: float = 0.005
     start_offset: tuple[float, float] = (0.0, 0.0)
     stalls: tuple[Stall, ...] = ()
@@ -207,6 +210,8 @@ class SimOptions:
             raise InputError(f"the sync timeout must be positive, got {self.sync_timeout}")
         if not (math.isfinite(self.link_latency) and self.link_latency >= 0):
             raise InputError(f"the link latency must not be negative, got {self.link_latency}")
+        if not (math.isfinite(self.sync_ramp) and self.sync_ramp >= 0):
+            raise InputError(f"the sync ramp must be a non-negative number of seconds, got {self.sync_ramp}")
         if len(self.start_offset) != 2 or any(not (math.isfinite(s) and s >= 0) for s in self.start_offset):
             raise InputError(f"start offsets must be two non-negative numbers of seconds, got {self.start_offset}")
         for stall in self.stalls:
