@@ -26,6 +26,7 @@ import dualcarry as dc  # noqa: E402
 from dualcarry.maps.generate import random_map  # noqa: E402
 from dualcarry.pipeline import finish  # noqa: E402
 from dualcarry.simulation import ObjectParams, SimOptions, Stall, Wind  # noqa: E402
+from dualcarry.simulation.result import object_numbers  # noqa: E402
 
 #: The disturbances, each flown with and without the handshake.
 CASES: dict[str, dict[str, Any]] = {
@@ -39,14 +40,15 @@ def figures(r: Any) -> dict[str, Any]:
     s = r.summary
     o = s["object"]
     tension = o["tension"] or {}
+    one = object_numbers(s)  # the sweep's columns: one definition each
     return {
         "state": s["mission_state"],
-        "swing_max_deg": (o["swing"] or {}).get("max_deg"),
-        "tension_max": max((t["max"] for t in tension.values()), default=None),
+        "swing_max_deg": one["max_swing"],
+        "tension_max": one["peak_tension"],
         "tension_min": min((t["min"] for t in tension.values()), default=None),
         "nominal_tension": o["nominal_tension"],
-        "thrust_margin": min(v for v in s["thrust_margin"].values() if v is not None),
-        "slack_time": sum(o["slack_time"].values()),
+        "thrust_margin": one["min_thrust_margin"],
+        "slack_time": one["slack_time"],
         "static_error": (o["static_check"] or {}).get("relative_error"),
         "max_deviation": s["max_deviation"],
     }

@@ -11,9 +11,10 @@ from click.testing import CliRunner
 import dualcarry as dc
 from dualcarry.cli import main
 from dualcarry.pipeline import finish
+from dualcarry.simulation.result import OBJECT_NUMBERS, object_numbers
 from dualcarry.sweep import engine, expand, parse_spec
 from dualcarry.sweep.report import read_results, summarize, wilson_interval
-from dualcarry.sweep.runs import FIGURE_COLUMNS, TIMING_COLUMNS, columns, execute_batch, run_seed
+from dualcarry.sweep.runs import FIGURE_COLUMNS, FLIGHT_COLUMNS, TIMING_COLUMNS, columns, execute_batch, run_seed
 
 ISSUE_FORM = """\
 maps: [narrow-passage-1, two-corners]        # shipped names or paths
@@ -301,3 +302,32 @@ def test_flights_are_simulated_with_their_draws_and_repeat_exactly():
         outside = row["sim_min_distance"] < lo or row["sim_max_distance"] > hi
         assert row["left_limits"] == outside
     assert rows[0]["sim_max_deviation"] != rows[1]["sim_max_deviation"]  # two flights, two draws
+    for row in rows:  # the object's figures (the default object's dynamics): present and physical
+        assert row["sim_peak_tension"] > 0 and 0 <= row["sim_max_swing"] < 90
+        assert 0 < row["sim_min_thrust_margin"] < 1 and row["sim_slack_time"] >= 0
+
+
+def test_the_object_columns_are_the_summary_figures_reduced_one_way():
+    summary = {
+        "object": {
+            "dynamics": True,
+            "tension": {"uav1": {"max": 12.5, "mean": 11.0, "min": 9.0}, "uav2": {"max": 14.0, "mean": 11, "min": 8}},
+            "swing": {"max_deg": 7.5, "rms_deg": 2.0},
+            "slack_time": {"uav1": 0.1, "uav2": 0.25},
+        },
+        "thrust_margin": {"uav1": 0.3, "uav2": 0.12},
+    }
+    assert object_numbers(summary) == {
+        "peak_tension": 14.0,
+        "max_swing": 7.5,
+        "min_thrust_margin": 0.12,
+        "slack_time": pytest.approx(0.35),
+    }
+    massless = {"object": {"dynamics": False, "tension": None, "swing": None}, "thrust_margin": {"uav1": 0.4}}
+    assert object_numbers(massless) == {
+        "peak_tension": None,
+        "max_swing": None,
+        "min_thrust_margin": 0.4,
+        "slack_time": None,
+    }
+    assert [f"sim_{name}" for name, _, _ in OBJECT_NUMBERS] == [c for c, _ in FLIGHT_COLUMNS[-4:]]

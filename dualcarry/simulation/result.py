@@ -327,3 +327,28 @@ def _thrust_margin(r: SimResult) -> dict[str, float | None]:
     """Each UAV's least thrust margin over the samples in which the object is carried, else the whole run."""
     carried = r.object.carried if r.object is not None else np.zeros(len(r.thrust), dtype=bool)
     return thrust_margins(r.thrust, carried)
+
+
+#: The object's figures of a run as single numbers (a sweep's columns, a bench's table), from its summary: name,
+#: unit, meaning. One definition each (`object_numbers`).
+OBJECT_NUMBERS = (
+    ("peak_tension", "N", "the larger string's largest tension while carried (summary object.tension[*].max)"),
+    ("max_swing", "deg", "the object's largest swing while carried (summary object.swing.max_deg)"),
+    ("min_thrust_margin", "", "the least of the UAVs' thrust margins (summary thrust_margin[*])"),
+    ("slack_time", "s", "both strings' slack time added (summary object.slack_time[*])"),
+)
+
+
+def object_numbers(summary: dict[str, Any]) -> dict[str, float | None]:
+    """`OBJECT_NUMBERS` of a run's ``summary``: each None where the summary has no such figure (no object
+    dynamics, the object never carried)."""
+    o = summary.get("object") or {}
+    tension = o.get("tension") or {}
+    margins = [m for m in (summary.get("thrust_margin") or {}).values() if m is not None]
+    slack = o.get("slack_time")
+    return {
+        "peak_tension": max((float(t["max"]) for t in tension.values()), default=None),
+        "max_swing": None if not o.get("swing") else float(o["swing"]["max_deg"]),
+        "min_thrust_margin": min(margins, default=None),
+        "slack_time": None if not o.get("dynamics") or slack is None else float(sum(slack.values())),
+    }

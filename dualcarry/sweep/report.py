@@ -22,7 +22,16 @@ Z95 = 1.959963984540054
 QUANTILES = (0.1, 0.5, 0.9)
 #: Quantities of a plan (one value per plan) and of a flight (one per simulated flight) the report gives quantiles of.
 PLAN_QUANTITIES = ("path_cost", "total_time", *(f"{s}_{f}" for s in STAGES for f in FIGURES))
-FLIGHT_QUANTITIES = ("sim_max_deviation", "sim_min_distance", "sim_duration", "within_limits_share")
+FLIGHT_QUANTITIES = (
+    "sim_max_deviation",
+    "sim_min_distance",
+    "sim_duration",
+    "within_limits_share",
+    "sim_peak_tension",
+    "sim_max_swing",
+    "sim_min_thrust_margin",
+    "sim_slack_time",
+)
 
 
 def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float] | None:
@@ -156,6 +165,10 @@ _LABELS = {
     "sim_min_distance": ("simulated min d", " m"),
     "sim_duration": ("simulated duration", " s"),
     "within_limits_share": ("within limits", ""),
+    "sim_peak_tension": ("simulated peak string tension", " N"),
+    "sim_max_swing": ("simulated max swing", " deg"),
+    "sim_min_thrust_margin": ("simulated least thrust margin", ""),
+    "sim_slack_time": ("simulated slack time", " s"),
 }
 
 

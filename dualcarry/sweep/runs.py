@@ -67,6 +67,11 @@ FLIGHT_COLUMNS = (
     ("within_limits_share", "float64"),
     ("sim_duration", "float64"),
     ("sim_wall_time", "float64"),
+    # the object's figures, `dualcarry.simulation.result.OBJECT_NUMBERS`, each as `object_numbers` gives it
+    ("sim_peak_tension", "float64"),
+    ("sim_max_swing", "float64"),
+    ("sim_min_thrust_margin", "float64"),
+    ("sim_slack_time", "float64"),
 )
 
 
@@ -229,6 +234,7 @@ def _plan_columns(run: PlanRun, setup: Any) -> dict[str, Any]:
 
 def _flight_columns(run: PlanRun, setup: Any) -> dict[str, Any]:
     from ..simulation import SimOptions, Stall, Wind
+    from ..simulation.result import object_numbers
     from ..simulation.runner import simulate
 
     flight = run.flight
@@ -271,6 +277,7 @@ def _flight_columns(run: PlanRun, setup: Any) -> dict[str, Any]:
             "within_limits_share": summary["within_limits_share"],
             "sim_duration": float(summary["duration"]),
             "sim_wall_time": float(summary["wall_time"]),
+            **{f"sim_{name}": value for name, value in object_numbers(summary).items()},
         }
     )
     return out
