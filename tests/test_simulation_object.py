@@ -151,6 +151,17 @@ def test_the_handshake_keeps_the_strings_near_their_planned_tension_with_the_hea
     assert synced["max_deviation"] < 0.5 * unsynced["max_deviation"]
 
 
+def test_the_handshake_starts_the_pair_on_a_ramp_that_swings_the_object_less():
+    # Without the time scaling the pair meets the plan's first acceleration as a step (docs/simulation.md, "Why
+    # the swing was larger with the handshake"); with it the swing stays within the stated 9°.
+    m, doc = held_out()
+    step = dc.simulate(doc, SimOptions(start_offset=(0.0, 0.6), object=HEAVY, sync_ramp=0.0), map=m).summary
+    ramped = flown(True).summary
+    assert ramped["object"]["swing"]["max_deg"] <= 9.0
+    assert ramped["object"]["swing"]["max_deg"] < 0.8 * step["object"]["swing"]["max_deg"]
+    assert ramped["sync"]["waiting_time"]["uav1"] >= 0.6 - 1e-9  # UAV 1 still waited for its late partner
+
+
 def test_analyze_reads_the_object_back_from_a_simulated_log(tmp_path):
     m, doc = held_out()
     r = flown(True)
