@@ -101,3 +101,8 @@ def test_bad_plans_are_refused(tmp_path, plan_file):
 def test_a_bad_sync_ramp_is_refused(ramp):
     with pytest.raises(InputError, match="the sync ramp must be a non-negative number of seconds"):
         SimOptions(sync_ramp=ramp)
+
+
+def test_a_bad_sync_ramp_on_the_command_line_is_a_one_line_usage_error(plan_file):
+    out = run_cli("simulate", plan_file, "--sync-ramp", "-1", "--no-progress")
+    assert_one_line_error(out, 2, "sync ramp")

@@ -11,7 +11,7 @@ from typing import Any
 
 import click
 
-from ..simulation.params import MISSIONS
+from ..simulation.params import MISSIONS, SimOptions
 from .options import MAP, check_file, choice, dumps, json_option, output_option, say, say_wrote
 
 
@@ -42,6 +42,14 @@ def _progress(enabled: bool, expected: float) -> tuple[Callable[[float, float], 
 @click.argument("plan", type=click.Path(dir_okay=False, path_type=Path))
 @output_option("file", help="Write the flight log here (ROS 2 MCAP; missing folders are made).")
 @click.option("--sync/--no-sync", default=True, show_default=True, help="The setpoint handshake between the trackers.")
+@click.option(
+    "--sync-ramp",
+    type=float,
+    default=SimOptions.sync_ramp,
+    show_default=True,
+    metavar="S",
+    help="The handshake's time scaling: seconds for the trajectory time to reach full rate from rest (0: a step).",
+)
 @click.option("--start-offset", "start_offsets", multiple=True, metavar="UAV=S", help="UAV starts S s late.")
 @click.option("--stall", "stalls", multiple=True, metavar="UAV=T:S", help="UAV's computer stalls at T s for S s.")
 @click.option("--wind", metavar="VX,VY[,GUST]", help="Mean wind (m/s) and the gusts' standard deviation.")
@@ -78,6 +86,7 @@ def simulate_cmd(
     plan: Path,
     output: Path | None,
     sync: bool,
+    sync_ramp: float,
     start_offsets: tuple[str, ...],
     stalls: tuple[str, ...],
     wind: str | None,
@@ -105,7 +114,7 @@ def simulate_cmd(
     from ..errors import JobFailed
     from ..maps import resolve_map
     from ..planfile import load_plan
-    from ..simulation import ObjectParams, SimOptions, simulate
+    from ..simulation import ObjectParams, simulate
     from ..simulation.params import (
         parse_gripper_faults,
         parse_joints,
@@ -128,6 +137,7 @@ def simulate_cmd(
     options = SimOptions(
         mission=mission.lower(),
         sync=sync,
+        sync_ramp=sync_ramp,
         start_offset=start_offset,
         stalls=stall_list,
         wind=wind_model,
