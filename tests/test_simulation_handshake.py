@@ -84,17 +84,12 @@ def test_with_a_ramp_the_pair_starts_together_from_rest():
     assert log[-1][1].tau == pytest.approx((120 - 13) * PERIOD - ramp / 2, abs=DT)
 
 
-def test_with_a_ramp_both_start_again_together_after_a_stall():
+def test_with_a_ramp_both_run_together_again_after_a_stall():
     ramp = 1.5
     clock, a, b = pair(latency=0.005, ramp=ramp)
-    frozen = range(60, 80)  # a's computer stalls 1 s; it resumes from rest
+    frozen = range(60, 80)  # a's computer stalls 1 s, b stops on the setpoint after a's last one
 
-    def active(k, u):
-        if u == 0 and k == frozen.stop:
-            a.resume()
-        return not (u == 0 and k in frozen)
-
-    log = fly(clock, (a, b), 200, active=active, length=80)
+    log = fly(clock, (a, b), 200, active=lambda k, u: not (u == 0 and k in frozen), length=80)
     after = log[frozen.stop + int(2 * ramp / PERIOD) :]
     # b held while a was frozen; a little later both run at the full rate, level, and neither waits any more
     assert any(log[k][1].hold for k in frozen)

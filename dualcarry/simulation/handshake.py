@@ -130,11 +130,6 @@ class SetpointSync:
         self.index = NOT_STARTED
         self._fresh = True
 
-    def resume(self) -> None:
-        """The tracker's loop resumes after it was frozen (its computer stalled: no steps): its trajectory time
-        starts again from rest, with the ramp."""
-        self.rate = 0.0
-
     @property
     def started(self) -> bool:
         return self.index != NOT_STARTED

@@ -83,7 +83,6 @@ class Simulation:
         link = InProcessLink(self.clock, options.link_latency)
         settings = SyncSettings(enabled=options.sync, timeout=options.sync_timeout, ramp=options.sync_ramp)
         self.syncs = [SetpointSync(end, self.dt, settings) for end in link.ends]
-        self._was_stalled = [False, False]
         f = m.formation
         self.formation = (float(f.ideal_distance), float(f.min_distance), float(f.max_distance))
         self.object_params = options.object or ObjectParams.of_map(m)
@@ -350,11 +349,7 @@ class Simulation:
             sync = self.syncs[u]
             if self.stalled(u):  # its computer is frozen: no handshake, no solve, no new command
                 out.append((sync.index, False, False, True))
-                self._was_stalled[u] = True
                 continue
-            if self._was_stalled[u]:
-                self._was_stalled[u] = False
-                sync.resume()
             pending = self.pending[u]
             if pending is not None and self.t >= pending.at - 1e-9:
                 self.trackers[u].set_trajectory(pending.points, self.dt)
