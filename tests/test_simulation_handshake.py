@@ -121,10 +121,11 @@ def test_a_step_only_shortened_by_the_peer_is_no_hold():
     assert a.step(PERIOD).hold  # now held for the whole step: hold the setpoint over the horizon
 
 
-def test_setpoint_i_plus_1_only_after_the_peer_reached_i():
+@pytest.mark.parametrize("ramp", [0.0, 1.5])
+def test_setpoint_i_plus_1_only_after_the_peer_reached_i(ramp):
     rng = random.Random(7)
     for latency in (0.0, 0.03, 0.12):
-        clock, a, b = pair(latency=latency, timeout=10.0)
+        clock, a, b = pair(latency=latency, timeout=10.0, ramp=ramp)
         stalls = {u: {k for k in range(1000) if rng.random() < 0.15} for u in (0, 1)}
         heard = {0: NOT_STARTED, 1: NOT_STARTED}  # what each has announced so far (the peer cannot know more)
         for k in range(1000):
