@@ -67,8 +67,9 @@ class SyncSettings:
     """``enabled``: wait for the peer (False: fly independently, still announcing). ``timeout``: seconds of peer
     silence after which the tracker holds its current setpoint. ``ramp``: seconds over which the trajectory
     time's rate grows linearly from 0 to 1 when the pair starts a trajectory together (both start from rest, so
-    the plan's first acceleration comes in smoothly instead of as a step that swings a hanging load); 0: the rate
-    is 1 from the first step (the thesis's handshake). Only with ``enabled``."""
+    the plan's first acceleration comes in smoothly instead of as a step that swings a hanging load), and falls
+    as fast while the tracker is held, so that it starts again on the ramp after a long wait; 0: the rate is 1
+    from the first step (the thesis's handshake). Only with ``enabled``."""
 
     enabled: bool = True
     timeout: float = 1.0
