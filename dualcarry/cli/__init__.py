@@ -3,12 +3,18 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any
 
-import click
+# One BLAS thread unless the user asks for more, set before anything imports numpy: the commands' numerical work
+# is in the core, and starting OpenBLAS's pool of threads is most of numpy's import time on a small machine (60
+# of 190 ms on two cores), paid by every command. Sweep workers inherit it (their parallelism is processes).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from .._core import __version__
+import click  # noqa: E402
+
+from .._core import __version__  # noqa: E402
 from ..errors import DualcarryError
 from ..signals import TERMINATED_EXIT, SignalGuard, Terminated, stdout_gone
 
