@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import shutil
 import statistics
 import subprocess
@@ -54,13 +53,15 @@ def script() -> list[str]:
 
 
 def timed(cmd: list[str], cwd: str) -> tuple[float, float, int]:
-    """(wall s, child CPU s, exit status) of one process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    """(wall s, child CPU s, exit status) of one process. Waited for with a blocking wait4, which returns the
+    moment the child ends (subprocess's wait with a timeout polls, in sleeps of up to 50 ms, and rounded every
+    time up to its next poll) and gives that child's own CPU time."""
     clock = time.perf_counter()
-    status = subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120).returncode
+    child = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(child.pid, 0)
     wall = time.perf_counter() - clock
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), status
+    child.returncode = os.waitstatus_to_exitcode(status)  # reaped here: tell Popen, so it does not wait again
+    return wall, usage.ru_utime + usage.ru_stime, child.returncode
 
 
 def heavy_imports(args: list[str], cwd: str) -> list[str]:
