@@ -1,7 +1,7 @@
 """Inputs the fuzzers found breaking the property (issue #23, item 2), each committed in fuzz/regressions/TARGET/ and
 run through its target again (fuzz/targets.py): a result, or a one-line error of dualcarry's own (`InputError`,
 `JobFailed`), never another exception, a panic or an error message of several lines. The seed corpora
-(fuzz/corpus/TARGET/) pass the same check. The fuzzing itself: `benches/fuzz.py` (10^4 inputs a target in
+(fuzz/corpus/TARGET/) pass the same check. The fuzzing itself: `benches/fuzz.py` (250 inputs a target in
 scripts/test)."""
 
 from __future__ import annotations
@@ -89,3 +89,12 @@ def test_movingai_bytes_that_are_not_text_are_one_line(tmp_path):
     (tmp_path / "m.map.scen").write_text("version 1\n")
     with pytest.raises(InputError, match=r"m\.map: not a Moving AI map: byte 7 is not UTF-8 text"):
         grid.read_movingai(tmp_path / "m.map")
+
+
+def test_ros1_bag_with_a_header_field_name_not_utf8_is_one_line(tmp_path):
+    """rosbags decodes a record header's field names unguarded: a UnicodeDecodeError from its index read. analyze
+    reads the records one after another instead; convert refuses in one line."""
+    bag = tmp_path / "damaged.bag"
+    bag.write_bytes((targets.REGRESSIONS / "ros1_bag" / "header-field-name-not-utf8").read_bytes())
+    assert_one_line_error(run_cli("convert", bag, "-o", tmp_path / "out.mcap"), 2, "damaged.bag")
+    assert not (tmp_path / "out.mcap").exists()

@@ -109,8 +109,9 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
     try:
         reader = Reader(source)
         reader.open()
-    # struct.error: an index record cut short; AssertionError: an index whose size disagrees with its count
-    except (ReaderError, OSError, struct.error, AssertionError) as err:
+    # struct.error: an index record cut short; AssertionError: an index whose size disagrees with its count;
+    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded)
+    except (ReaderError, OSError, struct.error, AssertionError, UnicodeDecodeError) as err:
         raise _unreadable(source, err) from None
     try:
         for conn in reader.connections:  # the bag's own definitions for the types the stores lack
