@@ -272,7 +272,7 @@ class GuideSearch:
 
 
 def _world(m: Any) -> _core.World:
-    world = getattr(m, "world", None)
+    world = getattr(m, "exact_world", None)
     if not isinstance(world, _core.World):
         raise InputError(f"expected a dualcarry.maps.Map (with a .world), got {type(m).__name__}")
     return world

@@ -25,6 +25,7 @@ pub mod body;
 mod clearance;
 pub mod curve;
 pub mod grid;
+mod margin;
 mod motion;
 mod spec;
 #[cfg(test)]
@@ -34,6 +35,7 @@ pub(crate) use bezier::unit_quadratic_roots;
 pub use bezier::BezierMotion;
 use clearance::{ClearanceGrid, BOUND_MARGIN};
 pub use grid::{CellRect, GridFrame, GridSpec, MAX_GRID_CELLS};
+pub use margin::{Margin, Zone, ZONE_SLOPE};
 pub use motion::{segment_min_distance, CONTACT_TOLERANCE, MAX_ADVANCEMENT_STEPS};
 use spec::{check_formation, obstacle_pieces, simple_polygon, Placed};
 pub use spec::{lerp, uav_distance, Config, Formation, Obstacle, WorldSpec};
@@ -87,6 +89,7 @@ enum PieceOwner {
     Border,
 }
 
+#[derive(Clone)]
 pub struct World {
     formation: Formation,
     border: Vec<Point2<f64>>,
@@ -100,6 +103,8 @@ pub struct World {
     coarse: ClearanceGrid,
     /// The occupancy grid the world was built from (`World::from_grid`), `None` for polygon maps.
     grid: Option<GridFrame>,
+    /// The clearance margin every check keeps (`world::margin`; 0 for a world as built).
+    margin: Margin,
 }
 
 /// The carrying pair's shapes at one configuration.
@@ -170,6 +175,7 @@ impl World {
             uav: Ball::new(f.uav_radius),
             coarse: ClearanceGrid::empty(),
             grid,
+            margin: Margin::default(),
         };
         world.outside_border = (0..obstacle_count).filter(|&i| world.obstacle_wholly_outside(i)).collect();
         world.coarse = match &world.grid {
@@ -181,6 +187,29 @@ impl World {
 
     pub fn formation(&self) -> &Formation {
         &self.formation
+    }
+
+    /// The same world keeping `margin` (`world::margin`): the obstacles, border and clearance lattice shared as
+    /// they are (the lattice holds point clearances, which no margin changes). A negative or non-finite margin,
+    /// or a zone with one, is refused.
+    pub fn with_margin(&self, margin: Margin) -> Result<World, CoreError> {
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if !ok(margin.base) {
+            return Err(CoreError::InvalidInput(format!("clearance margin must be a number >= 0, got {}", margin.base)));
+        }
+        for z in &margin.zones {
+            if !(ok(z.margin) && ok(z.radius) && z.point.iter().all(|v| v.is_finite())) {
+                return Err(CoreError::InvalidInput(format!("a narrowed place needs finite values >= 0, got {z:?}")));
+            }
+        }
+        let mut world = self.clone();
+        world.margin = margin;
+        Ok(world)
+    }
+
+    /// The margin this world keeps.
+    pub fn margin(&self) -> &Margin {
+        &self.margin
     }
 
     /// `xmin, ymin, xmax, ymax` of the border.
@@ -258,7 +287,8 @@ impl World {
     }
 
     /// SPEC §1 feasibility: distance within bounds, both UAV discs and the object rectangle inside the
-    /// border and touching no obstacle.
+    /// border and touching no obstacle; with a margin (`World::with_margin`), every part at least `margin(q)` from
+    /// every obstacle and border edge.
     pub fn config_feasible(&self, q: &Config) -> bool {
         if !q.iter().all(|v| v.is_finite()) {
             return false;
@@ -267,7 +297,8 @@ impl World {
         if !(d >= self.formation.min_distance && d <= self.formation.max_distance) {
             return false;
         }
-        let r = self.formation.uav_radius;
+        let mu = if self.margin.is_zero() { 0.0 } else { self.margin.at(q) };
+        let r = self.formation.uav_radius + mu;
         if self.coarse.upper_bound([q[0], q[1]]) < r - BOUND_MARGIN
             || self.coarse.upper_bound([q[2], q[3]]) < r - BOUND_MARGIN
         {
@@ -277,8 +308,14 @@ impl World {
             return false;
         }
         let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
-        if self.coarse.lower_bound(centre) > self.reach(d) + BOUND_MARGIN || self.parts_lower_bound(q) > BOUND_MARGIN {
+        if self.coarse.lower_bound(centre) > self.reach(d) + mu + BOUND_MARGIN
+            || self.parts_lower_bound(q) > mu + BOUND_MARGIN
+        {
             return true;
+        }
+        if mu > 0.0 {
+            // The exact distance: at least the margin, so no part touches anything either.
+            return self.pair_distance(q) >= mu;
         }
         !self.pair_shapes(q).parts().iter().any(|(_, iso, shape)| self.touches_scene(iso, *shape))
     }

@@ -242,16 +242,20 @@ class Geometry:
         dmax = np.maximum(np.sqrt(np.sum(ra * ra, axis=1)), np.sqrt(np.sum(rb * rb, axis=1)))
         return dmin, dmax
 
-    def _advance(self, at: Any, speed: FloatArray, ok: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    def _advance(
+        self, at: Any, speed: FloatArray, ok: NDArray[np.bool_], margin: ArrayLike = 0.0
+    ) -> NDArray[np.bool_]:
         """Conservative advancement of each motion i (configuration at(t, idx), point speed bound speed[i]) from
-        t = 0 to 1, the end checked too; ok[i] False is infeasible already."""
+        t = 0 to 1, the end checked too; ok[i] False is infeasible already. With ``margin`` (m, one or one per
+        motion) every part must stay more than it away from everything: the clearance less the margin advances."""
+        keep = np.broadcast_to(np.asarray(margin, dtype=np.float64), (len(speed),))
         t = np.zeros(len(speed))
         steps = np.zeros(len(speed), dtype=np.int64)
         result = ok.copy()
         active = ok.copy()
         while active.any():
             idx = np.flatnonzero(active)
-            clearance = self.pair_clearance(at(t[idx], idx))
+            clearance = self.pair_clearance(at(t[idx], idx)) - keep[idx]
             touch = clearance <= TOUCH
             result[idx[touch]] = False
             finished = touch | (t[idx] >= 1.0)  # the end was reached and is clear, or a part touched
@@ -268,8 +272,10 @@ class Geometry:
             t[idx] = np.where(v > 0, np.minimum(t[idx] + clearance / np.where(v > 0, v, 1.0), 1.0), 1.0)
         return result
 
-    def motion_feasible(self, a: ArrayLike, b: ArrayLike) -> NDArray[np.bool_]:
-        """Each straight motion a[i] -> b[i] in (x1, y1, x2, y2), checked continuously (both ends included)."""
+    def motion_feasible(self, a: ArrayLike, b: ArrayLike, margin: ArrayLike = 0.0) -> NDArray[np.bool_]:
+        """Each straight motion a[i] -> b[i] in (x1, y1, x2, y2), checked continuously (both ends included); with
+        ``margin`` (m, one or one per motion), every part more than the margin from every obstacle and border edge
+        all along (what a tracker flies between two samples keeping a clearance margin)."""
         a, b = _rows(a, 4), _rows(b, 4)
         dmin, dmax = self.segment_distance_range(a, b)
         ok = self.distance_ok(dmin) & self.distance_ok(dmax)
@@ -282,7 +288,7 @@ class Geometry:
         def at(t: FloatArray, idx: NDArray[np.int64]) -> FloatArray:
             return np.asarray(a[idx] + t[:, None] * (b[idx] - a[idx]))
 
-        return self._advance(at, speed, ok)
+        return self._advance(at, speed, ok, margin)
 
     def body_motion_feasible(self, a: ArrayLike, b: ArrayLike) -> NDArray[np.bool_]:
         """Each body motion a[i] -> b[i] in (cx, cy, θ, d), centre, heading and distance linear in t (the heading

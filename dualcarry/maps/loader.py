@@ -161,7 +161,7 @@ def _build(r: NodeReader, root: Node, sha256: str, file: Path | None) -> Map:
         )
     except ValueError as err:  # the core refused the geometry; say where
         r.fail(root, "", f"unusable geometry: {err}")
-    for index in m.world.obstacles_outside_border():
+    for index in m.exact_world.obstacles_outside_border():
         r.fail(
             _line_node(root, obstacles[index].line), f"obstacles[{index}]", "obstacle lies wholly outside the border"
         )
@@ -198,9 +198,11 @@ def _pose(r: NodeReader, node: Node, path: str) -> Pose:
 
 
 def _flight(r: NodeReader, node: Node) -> Flight:
-    keys = ("altitude", "max_speed", "max_acceleration", "dt")
+    keys = ("altitude", "max_speed", "max_acceleration", "dt", "clearance_margin")
     e = r.mapping(node, "flight", set(), set(keys))
-    values = {k: r.number(e[k][1], f"flight.{k}", positive=True) for k in keys if k in e}
+    values = {k: r.number(e[k][1], f"flight.{k}", positive=k != "clearance_margin") for k in keys if k in e}
+    if values.get("clearance_margin", 0.0) < 0:
+        r.fail(e["clearance_margin"][1], "flight.clearance_margin", f"must be 0 or more, got {values['clearance_margin']:g}")
     return Flight(**values)
 
 

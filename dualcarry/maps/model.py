@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
+from .clearance import Narrowed, margin_worlds, narrowed_places
 from .occupancy import OccupancyGrid
 
 
@@ -49,6 +51,9 @@ class Flight:
     max_speed: float = 1.0
     max_acceleration: float = 1.0
     dt: float = 0.2
+    #: Metres every part of the pair keeps from every obstacle and the border wherever the map has room
+    #: (docs/maps.md, "Clearance margin"); 0 allowed.
+    clearance_margin: float = 0.1
 
 
 def pair_config(pose: Pose, distance: float) -> np.ndarray:
@@ -107,10 +112,12 @@ class Map:
         polygons = [(i, o.points.tolist()) for i, o in enumerate(obstacles) if isinstance(o, Polygon)]
         circles = [(i, tuple(o.center.tolist()), o.radius) for i, o in enumerate(obstacles) if isinstance(o, Circle)]
         values = (f.ideal_distance, f.min_distance, f.max_distance, f.uav_radius, f.object_width)
+        #: The map's world as SPEC §1 has it (no margin): explanations, measures (clearances, figures).
+        self.exact_world: _core.World
         if occupancy is None:
-            self.world = _core.World(border.tolist(), polygons, circles, values)
+            self.exact_world = _core.World(border.tolist(), polygons, circles, values)
         else:
-            self.world = _core.World.from_grid(
+            self.exact_world = _core.World.from_grid(
                 np.ascontiguousarray(occupancy.blocked),
                 occupancy.resolution,
                 occupancy.origin,
@@ -118,6 +125,35 @@ class Map:
                 circles=circles,
                 formation=values,
             )
+
+    @cached_property
+    def narrowed(self) -> list[Narrowed]:
+        """The places where the map has no room for the clearance margin (`clearance.narrowed_places`)."""
+        f = self.formation
+        return narrowed_places(
+            self.exact_world,
+            self.start_config,
+            self.goal_config,
+            f.uav_radius,
+            f.object_width,
+            self.flight.clearance_margin,
+        )
+
+    @cached_property
+    def _margin_worlds(self) -> tuple[_core.World, _core.World]:
+        return margin_worlds(self.exact_world, self.narrowed, self.flight.clearance_margin)
+
+    @property
+    def world(self) -> _core.World:
+        """The world planning, smoothing, blending and timing check the pair on: the exact world keeping the
+        clearance margin and its chord allowance, narrowed where the map demands (`dualcarry.maps.clearance`)."""
+        return self._margin_worlds[0]
+
+    @property
+    def chord_world(self) -> _core.World:
+        """The world keeping the clearance margin itself (narrowed likewise): what the exported samples and the
+        straight lines between them are checked on."""
+        return self._margin_worlds[1]
 
     @property
     def start_config(self) -> np.ndarray:
@@ -129,7 +165,7 @@ class Map:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        return self.world.bounds
+        return self.exact_world.bounds
 
     def feasible(self, q: ArrayLike) -> np.ndarray:
         """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1."""
@@ -163,16 +199,16 @@ class Map:
     def pair_distance(self, q: ArrayLike) -> np.ndarray:
         """(N, 4) configurations -> (N,) exact metres from the pair (discs and object) to the nearest obstacle or
         border edge; 0 where a part touches one."""
-        return self.world.pair_distance(as_rows(q, 4, "q"))
+        return self.exact_world.pair_distance(as_rows(q, 4, "q"))
 
     def clearance(self, p: ArrayLike) -> np.ndarray:
         """(N, 2) points -> (N,) metres to the nearest obstacle or border; 0 inside obstacles or outside."""
-        return self.world.clearance(as_rows(p, 2, "p"))
+        return self.exact_world.clearance(as_rows(p, 2, "p"))
 
     def explain(self, q: ArrayLike) -> str | None:
         """Why configuration q (4,) is infeasible, in words; None when it is feasible."""
         x1, y1, x2, y2 = (float(v) for v in np.asarray(q, dtype=float).reshape(4))
-        why = self.world.explain((x1, y1, x2, y2))
+        why = self.exact_world.explain((x1, y1, x2, y2))
         if why is None:
             return None
         kind, part, obstacle, distance = why
@@ -185,7 +221,7 @@ class Map:
             return f"{part} is not inside the border"
         assert obstacle is not None  # a collision names its obstacle
         if kind == "occupied_cells" and self.occupancy is not None:
-            row, col, rows, cols = (int(v) for v in self.world.cell_rectangles()[obstacle])
+            row, col, rows, cols = (int(v) for v in self.exact_world.cell_rectangles()[obstacle])
             x0, y0, x1, y1 = self.occupancy.pixel_box(row, col, rows, cols)
             return (
                 f"{part} touches occupied cells of {self.occupancy.params.image.name} "

@@ -42,7 +42,7 @@ def occupancy_report(m: Map) -> dict[str, Any] | None:
         "mode": grid.params.mode,
         "cells": grid.counts(),
         "unknown": grid.unknown,
-        "rectangles": int(len(m.world.cell_rectangles())),
+        "rectangles": int(len(m.exact_world.cell_rectangles())),
     }
 
 

@@ -39,7 +39,7 @@ def path_figures(m: Map, path: np.ndarray | None, cost: Any = None) -> dict[str,
     ideal = float(m.formation.ideal_distance)
     nodes = _core.path_statistics(q, ideal, cost)
     try:
-        raw = dict(_core.BodyCurve.of_path(m.world, q).figures(m.world, ideal, cost))
+        raw = dict(_core.BodyCurve.of_path(m.world, q).figures(m.exact_world, ideal, cost))
     except _core.CoreJobFailed:  # a path the trajectory layer cannot fly either (it fails there, saying why)
         raw = None
     out: dict[str, float | None] = {

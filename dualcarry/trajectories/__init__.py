@@ -8,10 +8,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from .. import _core
 from ..errors import InputError, JobFailed
 from ..maps import resolve_map
-from ..planfile import PlanDocument, load_plan
+from ..planfile import PlanDocument, Trajectory, load_plan
 
 if TYPE_CHECKING:
     from ..maps import Flight, Map
@@ -24,6 +26,7 @@ from .report import flown_figures, format_figures, slowdowns, trajectory_figures
 from .smoothing import SmoothResult, smooth_path
 from .timing import (
     Sampled,
+    check_chords,
     configs,
     limit_violations,
     plan_trajectory,
@@ -34,6 +37,8 @@ from .timing import (
 )
 
 __all__ = [
+    "check_chords",
+    "clearance_report",
     "FORMATS",
     "Exported",
     "Polyline",
@@ -116,9 +121,31 @@ def _sample_into(m: Map, doc: PlanDocument, flight: Flight) -> None:
     ideal = float(m.formation.ideal_distance)
     doc.stats["figures"] = {
         "raw": raw if raw is not None else path_figures(m, doc.path, cost)["figures"]["raw"],
-        "smoothed": None if doc.smoothed_path is None else dict(curve.figures(m.world, ideal, cost)),
+        "smoothed": None if doc.smoothed_path is None else dict(curve.figures(m.exact_world, ideal, cost)),
         "flown": figures["flown"],
     }
+    doc.stats["clearance"] = clearance_report(m, sampled.trajectory)
+
+
+def clearance_report(m: Map, traj: Trajectory) -> dict[str, Any]:
+    """The clearance margin the map asks for and where the trajectory keeps less (the narrowed places it passes:
+    within a place's radius of the UAV-to-UAV segment at some sample), each ``{"place": [x, y], "margin": kept}``.
+    The smallest clearance flown is ``stats["figures"]["flown"]["min_clearance"]``."""
+    q = configs(traj)
+    narrowed = []
+    for p in m.narrowed:
+        if p.margin < m.flight.clearance_margin and _segment_distance(q, p.x, p.y).min() <= p.radius:
+            narrowed.append({"place": [round(p.x, 3), round(p.y, 3)], "margin": round(p.margin, 4)})
+    return {"clearance_margin": m.flight.clearance_margin, "narrowed": narrowed}
+
+
+def _segment_distance(q: np.ndarray, x: float, y: float) -> np.ndarray:
+    """(N,) metres from (x, y) to each configuration's UAV-to-UAV segment."""
+    a, b = q[:, :2], q[:, 2:]
+    d = b - a
+    len2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    t = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, d) / len2, 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * d - (x, y)).T)
 
 
 def plan_stem(plan_file: str | Path) -> str:

@@ -48,7 +48,7 @@ def flown_figures(m: Map, traj: Trajectory, cost: CostLike = None) -> dict[str, 
     """The flown figures of ``traj`` on map ``m`` under the configuration cost ``cost`` (default eq. 6.1): its
     samples and the straight lines between them (`_core.polyline_figures`; docs/planning.md, "Path figures")."""
     q = np.ascontiguousarray(configs(traj))
-    return dict(_core.polyline_figures(m.world, q, float(m.formation.ideal_distance), cost))
+    return dict(_core.polyline_figures(m.exact_world, q, float(m.formation.ideal_distance), cost))
 
 
 def trajectory_figures(

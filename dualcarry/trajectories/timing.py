@@ -280,7 +280,26 @@ def plan_trajectory(
         raise JobFailed(
             f"trajectory between samples {bad} and {bad + 1} (t = {traj.t[bad]:.3f} s) is not a feasible motion"
         )
+    check_chords(m, traj)
     return sampled
+
+
+def check_chords(m: Map, traj: Trajectory) -> None:
+    """Raise `JobFailed` unless every sample of ``traj`` and every straight line between two consecutive samples
+    (what a tracker interpolates: each UAV on its chord, the object between them) keeps the map's clearance margin,
+    narrowed where the map demands (`Map.chord_world`; the core's continuous check of a straight motion)."""
+    q = np.ascontiguousarray(configs(traj))
+    world = m.chord_world
+    ok = np.asarray(world.feasible(q), dtype=bool)
+    if len(q) > 1:
+        ok[1:] &= np.asarray(world.motion_feasible(q[:-1], q[1:]), dtype=bool)
+    if not ok.all():
+        j = int(np.flatnonzero(~ok)[0])
+        where = f"sample {j}" if j == 0 else f"the line from sample {j - 1} to {j}"
+        raise JobFailed(
+            f"trajectory {where} (t = {traj.t[j]:.3f} s) comes within the clearance margin "
+            f"({m.flight.clearance_margin:g} m) of an obstacle"
+        )
 
 
 def sample_path(m: Map, path: ArrayLike, *, dt: float | None = None, heading: float | None = None) -> Trajectory:

@@ -7,7 +7,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use super::convert::{bezier_motions, body_motions, grid, row_pairs, rows, rows_to_py};
-use crate::{Config, Formation, GridSpec, Infeasibility, Obstacle, World, WorldSpec};
+use crate::{Config, Formation, GridSpec, Infeasibility, Margin, Obstacle, World, WorldSpec, Zone};
 
 /// `World.grid_frame`: (rows, cols, resolution, (x, y, yaw)).
 type GridFrameTuple = (usize, usize, f64, (f64, f64, f64));
@@ -213,6 +213,28 @@ impl PyWorld {
         let configs: Vec<Config> = rows(&q, "q")?;
         let world = Arc::clone(&self.inner);
         let out: Vec<f64> = py.detach(move || configs.iter().map(|c| world.pair_distance(c)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// The same world keeping a clearance margin (`world::margin`): `base` metres everywhere, less at the narrowed
+    /// places `zones`, each `(x, y, radius, margin)`. A negative or non-finite value is a `CoreInputError`.
+    #[pyo3(signature = (base, zones=Vec::new()))]
+    fn with_margin(&self, base: f64, zones: Vec<(f64, f64, f64, f64)>) -> PyResult<Self> {
+        let zones = zones.into_iter().map(|(x, y, radius, margin)| Zone { point: [x, y], radius, margin }).collect();
+        Ok(PyWorld { inner: Arc::new(self.inner.with_margin(Margin { base, zones })?) })
+    }
+
+    /// The margin this world keeps: `(base, [(x, y, radius, margin), ...])`.
+    #[getter]
+    fn margin(&self) -> (f64, Vec<(f64, f64, f64, f64)>) {
+        let m = self.inner.margin();
+        (m.base, m.zones.iter().map(|z| (z.point[0], z.point[1], z.radius, z.margin)).collect())
+    }
+
+    /// (N, 4) configurations -> (N,) the margin the world asks for at each (metres).
+    fn margin_at<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let configs: Vec<Config> = rows(&q, "q")?;
+        let out: Vec<f64> = configs.iter().map(|c| self.inner.margin().at(c)).collect();
         Ok(PyArray1::from_vec(py, out))
     }
 

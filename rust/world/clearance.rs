@@ -11,6 +11,7 @@ use crate::error::CoreError;
 /// `p` bounds the clearance at `p` from both sides; the bounds settle most queries far from obstacles (accept)
 /// or deep inside them (reject) without touching the BVH. Polygon maps sample a coarse lattice of the world's
 /// exact clearance; grid maps take the grid's own cell corners (`World::from_grid`), turned with the grid.
+#[derive(Clone)]
 pub(super) struct ClearanceGrid {
     origin: [f64; 2],
     /// The lattice's rotation about `origin` (the grid's yaw; 0 for polygon maps).
@@ -161,14 +162,16 @@ impl World {
 
     /// A lower bound on the distance from any part of the pair at `q` to any obstacle or border edge: the
     /// coarse bound where it is informative, the exact distance otherwise.
-    pub(super) fn pair_clearance(&self, q: &Config) -> f64 {
+    /// `above`: the margin the caller will subtract; the coarse bounds are taken only when they clear it by half
+    /// a lattice spacing (with `above` 0, as without a margin).
+    pub(super) fn pair_clearance(&self, q: &Config, above: f64) -> f64 {
         let centre = [(q[0] + q[2]) / 2.0, (q[1] + q[3]) / 2.0];
         let coarse = self.coarse.lower_bound(centre) - self.reach(uav_distance(q));
-        if coarse > 0.5 * self.coarse.spacing {
+        if coarse > above + 0.5 * self.coarse.spacing {
             return coarse;
         }
         let parts = self.parts_lower_bound(q);
-        if parts > 0.5 * self.coarse.spacing {
+        if parts > above + 0.5 * self.coarse.spacing {
             return parts;
         }
         self.pair_distance(q)

@@ -79,13 +79,19 @@ impl World {
         if speed == 0.0 {
             return true;
         }
+        // With a margin the pair must stay `margin(q)` away, and the margin itself changes by at most `slope` per
+        // metre the pair moves (`world::margin`): the step shrinks by `1 + slope`.
+        let with_margin = !self.margin.is_zero();
+        let step_speed = speed * (1.0 + self.margin.slope());
         let mut t = 0.0;
         for _ in 0..MAX_ADVANCEMENT_STEPS {
-            let clearance = self.pair_clearance(&at(t));
+            let q = at(t);
+            let mu = if with_margin { self.margin.at(&q) } else { 0.0 };
+            let clearance = self.pair_clearance(&q, mu) - mu;
             if clearance <= CONTACT_TOLERANCE {
                 return false;
             }
-            t += clearance / speed;
+            t += clearance / step_speed;
             if t >= 1.0 {
                 return true;
             }
