@@ -143,6 +143,20 @@ class Map:
     def _margin_worlds(self) -> tuple[_core.World, _core.World]:
         return margin_worlds(self.exact_world, self.narrowed, self.flight.clearance_margin)
 
+    #: Whether the margin was given up along the whole way (`relax_margin`): the planner found no way keeping it.
+    margin_relaxed: bool = False
+
+    def relax_margin(self) -> bool:
+        """Give the margin up along the whole way (the chord allowance still kept) when the planner found no way
+        keeping it where the narrowed places allow (a passage the width rule does not see, such as a turn only the
+        closed-up pair makes); the plan then reports where its trajectory keeps less. False when there is no
+        margin to give up."""
+        if self.margin_relaxed or self.flight.clearance_margin <= 0:
+            return False
+        self.margin_relaxed = True
+        self.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
+        return True
+
     @property
     def world(self) -> _core.World:
         """The world planning, smoothing, blending and timing check the pair on: the exact world keeping the

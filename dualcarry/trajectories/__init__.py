@@ -132,11 +132,24 @@ def clearance_report(m: Map, traj: Trajectory) -> dict[str, Any]:
     within a place's radius of the UAV-to-UAV segment at some sample), each ``{"place": [x, y], "margin": kept}``.
     The smallest clearance flown is ``stats["figures"]["flown"]["min_clearance"]``."""
     q = configs(traj)
+    asked = m.flight.clearance_margin
     narrowed = []
-    for p in m.narrowed:
-        if p.margin < m.flight.clearance_margin and _segment_distance(q, p.x, p.y).min() <= p.radius:
-            narrowed.append({"place": [round(p.x, 3), round(p.y, 3)], "margin": round(p.margin, 4)})
-    return {"clearance_margin": m.flight.clearance_margin, "narrowed": narrowed}
+    if m.margin_relaxed:  # given up along the whole way: each run of samples nearer than the margin, at its nearest
+        near = m.pair_distance(q)
+        low = near < asked
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], low.astype(np.int8), [0]])))
+        ideal = float(m.formation.ideal_distance)
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            k = a + int(np.argmin(near[a:b]))
+            place = [round(float(q[k, 0] + q[k, 2]) / 2, 3), round(float(q[k, 1] + q[k, 3]) / 2, 3)]
+            run = np.ascontiguousarray(q[max(a - 1, 0) : min(b + 1, len(q))])  # with the lines into and out of it
+            kept = float(_core.polyline_figures(m.exact_world, run, ideal, None)["min_clearance"])
+            narrowed.append({"place": place, "margin": float(np.floor(kept * 1e4) / 1e4)})
+    else:
+        for p in m.narrowed:
+            if p.margin < asked and _segment_distance(q, p.x, p.y).min() <= p.radius:
+                narrowed.append({"place": [round(p.x, 3), round(p.y, 3)], "margin": round(p.margin, 4)})
+    return {"clearance_margin": asked, "relaxed": m.margin_relaxed, "narrowed": narrowed}
 
 
 def _segment_distance(q: np.ndarray, x: float, y: float) -> np.ndarray:
