@@ -242,9 +242,7 @@ class Geometry:
         dmax = np.maximum(np.sqrt(np.sum(ra * ra, axis=1)), np.sqrt(np.sum(rb * rb, axis=1)))
         return dmin, dmax
 
-    def _advance(
-        self, at: Any, speed: FloatArray, ok: NDArray[np.bool_], margin: ArrayLike = 0.0
-    ) -> NDArray[np.bool_]:
+    def _advance(self, at: Any, speed: FloatArray, ok: NDArray[np.bool_], margin: ArrayLike = 0.0) -> NDArray[np.bool_]:
         """Conservative advancement of each motion i (configuration at(t, idx), point speed bound speed[i]) from
         t = 0 to 1, the end checked too; ok[i] False is infeasible already. With ``margin`` (m, one or one per
         motion) every part must stay more than it away from everything: the clearance less the margin advances."""

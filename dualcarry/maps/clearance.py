@@ -104,9 +104,7 @@ def _merged(places: list[Narrowed]) -> list[Narrowed]:
     return kept
 
 
-def margin_worlds(
-    world: _core.World, places: list[Narrowed], margin: float
-) -> tuple[_core.World, _core.World]:
+def margin_worlds(world: _core.World, places: list[Narrowed], margin: float) -> tuple[_core.World, _core.World]:
     """The margin world (the curve's: ``margin + CHORD_ALLOWANCE``) and the chord world (the margin) of ``world``."""
     curve = world.with_margin(margin + CHORD_ALLOWANCE, [(p.x, p.y, p.radius, p.curve_margin) for p in places])
     chord = world.with_margin(margin, [(p.x, p.y, p.radius, p.margin) for p in places])

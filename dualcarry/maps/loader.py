@@ -202,7 +202,8 @@ def _flight(r: NodeReader, node: Node) -> Flight:
     e = r.mapping(node, "flight", set(), set(keys))
     values = {k: r.number(e[k][1], f"flight.{k}", positive=k != "clearance_margin") for k in keys if k in e}
     if values.get("clearance_margin", 0.0) < 0:
-        r.fail(e["clearance_margin"][1], "flight.clearance_margin", f"must be 0 or more, got {values['clearance_margin']:g}")
+        margin = values["clearance_margin"]
+        r.fail(e["clearance_margin"][1], "flight.clearance_margin", f"must be 0 or more, got {margin:g}")
     return Flight(**values)
 
 

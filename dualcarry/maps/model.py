@@ -182,17 +182,17 @@ class Map:
         return self.exact_world.bounds
 
     def feasible(self, q: ArrayLike) -> np.ndarray:
-        """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1."""
-        return self.world.feasible(as_rows(q, 4, "q"))
+        """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1 (no margin; `world` keeps the map's)."""
+        return self.exact_world.feasible(as_rows(q, 4, "q"))
 
     def motion_feasible(self, a: ArrayLike, b: ArrayLike) -> np.ndarray:
         """(N, 4), (N, 4) -> (N,) bool: each straight motion a[i] -> b[i], checked continuously."""
-        return self.world.motion_feasible(as_rows(a, 4, "a"), as_rows(b, 4, "b"))
+        return self.exact_world.motion_feasible(as_rows(a, 4, "a"), as_rows(b, 4, "b"))
 
     def bezier_motion_feasible(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
         """(N, 4) x 3 -> (N,) bool: each quadratic Bézier motion of the pair (start, control point, end in
         configuration space), checked continuously like `motion_feasible`."""
-        return self.world.bezier_motion_feasible(
+        return self.exact_world.bezier_motion_feasible(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
@@ -200,13 +200,13 @@ class Map:
         """(N, 4) x 3 -> (N,) bool: each motion of the pair along a quadratic Bézier in body coordinates
         (cx, cy, θ, d: the object's centre, heading UAV1 → UAV2 and UAV distance; `dualcarry.trajectories.body`),
         checked continuously like `motion_feasible`."""
-        return self.world.body_motion_feasible(
+        return self.exact_world.body_motion_feasible(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
     def bezier_distance_range(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
         """(N, 4) x 3 -> (N, 2): the exact smallest and largest UAV distance along each quadratic Bézier motion."""
-        return self.world.bezier_distance_range(
+        return self.exact_world.bezier_distance_range(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 

@@ -158,7 +158,7 @@ def _segment_distance(q: np.ndarray, x: float, y: float) -> np.ndarray:
     d = b - a
     len2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
     t = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, d) / len2, 0.0, 1.0)
-    return np.hypot(*(a + t[:, None] * d - (x, y)).T)
+    return np.asarray(np.hypot(*(a + t[:, None] * d - (x, y)).T))
 
 
 def plan_stem(plan_file: str | Path) -> str:

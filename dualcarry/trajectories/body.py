@@ -76,10 +76,13 @@ def straight(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def feasible(m: Map, control: np.ndarray) -> np.ndarray:
-    """(N,) bool: each body motion (N, 3, 4) checked continuously by the world (``m.body_motion_feasible``)."""
+    """(N,) bool: each body motion (N, 3, 4) checked continuously by the map's margin world (``m.world``: the
+    clearance margin kept, docs/maps.md)."""
     if len(control) == 0:
         return np.zeros(0, dtype=bool)
-    return np.asarray(m.body_motion_feasible(control[:, 0], control[:, 1], control[:, 2]), dtype=bool)
+    c = np.ascontiguousarray(control, dtype=np.float64)
+    parts = (np.ascontiguousarray(c[:, k]) for k in range(3))
+    return np.asarray(m.world.body_motion_feasible(*parts), dtype=bool)
 
 
 def distance_range(control: np.ndarray) -> np.ndarray:

@@ -271,7 +271,7 @@ def plan_trajectory(
     blended = blend_corners(m, curve) if blend else curve
     sampled = time_optimal(blended, fl, heading=start_heading(path) if heading is None else heading, max_jerk=max_jerk)
     traj = sampled.trajectory
-    ok = np.asarray(m.feasible(configs(traj)), dtype=bool)
+    ok = np.asarray(m.world.feasible(configs(traj)), dtype=bool)
     if not ok.all():
         j = int(np.flatnonzero(~ok)[0])
         raise JobFailed(f"trajectory sample {j} (t = {traj.t[j]:.3f} s) is not a feasible configuration")

@@ -45,9 +45,9 @@ impl Margin {
         m.max(0.0)
     }
 
-    /// How fast the margin can change per metre the pair moves: `ZONE_SLOPE` with zones, 0 without.
+    /// How fast the margin can change per metre the pair moves: `ZONE_SLOPE` with zones, 0 without (or at 0).
     pub fn slope(&self) -> f64 {
-        if self.zones.is_empty() {
+        if self.zones.is_empty() || self.is_zero() {
             0.0
         } else {
             ZONE_SLOPE

@@ -428,3 +428,34 @@ fn a_body_turn_keeps_the_distance_exactly() {
     let bodies = body::bodies_of_path(&path);
     assert!((bodies[1][2] - 3.3).abs() < 1e-12, "{bodies:?}");
 }
+
+#[test]
+fn a_margin_world_keeps_the_margin_at_configurations_and_along_motions() {
+    // A pole of radius 1 at (20, 10); the pair passes below it, its discs' tops 0.05 m under the pole.
+    let w = world(vec![Obstacle::Circle { center: [20.0, 10.0], radius: 1.0 }]);
+    let below = |x: f64| horizontal(x, 10.0 - 1.0 - 0.5 - 0.05, 3.0);
+    assert!(w.config_feasible(&below(20.0 - 1.5)));
+    let kept = w.with_margin(Margin { base: 0.1, zones: Vec::new() }).unwrap();
+    let clear = w.pair_distance(&below(20.0 - 1.5));
+    assert!((clear - 0.05).abs() < 1e-9, "{clear}");
+    assert!(!kept.config_feasible(&below(20.0 - 1.5)), "a disc 0.05 m from the pole does not keep 0.1 m");
+    assert!(kept.config_feasible(&horizontal(10.0, 5.0, 3.0)), "far from everything");
+    // A straight motion whose ends are far but whose middle passes 0.05 m under the pole.
+    let (a, b) = (below(14.0), below(26.0));
+    assert!(w.motion_feasible(&a, &b) && kept.config_feasible(&a) && kept.config_feasible(&b));
+    assert!(!kept.motion_feasible(&a, &b), "the motion's middle comes within the margin");
+    let body = super::body::BodyMotion::straight(&super::body::body_of(&a), &super::body::body_of(&b));
+    assert!(w.body_motion_feasible(&body) && !kept.body_motion_feasible(&body));
+    // Narrowed at the pole to 0.02 m: feasible again there, still 0.1 m away from the zone.
+    let zone = Zone { point: [20.0, 8.45], radius: 1.0, margin: 0.02 };
+    let narrowed = w.with_margin(Margin { base: 0.1, zones: vec![zone] }).unwrap();
+    assert!(narrowed.config_feasible(&below(20.0 - 1.5)) && narrowed.motion_feasible(&a, &b));
+    let wall = World::new(WorldSpec { border: rect(0.0, 0.0, 40.0, 20.0), obstacles: Vec::new(), formation: FORMATION })
+        .unwrap();
+    let hugging = horizontal(10.0, 0.5 + 0.06, 3.0); // 0.06 m above the border's bottom edge
+    assert!(wall.config_feasible(&hugging));
+    assert!(!wall.with_margin(Margin { base: 0.1, zones: Vec::new() }).unwrap().config_feasible(&hugging));
+    assert!(!narrowed.config_feasible(&hugging), "the zone is elsewhere");
+    assert!(w.with_margin(Margin { base: -0.1, zones: Vec::new() }).is_err());
+    assert!(w.with_margin(Margin { base: f64::NAN, zones: Vec::new() }).is_err());
+}
