@@ -61,7 +61,8 @@ def jittered_path(
 ) -> np.ndarray:
     """A wobbly but feasible path through ``poses`` (like a raw tree path): every node is moved at random
     (centre by ``jitter``, yaw by ``jitter · yaw_jitter`` degrees, UAV distance by up to ``jitter ·
-    distance_jitter``) where the motion from the node before stays feasible. With ``max_turn`` (rad) each leg gets
+    distance_jitter``) where the motion from the node before stays feasible on the map's margin world (``m.world``,
+    what the planners search: the trajectory layer flies only such paths). With ``max_turn`` (rad) each leg gets
     enough nodes that the heading turns by at most that between them."""
     rng = np.random.default_rng(seed)
     l = m.formation.ideal_distance  # noqa: E741 (the thesis's symbol)
@@ -76,14 +77,14 @@ def jittered_path(
             cx, cy, ca = x + rng.normal() * jitter, y + rng.normal() * jitter, a + rng.normal() * jitter * yaw_jitter
             d = l + rng.uniform(-1, 1) * jitter * distance_jitter if distance_jitter else l
             q = _config(cx, cy, ca, d)
-            if m.motion_feasible(out[-1][None], q[None])[0]:
+            if m.world.motion_feasible(out[-1][None], q[None])[0]:
                 break
         else:
             q = _config(x, y, a, l)
         out.append(q)
     out.append(_config(*poses[-1], l))
     path = np.array(out)
-    assert np.asarray(m.motion_feasible(path[:-1], path[1:])).all()
+    assert np.asarray(m.world.motion_feasible(path[:-1], path[1:])).all()
     return path
 
 

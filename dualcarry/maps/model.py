@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -143,19 +144,20 @@ class Map:
     def _margin_worlds(self) -> tuple[_core.World, _core.World]:
         return margin_worlds(self.exact_world, self.narrowed, self.flight.clearance_margin)
 
-    #: Whether the margin was given up along the whole way (`relax_margin`): the planner found no way keeping it.
+    #: Whether the margin is given up along the whole way (`relaxed`): the planner found no way keeping it.
     margin_relaxed: bool = False
 
-    def relax_margin(self) -> bool:
-        """Give the margin up along the whole way (the chord allowance still kept) when the planner found no way
-        keeping it where the narrowed places allow (a passage the width rule does not see, such as a turn only the
-        closed-up pair makes); the plan then reports where its trajectory keeps less. False when there is no
-        margin to give up."""
+    def relaxed(self) -> Map | None:
+        """This map with its margin given up along the whole way (the chord allowance still kept), for a plan that
+        found no way keeping it where the narrowed places allow (a passage the width rule does not see, such as a
+        turn only the closed-up pair makes); the plan then reports where its trajectory keeps less. A copy, so
+        that this map's later plans are not changed by an earlier one; None when there is no margin to give up."""
         if self.margin_relaxed or self.flight.clearance_margin <= 0:
-            return False
-        self.margin_relaxed = True
-        self.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
-        return True
+            return None
+        other = copy.copy(self)
+        other.margin_relaxed = True
+        other.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
+        return other
 
     @property
     def world(self) -> _core.World:

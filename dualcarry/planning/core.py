@@ -109,8 +109,10 @@ def plan(
             return _no_way(m, p, problem, prepare_time)
     try:
         out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
-        if not out["success"] and m.relax_margin():  # no way keeping the margin: a second pass without it
+        relaxed = None if out["success"] else m.relaxed()
+        if relaxed is not None:  # no way keeping the margin: a second pass without it, the result on that map
             first = out
+            m = relaxed
             out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
             out["plan_time"] += first["plan_time"]
     except _core.CoreInputError as err:

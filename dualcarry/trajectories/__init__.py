@@ -216,6 +216,9 @@ def export_plan(
             m = None
     if resample:
         assert m is not None  # resampling resolved the map above, or failed
+        clearance = doc.stats.get("clearance")
+        if isinstance(clearance, dict) and clearance.get("relaxed"):  # planned without the margin: so re-made
+            m = m.relaxed() or m
         fl = m.flight
         flight = replace(
             fl,

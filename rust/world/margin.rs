@@ -77,7 +77,7 @@ mod tests {
     fn the_margin_is_the_base_away_from_zones_and_rises_at_the_slope() {
         let m = Margin { base: 0.1, zones: vec![Zone { point: [0.0, 0.0], radius: 1.0, margin: 0.02 }] };
         assert_eq!(m.at(&[-1.0, 0.0, 1.0, 0.0]), 0.02);
-        assert_eq!(m.at(&[-1.0, 1.5, 1.0, 1.5]), 0.02 + ZONE_SLOPE * 0.5);
+        assert_eq!(m.at(&[-1.0, 1.1, 1.0, 1.1]), 0.02 + ZONE_SLOPE * (1.1 - 1.0));
         assert_eq!(m.at(&[-1.0, 5.0, 1.0, 5.0]), 0.1);
         assert_eq!(Margin::default().at(&[0.0, 0.0, 1.0, 0.0]), 0.0);
         assert_eq!(m.slope(), ZONE_SLOPE);
