@@ -272,7 +272,9 @@ class GuideSearch:
 
 
 def _world(m: Any) -> _core.World:
-    world = getattr(m, "exact_world", None)
+    world = getattr(m, "exact_world", None)  # the geometry as it is (SPEC §1), not the clearance margin's
+    if not isinstance(world, _core.World):
+        world = getattr(m, "world", None)
     if not isinstance(world, _core.World):
         raise InputError(f"expected a dualcarry.maps.Map (with a .world), got {type(m).__name__}")
     return world

@@ -147,16 +147,25 @@ class Map:
     #: Whether the margin is given up along the whole way (`relaxed`): the planner found no way keeping it.
     margin_relaxed: bool = False
 
+    #: Whether the chord allowance is given up too (`relaxed`, the last resort).
+    allowance_relaxed: bool = False
+
     def relaxed(self) -> Map | None:
-        """This map with its margin given up along the whole way (the chord allowance still kept), for a plan that
-        found no way keeping it where the narrowed places allow (a passage the width rule does not see, such as a
-        turn only the closed-up pair makes); the plan then reports where its trajectory keeps less. A copy, so
-        that this map's later plans are not changed by an earlier one; None when there is no margin to give up."""
-        if self.margin_relaxed or self.flight.clearance_margin <= 0:
+        """This map with its margin given up along the whole way, for a plan that found no way keeping it where the
+        narrowed places allow (a passage the width rule does not see, such as a turn only the closed-up pair
+        makes); the plan then reports where its trajectory keeps less. First the chord allowance is still kept; the
+        map relaxed once more gives it up too (the exact world: the lines between samples are still checked, for
+        contact). A copy, so that this map's later plans are not changed by an earlier one; None when there is
+        nothing left to give up."""
+        if self.allowance_relaxed:
             return None
         other = copy.copy(self)
+        if self.margin_relaxed or self.flight.clearance_margin <= 0:
+            other.allowance_relaxed = True
+            other.__dict__["_margin_worlds"] = (self.exact_world, self.exact_world)
+        else:
+            other.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
         other.margin_relaxed = True
-        other.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
         return other
 
     @property

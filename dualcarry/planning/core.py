@@ -109,12 +109,14 @@ def plan(
             return _no_way(m, p, problem, prepare_time)
     try:
         out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
+        spent = out["plan_time"]
         relaxed = None if out["success"] else m.relaxed()
-        if relaxed is not None:  # no way keeping the margin: a second pass without it, the result on that map
-            first = out
+        while relaxed is not None:  # no way keeping the margin: again without it (then without the allowance)
             m = relaxed
             out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
-            out["plan_time"] += first["plan_time"]
+            spent += out["plan_time"]
+            relaxed = None if out["success"] else m.relaxed()
+        out["plan_time"] = spent
     except _core.CoreInputError as err:
         raise InputError(str(err)) from None
 

@@ -149,7 +149,10 @@ def clearance_report(m: Map, traj: Trajectory) -> dict[str, Any]:
         for p in m.narrowed:
             if p.margin < asked and _segment_distance(q, p.x, p.y).min() <= p.radius:
                 narrowed.append({"place": [round(p.x, 3), round(p.y, 3)], "margin": round(p.margin, 4)})
-    return {"clearance_margin": asked, "relaxed": m.margin_relaxed, "narrowed": narrowed}
+    out: dict[str, Any] = {"clearance_margin": asked, "relaxed": m.margin_relaxed, "narrowed": narrowed}
+    if m.allowance_relaxed:
+        out["allowance_relaxed"] = True
+    return out
 
 
 def _segment_distance(q: np.ndarray, x: float, y: float) -> np.ndarray:
@@ -219,6 +222,8 @@ def export_plan(
         clearance = doc.stats.get("clearance")
         if isinstance(clearance, dict) and clearance.get("relaxed"):  # planned without the margin: so re-made
             m = m.relaxed() or m
+            if clearance.get("allowance_relaxed"):
+                m = m.relaxed() or m
         fl = m.flight
         flight = replace(
             fl,
