@@ -14,3 +14,4 @@ flight:
   max_speed: 1.0
   max_acceleration: 1.0
   dt: 0.2
+  clearance_margin: 0

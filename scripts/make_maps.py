@@ -71,7 +71,7 @@ def fmt_points(points):
     return "[" + ", ".join(f"[{p[0]:g}, {p[1]:g}]" for p in points) + "]"
 
 
-def write(stem, name, description, border, obstacles, start, goal):
+def write(stem, name, description, border, obstacles, start, goal, margin=None):
     lines = [f"name: {name}", f"description: {json.dumps(description)}", f"border: {fmt_points(border)}"]
     if obstacles:
         lines.append("obstacles:")
@@ -86,6 +86,8 @@ def write(stem, name, description, border, obstacles, start, goal):
     for key, (x, y, yaw) in (("start", start), ("goal", goal)):
         lines.append(f"{key}: {{x: {x:g}, y: {y:g}, yaw_deg: {yaw:g}}}")
     lines += ["flight:", "  altitude: 2.5", "  max_speed: 1.0", "  max_acceleration: 1.0", "  dt: 0.2"]
+    if margin is not None:
+        lines.append(f"  clearance_margin: {margin:g}")
     (MAPS / f"{stem}.yaml").write_text("\n".join(lines) + "\n")
 
 
@@ -112,6 +114,9 @@ def forced(stem, description, turns, length, start_yaw, goal_yaw):
         [],
         (round(ax, 3), round(ay, 3), start_yaw),
         (round(bx, 3), round(by, 3), goal_yaw),
+        # Sized at the pair's limit (its corridor just wide enough closed up), so it leaves no room for a clearance
+        # margin: the map says so (docs/maps.md, "Clearance margin").
+        margin=0,
     )
 
 

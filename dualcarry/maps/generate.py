@@ -579,6 +579,8 @@ def generated_map(kind: str, seed: int) -> Map:
                 f"formation: {s.formation}",
                 f"start: {{x: {s.start[0]:.3f}, y: {s.start[1]:.3f}, yaw_deg: {s.start[2]:.1f}}}",
                 f"goal: {{x: {s.goal[0]:.3f}, y: {s.goal[1]:.3f}, yaw_deg: {s.goal[2]:.1f}}}",
+                # A forced kind's corridor is sized at the pair's limit: no room for a clearance margin.
+                *(["flight: {clearance_margin: 0}"] if kind in FORCED_BUILDERS else []),
                 "",
             ]
         )
