@@ -20,6 +20,7 @@ use parry2d_f64::utils::point_in_poly2d;
 
 use crate::error::CoreError;
 
+mod area;
 mod bezier;
 pub mod body;
 mod clearance;
@@ -195,7 +196,10 @@ impl World {
     pub fn with_margin(&self, margin: Margin) -> Result<World, CoreError> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         if !ok(margin.base) {
-            return Err(CoreError::InvalidInput(format!("clearance margin must be a number >= 0, got {}", margin.base)));
+            return Err(CoreError::InvalidInput(format!(
+                "clearance margin must be a number >= 0, got {}",
+                margin.base
+            )));
         }
         for z in &margin.zones {
             if !(ok(z.margin) && ok(z.radius) && z.point.iter().all(|v| v.is_finite())) {

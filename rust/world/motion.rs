@@ -16,6 +16,11 @@ pub const CONTACT_TOLERANCE: f64 = 1e-9;
 /// A motion that needs more conservative-advancement steps than this is reported infeasible (it grazes an
 /// obstacle so closely that it could not be flown anyway); a safe answer, never a wrong "feasible".
 pub const MAX_ADVANCEMENT_STEPS: usize = 100_000;
+/// A motion that would take more advancement steps than this at its start's clearance is probed first
+/// (`World::probe_finds_contact`).
+const PROBE_ABOVE_STEPS: f64 = 4.0;
+/// At most this many probes along one motion (t = 1/2, 1/4, 3/4, … down to sixteenths).
+const MAX_PROBES: usize = 15;
 
 impl World {
     /// Whether every configuration on the straight segment `a -> b` is feasible, checked continuously
@@ -80,21 +85,61 @@ impl World {
             return true;
         }
         // With a margin the pair must stay `margin(q)` away, and the margin itself changes by at most `slope` per
-        // metre the pair moves (`world::margin`): the step shrinks by `1 + slope`.
+        // metre the pair moves (`world::margin`): the step shrinks by `1 + slope`. `gap` is the clearance beyond
+        // the margin (the clearance itself without one).
         let with_margin = !self.margin.is_zero();
         let step_speed = speed * (1.0 + self.margin.slope());
+        let gap = |q: Config| {
+            let mu = if with_margin { self.margin.at(&q) } else { 0.0 };
+            self.pair_clearance(&q, mu) - mu
+        };
+        let mut clearance = gap(at(0.0));
+        if clearance <= CONTACT_TOLERANCE {
+            return false;
+        }
+        if self.probe_finds_contact(&at, &gap, step_speed / clearance) {
+            return false;
+        }
         let mut t = 0.0;
         for _ in 0..MAX_ADVANCEMENT_STEPS {
-            let q = at(t);
-            let mu = if with_margin { self.margin.at(&q) } else { 0.0 };
-            let clearance = self.pair_clearance(&q, mu) - mu;
-            if clearance <= CONTACT_TOLERANCE {
-                return false;
-            }
             t += clearance / step_speed;
             if t >= 1.0 {
                 return true;
             }
+            clearance = gap(at(t));
+            if clearance <= CONTACT_TOLERANCE {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// Whether one of a few configurations spread along a motion (t = 1/2, 1/4, 3/4, 1/8, …) touches an
+    /// obstacle: a quick "infeasible" for a long motion that cuts through one, which conservative advancement
+    /// would only reach after many ever shorter steps as it closes in on the contact. `steps` is the number of
+    /// advancement steps the motion would take at its start's clearance; below `PROBE_ABOVE_STEPS` nothing is
+    /// probed (a planner's short steps). The answer never changes: a configuration at clearance 0 is one that
+    /// advancement cannot step past (every point inside a step has a positive clearance), so it would end in
+    /// "infeasible" too. `gap` is the clearance beyond the world's margin (`advance`), so with a margin a probe
+    /// inside it ends the check as surely.
+    fn probe_finds_contact(&self, at: &impl Fn(f64) -> Config, gap: &impl Fn(Config) -> f64, steps: f64) -> bool {
+        if steps <= PROBE_ABOVE_STEPS {
+            return false;
+        }
+        let probes = (steps as usize).min(MAX_PROBES);
+        let mut done = 0;
+        let mut denominator = 2usize;
+        while done < probes {
+            for numerator in (1..denominator).step_by(2) {
+                if done == probes {
+                    break;
+                }
+                if gap(at(numerator as f64 / denominator as f64)) <= 0.0 {
+                    return true;
+                }
+                done += 1;
+            }
+            denominator *= 2;
         }
         false
     }

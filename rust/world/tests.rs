@@ -450,8 +450,9 @@ fn a_margin_world_keeps_the_margin_at_configurations_and_along_motions() {
     let zone = Zone { point: [20.0, 8.45], radius: 1.0, margin: 0.02 };
     let narrowed = w.with_margin(Margin { base: 0.1, zones: vec![zone] }).unwrap();
     assert!(narrowed.config_feasible(&below(20.0 - 1.5)) && narrowed.motion_feasible(&a, &b));
-    let wall = World::new(WorldSpec { border: rect(0.0, 0.0, 40.0, 20.0), obstacles: Vec::new(), formation: FORMATION })
-        .unwrap();
+    let wall =
+        World::new(WorldSpec { border: rect(0.0, 0.0, 40.0, 20.0), obstacles: Vec::new(), formation: FORMATION })
+            .unwrap();
     let hugging = horizontal(10.0, 0.5 + 0.06, 3.0); // 0.06 m above the border's bottom edge
     assert!(wall.config_feasible(&hugging));
     assert!(!wall.with_margin(Margin { base: 0.1, zones: Vec::new() }).unwrap().config_feasible(&hugging));
