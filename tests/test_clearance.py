@@ -67,9 +67,9 @@ def test_the_margin_defaults_to_a_tenth_and_zero_is_allowed():
     assert parse_map(OPEN.format(margin="")).flight.clearance_margin == 0.1
     m = parse_map(OPEN.format(margin="  clearance_margin: 0\n"))
     assert m.flight.clearance_margin == 0.0
+    assert m.world.margin == (0.0, []) and m.narrowed == []  # SPEC §1's checks: the plans of a map without one
     doc, q = _flown(m, smooth=False)
-    g = Geometry.from_map(m)
-    assert g.feasible(q).all() and g.motion_feasible(q[:-1], q[1:]).all()  # no contact, lines included
+    assert Geometry.from_map(m).feasible(q).all()
     assert doc.stats["clearance"] == {"clearance_margin": 0.0, "relaxed": False, "narrowed": []}
 
 
@@ -82,9 +82,6 @@ def test_the_margin_is_kept_at_the_samples_and_between_them_on_an_open_map():
     assert doc.stats["clearance"] == {"clearance_margin": 0.25, "relaxed": False, "narrowed": []}
     flown = doc.stats["figures"]["flown"]["min_clearance"]
     assert 0.25 <= flown < 0.25 + CHORD_ALLOWANCE + 0.05, flown  # the pole is passed close: it is in the way
-    # Without the margin the same plan passes the pole nearer.
-    bare = parse_map(OPEN.format(margin="  clearance_margin: 0\n"))
-    assert _flown(bare, smooth=False)[0].stats["figures"]["flown"]["min_clearance"] < 0.25
 
 
 def test_a_door_too_narrow_for_the_margin_narrows_it_there_and_says_where_and_by_how_much():

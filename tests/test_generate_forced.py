@@ -39,8 +39,9 @@ def test_older_kinds_are_byte_identical() -> None:
 
 
 # The same over the forced kinds' seeds 0..9: planners are tuned on these maps, so a change of the generator
-# that changes them must say so (update the digest in the same commit).
-FORCED_KINDS_DIGEST = "63c02081d7cd62742df819d18239a6ebb3ae8b1f755df544d4c109a5d05cff3f"
+# that changes them must say so (update the digest in the same commit). Issue #23: each map's text gained
+# `flight: {clearance_margin: 0}` (sized at the pair's limit, no room for a margin); the geometry is unchanged.
+FORCED_KINDS_DIGEST = "9a0d52def113ad03da8943f854a3b0e196ddd2197b4e6c8a6cd8ed397159607f"
 
 
 def test_forced_maps_are_the_documented_ones() -> None:

@@ -8,7 +8,6 @@ from traj_helpers import MAPS, POSES, finite_differences, formation_path
 
 import dualcarry as dc
 from dualcarry.errors import InputError
-from dualcarry.maps.clearance import CHORD_ALLOWANCE
 from dualcarry.maps.generate import random_map
 from dualcarry.maps.loader import parse_map
 from dualcarry.planning.quality import max_deviation
@@ -180,17 +179,15 @@ def test_a_segment_grazing_an_obstacle_is_split_on_its_straight_motion():
 
     arc = bd.body_configs(bd.bodies(np.array([a, b])).mean(axis=0, keepdims=True))[0]
     # a pole 1 cm clear of UAV1's disc beside the middle of its straight trace, on the side where the body
-    # motion's UAV1 bulges out (8.5 cm); on a map without a margin, whose world (`m.world`, what the trajectory
-    # layer checks on) keeps the chord allowance: 1 cm beyond it
+    # motion's UAV1 bulges out (8.5 cm); on a map without a clearance margin (SPEC §1's world)
     along = b[:2] - a[:2]
     normal = np.array([-along[1], along[0]]) / np.hypot(*along)
     normal *= np.sign(normal @ (arc[:2] - mid_chord[:2]))
-    pole = mid_chord[:2] + normal * (0.5 + 0.2 + 0.01 + CHORD_ALLOWANCE)
+    pole = mid_chord[:2] + normal * (0.5 + 0.2 + 0.01)
     m = open_room(f"  - circle: {{center: [{pole[0]}, {pole[1]}], radius: 0.2}}\n", margin=0)
     raw = np.array([a, b, b + [6, 0, 6, 0]])
-    assert np.asarray(m.world.motion_feasible(raw[:-1], raw[1:])).all()
-    straight = bd.straight(bd.bodies(raw[:2])[:1], bd.bodies(raw[:2])[1:])[0][:, None, :]
-    assert not m.world.body_motion_feasible(*(np.ascontiguousarray(c) for c in straight))[0]
+    assert np.asarray(m.motion_feasible(raw[:-1], raw[1:])).all()
+    assert not m.body_motion_feasible(*bd.straight(bd.bodies(raw[:2])[:1], bd.bodies(raw[:2])[1:])[0][:, None, :])[0]
     curve = bd.curve_of_path(m, raw)
     nodes = curve.nodes
     assert len(nodes) > len(raw) and np.array_equal(nodes[[0, -1]], raw[[0, -1]])

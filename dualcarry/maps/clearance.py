@@ -60,7 +60,9 @@ def narrowed_places(
     margin: float,
 ) -> list[Narrowed]:
     """The places of ``world`` (the exact one) where the pair cannot keep ``margin`` (+ the allowance) on its way from
-    configuration ``start`` to ``goal``."""
+    configuration ``start`` to ``goal``; none when the margin is 0 (nothing is asked beyond SPEC §1)."""
+    if margin <= 0:
+        return []
     want = margin + CHORD_ALLOWANCE
     radius = uav_radius + want
     found: list[Narrowed] = []
@@ -104,8 +106,17 @@ def _merged(places: list[Narrowed]) -> list[Narrowed]:
     return kept
 
 
+def allowance_worlds(world: _core.World) -> tuple[_core.World, _core.World]:
+    """The worlds of a map whose margin is given up but not the chord allowance: the curve keeps the allowance, the
+    samples and the lines between them are checked for contact (`Map.relaxed`)."""
+    return world.with_margin(CHORD_ALLOWANCE), world
+
+
 def margin_worlds(world: _core.World, places: list[Narrowed], margin: float) -> tuple[_core.World, _core.World]:
-    """The margin world (the curve's: ``margin + CHORD_ALLOWANCE``) and the chord world (the margin) of ``world``."""
+    """The margin world (the curve's: ``margin + CHORD_ALLOWANCE``) and the chord world (the margin) of ``world``;
+    with margin 0 both are ``world`` itself (the plans of a map without a margin are those of SPEC §1)."""
+    if margin <= 0:
+        return world, world
     curve = world.with_margin(margin + CHORD_ALLOWANCE, [(p.x, p.y, p.radius, p.curve_margin) for p in places])
     chord = world.with_margin(margin, [(p.x, p.y, p.radius, p.margin) for p in places])
     return curve, chord

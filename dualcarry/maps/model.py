@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .clearance import Narrowed, margin_worlds, narrowed_places
+from .clearance import Narrowed, allowance_worlds, margin_worlds, narrowed_places
 from .occupancy import OccupancyGrid
 
 
@@ -157,14 +157,14 @@ class Map:
         map relaxed once more gives it up too (the exact world: the lines between samples are still checked, for
         contact). A copy, so that this map's later plans are not changed by an earlier one; None when there is
         nothing left to give up."""
-        if self.allowance_relaxed:
+        if self.allowance_relaxed or self.flight.clearance_margin <= 0:
             return None
         other = copy.copy(self)
-        if self.margin_relaxed or self.flight.clearance_margin <= 0:
+        if self.margin_relaxed:
             other.allowance_relaxed = True
             other.__dict__["_margin_worlds"] = (self.exact_world, self.exact_world)
         else:
-            other.__dict__["_margin_worlds"] = margin_worlds(self.exact_world, [], 0.0)
+            other.__dict__["_margin_worlds"] = allowance_worlds(self.exact_world)
         other.margin_relaxed = True
         return other
 
@@ -173,6 +173,13 @@ class Map:
         """The world planning, smoothing, blending and timing check the pair on: the exact world keeping the
         clearance margin and its chord allowance, narrowed where the map demands (`dualcarry.maps.clearance`)."""
         return self._margin_worlds[0]
+
+    @property
+    def keeps_chords(self) -> bool:
+        """Whether the exported samples and the straight lines between them are checked (`chord_world`): when the
+        map asks for a margin and its plan did not give up the chord allowance. With margin 0 nothing beyond SPEC §1
+        is asked, as before the margin: the lines between samples may cut a few millimetres off the curve."""
+        return self.flight.clearance_margin > 0 and not self.allowance_relaxed
 
     @property
     def chord_world(self) -> _core.World:

@@ -201,7 +201,9 @@ def time_optimal(
                 ratio = max(ratio, (finite_jerk(q[:, cols], dt).max() / max_jerk) ** (1 / 3))
         if ratio <= 1 + _TOL:
             return Sampled(_trajectory(dt, t, q, altitude, heading), path, k, lam_s, total)
-        scale *= ratio * (1 + 1e-6)
+        # The samples depend on the scale only through their count: a stretch too small to add a sample would
+        # give the same samples again, so at least one is added (what growing the scale round by round reached).
+        scale = max(scale * ratio * (1 + 1e-6), len(t) * dt / total)  # len(t) = samples + 1
     raise JobFailed("time parameterization could not meet the speed/acceleration limits (numerical)")
 
 
@@ -287,7 +289,10 @@ def plan_trajectory(
 def check_chords(m: Map, traj: Trajectory) -> None:
     """Raise `JobFailed` unless every sample of ``traj`` and every straight line between two consecutive samples
     (what a tracker interpolates: each UAV on its chord, the object between them) keeps the map's clearance margin,
-    narrowed where the map demands (`Map.chord_world`; the core's continuous check of a straight motion)."""
+    narrowed where the map demands (`Map.chord_world`; the core's continuous check of a straight motion). Nothing
+    is checked where the map asks for nothing (`Map.keeps_chords`: margin 0, or a plan that gave the allowance up)."""
+    if not m.keeps_chords:
+        return
     q = np.ascontiguousarray(configs(traj))
     world = m.chord_world
     ok = np.asarray(world.feasible(q), dtype=bool)
