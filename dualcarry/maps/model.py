@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -84,7 +85,7 @@ class Map:
         name: str,
         description: str,
         file: Path | None,
-        sha256: str,
+        sha256: str | Callable[[], str],
         border: np.ndarray,
         obstacles: list[Polygon | Circle],
         formation: Formation,
@@ -97,7 +98,7 @@ class Map:
         self.name = name
         self.description = description
         self.file = file
-        self.sha256 = sha256
+        self._sha256 = sha256
         self.border = border
         self.obstacles = obstacles
         self.formation = formation
@@ -154,9 +155,9 @@ class Map:
         """This map with its margin given up along the whole way, for a plan that found no way keeping it where the
         narrowed places allow (a passage the width rule does not see, such as a turn only the closed-up pair
         makes); the plan then reports where its trajectory keeps less. First the chord allowance is still kept; the
-        map relaxed once more gives it up too (the exact world: the lines between samples are still checked, for
-        contact). A copy, so that this map's later plans are not changed by an earlier one; None when there is
-        nothing left to give up."""
+        map relaxed once more gives it up too (the exact world; the lines between samples are then not checked). A
+        copy, so that this map's later plans are not changed by an earlier one; None when there is nothing left to
+        give up (or nothing was asked: margin 0)."""
         if self.allowance_relaxed or self.flight.clearance_margin <= 0:
             return None
         other = copy.copy(self)
@@ -194,6 +195,15 @@ class Map:
     @property
     def goal_config(self) -> np.ndarray:
         return pair_config(self.goal, self.formation.ideal_distance)
+
+    @property
+    def sha256(self) -> str:
+        """The map's identity (its file's sha256; an occupancy map's grid YAML and image too), which a plan
+        records: worked out on first use from what the loader gave, so that commands that never need it (`map
+        check`) do not load hashlib's OpenSSL."""
+        if callable(self._sha256):
+            self._sha256 = self._sha256()
+        return self._sha256
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
