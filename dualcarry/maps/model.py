@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
+from .clearance import Narrowed, allowance_worlds, margin_worlds, narrowed_places
 from .occupancy import OccupancyGrid
 
 
@@ -50,6 +53,9 @@ class Flight:
     max_speed: float = 1.0
     max_acceleration: float = 1.0
     dt: float = 0.2
+    #: Metres every part of the pair keeps from every obstacle and the border wherever the map has room
+    #: (docs/maps.md, "Clearance margin"); 0 allowed.
+    clearance_margin: float = 0.1
 
 
 def pair_config(pose: Pose, distance: float) -> np.ndarray:
@@ -108,10 +114,12 @@ class Map:
         polygons = [(i, o.points.tolist()) for i, o in enumerate(obstacles) if isinstance(o, Polygon)]
         circles = [(i, tuple(o.center.tolist()), o.radius) for i, o in enumerate(obstacles) if isinstance(o, Circle)]
         values = (f.ideal_distance, f.min_distance, f.max_distance, f.uav_radius, f.object_width)
+        #: The map's world as SPEC §1 has it (no margin): explanations, measures (clearances, figures).
+        self.exact_world: _core.World
         if occupancy is None:
-            self.world = _core.World(border.tolist(), polygons, circles, values)
+            self.exact_world = _core.World(border.tolist(), polygons, circles, values)
         else:
-            self.world = _core.World.from_grid(
+            self.exact_world = _core.World.from_grid(
                 np.ascontiguousarray(occupancy.blocked),
                 occupancy.resolution,
                 occupancy.origin,
@@ -119,6 +127,66 @@ class Map:
                 circles=circles,
                 formation=values,
             )
+
+    @cached_property
+    def narrowed(self) -> list[Narrowed]:
+        """The places where the map has no room for the clearance margin (`clearance.narrowed_places`)."""
+        f = self.formation
+        return narrowed_places(
+            self.exact_world,
+            self.start_config,
+            self.goal_config,
+            f.uav_radius,
+            f.object_width,
+            self.flight.clearance_margin,
+        )
+
+    @cached_property
+    def _margin_worlds(self) -> tuple[_core.World, _core.World]:
+        return margin_worlds(self.exact_world, self.narrowed, self.flight.clearance_margin)
+
+    #: Whether the margin is given up along the whole way (`relaxed`): the planner found no way keeping it.
+    margin_relaxed: bool = False
+
+    #: Whether the chord allowance is given up too (`relaxed`, the last resort).
+    allowance_relaxed: bool = False
+
+    def relaxed(self) -> Map | None:
+        """This map with its margin given up along the whole way, for a plan that found no way keeping it where the
+        narrowed places allow (a passage the width rule does not see, such as a turn only the closed-up pair
+        makes); the plan then reports where its trajectory keeps less. First the chord allowance is still kept; the
+        map relaxed once more gives it up too (the exact world; the lines between samples are then not checked). A
+        copy, so that this map's later plans are not changed by an earlier one; None when there is nothing left to
+        give up (or nothing was asked: margin 0)."""
+        if self.allowance_relaxed or self.flight.clearance_margin <= 0:
+            return None
+        other = copy.copy(self)
+        if self.margin_relaxed:
+            other.allowance_relaxed = True
+            other.__dict__["_margin_worlds"] = (self.exact_world, self.exact_world)
+        else:
+            other.__dict__["_margin_worlds"] = allowance_worlds(self.exact_world)
+        other.margin_relaxed = True
+        return other
+
+    @property
+    def world(self) -> _core.World:
+        """The world planning, smoothing, blending and timing check the pair on: the exact world keeping the
+        clearance margin and its chord allowance, narrowed where the map demands (`dualcarry.maps.clearance`)."""
+        return self._margin_worlds[0]
+
+    @property
+    def keeps_chords(self) -> bool:
+        """Whether the exported samples and the straight lines between them are checked (`chord_world`): when the
+        map asks for a margin and its plan did not give up the chord allowance. With margin 0 nothing beyond SPEC §1
+        is asked, as before the margin: the lines between samples may cut a few millimetres off the curve."""
+        return self.flight.clearance_margin > 0 and not self.allowance_relaxed
+
+    @property
+    def chord_world(self) -> _core.World:
+        """The world keeping the clearance margin itself (narrowed likewise): what the exported samples and the
+        straight lines between them are checked on."""
+        return self._margin_worlds[1]
 
     @property
     def start_config(self) -> np.ndarray:
@@ -139,20 +207,20 @@ class Map:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        return self.world.bounds
+        return self.exact_world.bounds
 
     def feasible(self, q: ArrayLike) -> np.ndarray:
-        """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1."""
-        return self.world.feasible(as_rows(q, 4, "q"))
+        """(N, 4) configurations (x1, y1, x2, y2) -> (N,) bool, SPEC §1 (no margin; `world` keeps the map's)."""
+        return self.exact_world.feasible(as_rows(q, 4, "q"))
 
     def motion_feasible(self, a: ArrayLike, b: ArrayLike) -> np.ndarray:
         """(N, 4), (N, 4) -> (N,) bool: each straight motion a[i] -> b[i], checked continuously."""
-        return self.world.motion_feasible(as_rows(a, 4, "a"), as_rows(b, 4, "b"))
+        return self.exact_world.motion_feasible(as_rows(a, 4, "a"), as_rows(b, 4, "b"))
 
     def bezier_motion_feasible(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
         """(N, 4) x 3 -> (N,) bool: each quadratic Bézier motion of the pair (start, control point, end in
         configuration space), checked continuously like `motion_feasible`."""
-        return self.world.bezier_motion_feasible(
+        return self.exact_world.bezier_motion_feasible(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
@@ -160,29 +228,29 @@ class Map:
         """(N, 4) x 3 -> (N,) bool: each motion of the pair along a quadratic Bézier in body coordinates
         (cx, cy, θ, d: the object's centre, heading UAV1 → UAV2 and UAV distance; `dualcarry.trajectories.body`),
         checked continuously like `motion_feasible`."""
-        return self.world.body_motion_feasible(
+        return self.exact_world.body_motion_feasible(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
     def bezier_distance_range(self, start: ArrayLike, control: ArrayLike, end: ArrayLike) -> np.ndarray:
         """(N, 4) x 3 -> (N, 2): the exact smallest and largest UAV distance along each quadratic Bézier motion."""
-        return self.world.bezier_distance_range(
+        return self.exact_world.bezier_distance_range(
             as_rows(start, 4, "start"), as_rows(control, 4, "control"), as_rows(end, 4, "end")
         )
 
     def pair_distance(self, q: ArrayLike) -> np.ndarray:
         """(N, 4) configurations -> (N,) exact metres from the pair (discs and object) to the nearest obstacle or
         border edge; 0 where a part touches one."""
-        return self.world.pair_distance(as_rows(q, 4, "q"))
+        return self.exact_world.pair_distance(as_rows(q, 4, "q"))
 
     def clearance(self, p: ArrayLike) -> np.ndarray:
         """(N, 2) points -> (N,) metres to the nearest obstacle or border; 0 inside obstacles or outside."""
-        return self.world.clearance(as_rows(p, 2, "p"))
+        return self.exact_world.clearance(as_rows(p, 2, "p"))
 
     def explain(self, q: ArrayLike) -> str | None:
         """Why configuration q (4,) is infeasible, in words; None when it is feasible."""
         x1, y1, x2, y2 = (float(v) for v in np.asarray(q, dtype=float).reshape(4))
-        why = self.world.explain((x1, y1, x2, y2))
+        why = self.exact_world.explain((x1, y1, x2, y2))
         if why is None:
             return None
         kind, part, obstacle, distance = why
@@ -195,7 +263,7 @@ class Map:
             return f"{part} is not inside the border"
         assert obstacle is not None  # a collision names its obstacle
         if kind == "occupied_cells" and self.occupancy is not None:
-            row, col, rows, cols = (int(v) for v in self.world.cell_rectangles()[obstacle])
+            row, col, rows, cols = (int(v) for v in self.exact_world.cell_rectangles()[obstacle])
             x0, y0, x1, y1 = self.occupancy.pixel_box(row, col, rows, cols)
             return (
                 f"{part} touches occupied cells of {self.occupancy.params.image.name} "
@@ -212,7 +280,7 @@ class Map:
         xmin, ymin, xmax, ymax = self.bounds
         xs = np.arange(xmin + resolution / 2, xmax, resolution)  # the fine grid's cell centres
         ys = np.arange(ymin + resolution / 2, ymax, resolution)
-        free = self.world.free_cells(xs, ys, (xmin, ymin), resolution)
+        free = self.exact_world.free_cells(xs, ys, (xmin, ymin), resolution)
         return float(free) * resolution * resolution
 
     def __repr__(self) -> str:
