@@ -81,7 +81,7 @@ class Simulation:
         self.t = 0.0
         self.step_count = 0
         link = InProcessLink(self.clock, options.link_latency)
-        settings = SyncSettings(enabled=options.sync, timeout=options.sync_timeout)
+        settings = SyncSettings(enabled=options.sync, timeout=options.sync_timeout, ramp=options.sync_ramp)
         self.syncs = [SetpointSync(end, self.dt, settings) for end in link.ends]
         f = m.formation
         self.formation = (float(f.ideal_distance), float(f.min_distance), float(f.max_distance))

@@ -84,20 +84,29 @@ impl World {
         if speed == 0.0 {
             return true;
         }
-        let mut clearance = self.pair_clearance(&at(0.0));
+        // With a margin the pair must stay `margin(q)` away, and the margin itself changes by at most `slope` per
+        // metre the pair moves (`world::margin`): the step shrinks by `1 + slope`. `gap` is the clearance beyond
+        // the margin (the clearance itself without one).
+        let with_margin = !self.margin.is_zero();
+        let step_speed = speed * (1.0 + self.margin.slope());
+        let gap = |q: Config| {
+            let mu = if with_margin { self.margin.at(&q) } else { 0.0 };
+            self.pair_clearance(&q, mu) - mu
+        };
+        let mut clearance = gap(at(0.0));
         if clearance <= CONTACT_TOLERANCE {
             return false;
         }
-        if self.probe_finds_contact(&at, speed / clearance) {
+        if self.probe_finds_contact(&at, &gap, step_speed / clearance) {
             return false;
         }
         let mut t = 0.0;
         for _ in 0..MAX_ADVANCEMENT_STEPS {
-            t += clearance / speed;
+            t += clearance / step_speed;
             if t >= 1.0 {
                 return true;
             }
-            clearance = self.pair_clearance(&at(t));
+            clearance = gap(at(t));
             if clearance <= CONTACT_TOLERANCE {
                 return false;
             }
@@ -111,8 +120,9 @@ impl World {
     /// advancement steps the motion would take at its start's clearance; below `PROBE_ABOVE_STEPS` nothing is
     /// probed (a planner's short steps). The answer never changes: a configuration at clearance 0 is one that
     /// advancement cannot step past (every point inside a step has a positive clearance), so it would end in
-    /// "infeasible" too.
-    fn probe_finds_contact(&self, at: &impl Fn(f64) -> Config, steps: f64) -> bool {
+    /// "infeasible" too. `gap` is the clearance beyond the world's margin (`advance`), so with a margin a probe
+    /// inside it ends the check as surely.
+    fn probe_finds_contact(&self, at: &impl Fn(f64) -> Config, gap: &impl Fn(Config) -> f64, steps: f64) -> bool {
         if steps <= PROBE_ABOVE_STEPS {
             return false;
         }
@@ -124,7 +134,7 @@ impl World {
                 if done == probes {
                     break;
                 }
-                if self.pair_clearance(&at(numerator as f64 / denominator as f64)) <= 0.0 {
+                if gap(at(numerator as f64 / denominator as f64)) <= 0.0 {
                     return true;
                 }
                 done += 1;
