@@ -43,6 +43,12 @@ if TYPE_CHECKING:
     from ..maps import Map
 
 
+#: Metres of summed UAV length a round must save to count as progress, else it counts towards ``patience``: a path
+#: pulled taut along the clearance margin creeps on by fractions of a millimetre a round, far below what a tracker
+#: follows, and kept the shortcutting to its 200 rounds (narrow-passage-1: 200 rounds, 0.23 s, for 9 mm of 56 m).
+MIN_ROUND_GAIN = 0.01
+
+
 def _body_deviation(b: np.ndarray, ideal: float) -> float:
     """Largest |d − l| along the straight body motions between body nodes ``b`` (the core's exact range)."""
     motions = bd.straight(b[:-1], b[1:]) if len(b) > 1 else bd.straight(b, b)
@@ -67,12 +73,13 @@ def smooth_path(
     rounds: int = 200,
     batch: int = 48,
     patience: int = 25,
+    min_gain: float = MIN_ROUND_GAIN,
     cost: CostLike = None,
 ) -> SmoothResult:
     """Shortcut ``path`` on map ``m`` in body coordinates (module docstring) without raising its integrated
     ``cost`` (the plan's `CostKind`; default eq. 6.1). Deterministic for a given ``seed``; start and goal are kept
     exactly, and so is every node that is not shortcut away. Stops after ``rounds`` rounds of ``batch``
-    candidates, or ``patience`` rounds in a row without a gain."""
+    candidates, or ``patience`` rounds in a row that save less than ``min_gain`` metres of summed UAV length."""
     raw = drop_repeats(as_path(path).copy())
     ideal = float(m.formation.ideal_distance)
     rng = np.random.default_rng(seed)
@@ -90,6 +97,7 @@ def smooth_path(
             done -= 1
             break
         gained = False
+        length_at_round = length
         delta = np.diff(b, axis=0)
         seg_w = seg_len.mean(axis=1)
         sig = np.concatenate([[0.0], np.cumsum(seg_w)])
@@ -140,7 +148,7 @@ def smooth_path(
                 b, q, best, length, gained = trial_b, trial_q, trial_cost, trial_len, True
                 seg_len, seg_cost = t_len, t_cost
                 accepted += 1
-        idle = 0 if gained else idle + 1
+        idle = 0 if gained and length_at_round - length > min_gain else idle + 1
     zero_length, zero_cost = _core.rounding_limits(ideal, np.ascontiguousarray(q), cost)
     stats = {
         "seed": seed,
