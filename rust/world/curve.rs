@@ -73,7 +73,7 @@ pub const SPLITS: usize = 16;
 /// Path-parameter metres: segments shorter than this are kinks dropped before blending (`drop_kinks`).
 pub const SHORT: f64 = 0.25;
 /// Metres: the smallest pair distance along a curve is found to within this (`World::min_pair_distance`).
-pub const CLEARANCE_TOLERANCE: f64 = 1e-6;
+pub const CLEARANCE_TOLERANCE: f64 = 1e-5;
 /// Pair-distance evaluations one `min_pair_distance` may spend; past it the smallest value seen is returned.
 const MAX_CLEARANCE_EVALUATIONS: usize = 2_000_000;
 
