@@ -287,6 +287,13 @@ def plan_command(
     help="Also smooth and time every path as `dualcarry plan` does, for the smoothed and flown figures "
     "(seconds per run; the planner's times are unchanged).",
 )
+@click.option(
+    "--ompl-log",
+    "ompl_log",
+    type=click.Path(path_type=Path),
+    help="Also write the runs in OMPL's benchmark log format (for ompl_benchmark_statistics.py and Planner "
+    "Arena): this file for one map, FILE's stem + .MAP + its suffix for each of several.",
+)
 @json_option("Print the summary as JSON on stdout.")
 def bench_command(
     maps: tuple[Path, ...],
@@ -301,6 +308,7 @@ def bench_command(
     params_file: Path | None,
     jobs: int | None,
     flown: bool,
+    ompl_log: Path | None,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
@@ -313,7 +321,9 @@ def bench_command(
     --guide, --max-nodes, --cost and --time-limit (which cannot set the algorithm or the seed). With --cost
     asymmetric the costs are not the thesis's eq. 6.1 and no ratio against Table 6.1 is given. With
     --time-limit (or --param refine_rounds=N) every run refines its first path, and a third table sets the
-    first path's figures beside the refined ones.
+    first path's figures beside the refined ones. --ompl-log FILE also writes every run in OMPL's benchmark
+    log format, one experiment per map (OMPL's ompl_benchmark_statistics.py reads it into Planner Arena's
+    database).
 
     \b
     Example:
@@ -321,6 +331,7 @@ def bench_command(
       dualcarry bench narrow-passage-2 -a rrt-path -a trrt-path --json
       dualcarry bench narrow-passage-1 -a trrt-path --seed 51 --runs 50 --param step=0.2
       dualcarry bench two-corners -a trrt-path --runs 10 --time-limit 0.5
+      dualcarry bench acute-corner -a rrt-path,trrt-path --runs 5 --time-limit 1 --ompl-log acute.log
     """
     import sys
 
@@ -353,13 +364,21 @@ def bench_command(
                 progress=bar.update,
                 first_seed=first_seed,
                 flown=finish if flown else None,
+                ompl_log=ompl_log,
             )
     else:
         summary = run_bench(
-            chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=finish if flown else None
+            chosen,
+            params,
+            runs=runs,
+            jobs=jobs,
+            first_seed=first_seed,
+            flown=finish if flown else None,
+            ompl_log=ompl_log,
         )
     if as_json:
         emit_json(summary, indent=1)
     else:
         tables = [format_table(summary), format_quality_table(summary), format_figures_table(summary)]
         say("\n\n".join([*tables, *filter(None, [format_refinement_table(summary)])]))
+    say_wrote(summary.get("ompl_log", []), as_json)

@@ -4,6 +4,7 @@ against the thesis's, the pair's deviation from the ideal distance, the cost per
 
 from __future__ import annotations
 
+import datetime
 import math
 import multiprocessing
 import os
@@ -15,10 +16,12 @@ import numpy as np
 
 from .._core import PlanParams
 from ..errors import InputError
+from ..fileio import check_output
 from ..maps import load_map
 from ..maps.shipped import resolve_map_path
 from ..numfmt import figure
 from ..planparams import ALGORITHMS, make_params
+from . import omplog
 from .core import PlanResult, plan
 from .figures import FIGURE_LABELS, FIGURES, STAGE_LABELS, STAGES
 
@@ -103,6 +106,8 @@ def _run(task: tuple[str, PlanParams, Finish | None]) -> tuple[tuple[str, str, i
         stats[f"first_{k}"] = first.get(k)
     stats["first_path_length"] = first.get("length")
     stats["success"] = r.success
+    stats["seed"] = params.seed
+    stats["best_cost_progress"] = progress
     stats["figures"] = flown(r).stats["figures"] if flown is not None and r.success else r.stats["figures"]
     return (m.name, params.algorithm.value, params.seed), stats
 
@@ -120,6 +125,7 @@ def run_bench(
     *,
     first_seed: int = 1,
     flown: Finish | None = None,
+    ompl_log: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Run every (map, planner, seed first_seed .. first_seed + runs - 1) and summarise it as Table 6.1 with the
     thesis beside it.
@@ -129,8 +135,11 @@ def run_bench(
     at most 2 here); each run's timing is that of one single-threaded planner. ``progress(n)`` is called after
     every n finished runs. Every run reports its raw path's figures; with ``flown`` (`dualcarry.pipeline.finish`)
     each path is also smoothed and timed as `dualcarry plan` does (seconds per run), for the smoothed and flown
-    figures.
+    figures. With ``ompl_log`` every map's runs are also written in OMPL's benchmark log format
+    (`omplog.write_logs`: that file for one map, one file per map beside it for several); the summary's
+    ``ompl_log`` lists the files.
     """
+    started = datetime.datetime.now(datetime.UTC)
     base = [p if isinstance(p, PlanParams) else make_params(algorithm=p) for p in params]
     algorithms = [p.algorithm.value for p in base]
     if len(set(algorithms)) != len(algorithms):
@@ -141,6 +150,9 @@ def run_bench(
     paths = [str(resolve_map_path(m)) for m in maps]
     for p in paths:  # bad files fail here, with their one-line error, before any worker starts
         _MAPS[p] = load_map(p)
+    if ompl_log is not None:  # and an output that cannot be written, before the runs
+        for target in omplog.log_paths(ompl_log, [_MAPS[p].name for p in paths]):
+            check_output(target, "OMPL benchmark log")
     tasks = [(p, b.replace(seed=seed), flown) for p in paths for b in base for seed in seeds]
     jobs = jobs or min(2, os.cpu_count() or 1)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
@@ -165,6 +177,26 @@ def run_bench(
     names = [_MAPS[p].name for p in paths]
     summary = summarise(results, names, algorithms, seeds, costs={p.algorithm.value: p.cost.value for p in base})
     summary["parameters"] = {p.algorithm.value: p.to_dict() for p in base}
+    if ompl_log is not None:
+        experiments = []
+        for p in paths:
+            m = _MAPS[p]
+            f = m.formation
+            experiments.append(
+                omplog.Experiment(
+                    name=m.name,
+                    setup=(
+                        f"dualcarry bench: map {m.name} ({p}, sha256 {m.sha256}), seeds {seeds[0]}..{seeds[-1]}, "
+                        f"one single-threaded planner per run\n"
+                    ),
+                    formation={k: getattr(f, k) for k in omplog.EXPERIMENT_PROPERTIES},
+                    params=base,
+                    seeds=seeds,
+                    runs={a: [results[(m.name, a, s)] for s in seeds] for a in algorithms},
+                    started=started,
+                )
+            )
+        summary["ompl_log"] = [str(f) for f in omplog.write_logs(ompl_log, experiments)]
     return summary
 
 
