@@ -272,8 +272,8 @@ def report(rows: list[dict]) -> None:
         ratio = fastest["first_s"] / ours["first_s"]
         verdicts.append(
             f"{row['problem']}: first solution {ratio:.3g}x sooner than {fastest['planner']} "
-            f"({'met' if ratio >= 10 else 'NOT met'}); J after 1 s {fmt_j(ours['J_1s'])} vs best OMPL after 10 s "
-            f"{fmt_j(best['J_10s'])} ({best['planner']}; {'met' if ours['J_1s'] <= best['J_10s'] else 'NOT met'}); "
+            f"({'met' if ratio >= 10 else 'NOT met'}); J after 1 s {ours['J_1s']:.12g} vs best OMPL after 10 s "
+            f"{best['J_10s']:.12g} ({best['planner']}; {'met' if ours['J_1s'] <= best['J_10s'] else 'NOT met'}); "
             f"checker disagreements {row['checker_disagreements']}/20000; OMPL exact but invalid "
             f"{sum(c['exact_invalid'] for c in peers)}; max |J_OMPL - J_dualcarry| / J "
             f"{max((c['ompl_cost_rel_err'] or 0) for c in peers):.1e}; {row['seconds']:.0f} s, load {row['load']:.1f}"
