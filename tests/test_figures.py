@@ -255,7 +255,8 @@ def test_the_summary_and_the_plot_title_print_the_same_figures(planned, depot):
 
 def test_bench_and_a_sweep_row_give_the_same_figures(planned, depot):
     a, _, doc, _ = planned
-    summary = bench.run_bench([depot], [a], runs=1, jobs=1, first_seed=doc.seed, flown=finish)
+    # on the map's own clearance margin, as the plan and the sweep (bench's default is the thesis's 0)
+    summary = bench.run_bench([depot], [a], runs=1, jobs=1, first_seed=doc.seed, flown=finish, clearance_margin=None)
     (cell,) = summary["cells"]
     assert cell["figures"] == doc.stats["figures"]
     spec = parse_spec(
@@ -271,7 +272,7 @@ def test_the_flown_figures_are_those_of_the_exported_samples(planned):
     a, _, doc, csv_path = planned
     flown = doc.stats["figures"]["flown"]
     # the JSON export holds every sample to full precision: the figures to rounding, the clearance to what the
-    # sampling resolves (`recompute_flown`); the core's is within its 1 µm tolerance below the true one, never above
+    # sampling resolves (`recompute_flown`); the core's is within its tolerance (10 µm) below the true one, never above
     exact = read_json_samples(csv_path.with_suffix(".json"))
     assert len(exact) == len(doc.trajectory.t)
     mine = recompute_flown(exact)

@@ -185,3 +185,23 @@ def test_bench_cli_prints_the_quality_table():
     r = run_cli("bench", "two-corners", "-a", "trrt-path", "--runs", "1", "--cost", "asymmetric")
     assert r.returncode == 0, r.stderr
     assert "path quality" in r.stdout and "asymmetric" in r.stdout and "31.21 (eq. 6.1)" in r.stdout
+
+
+def test_bench_plans_the_thesis_problem_without_a_clearance_margin_unless_asked():
+    """Table 6.1 like for like: the thesis planned on the exact world, so `bench` asks for no margin by default;
+    `--clearance-margin map` plans each map as `plan` does."""
+    m = dc.load_map("narrow-passage-1")
+    assert m.flight.clearance_margin == 0.1
+    thesis = m.with_clearance_margin(0.0)
+    assert thesis.flight.clearance_margin == 0.0 and thesis.world is thesis.exact_world
+    assert m.world is not m.exact_world  # the original keeps its margin
+    assert (
+        bench.run_bench(["narrow-passage-1"], ["rrt-path"], runs=1, jobs=1)["cells"][0]["figures"]["raw"][
+            "min_clearance"
+        ]
+        < bench.run_bench(["narrow-passage-1"], ["rrt-path"], runs=1, jobs=1, clearance_margin=None)["cells"][0][
+            "figures"
+        ]["raw"]["min_clearance"]
+    )
+    r = run_cli("bench", "narrow-passage-1", "-a", "rrt-path", "--runs", "1", "--clearance-margin", "-1")
+    assert_one_line_error(r, 2, "--clearance-margin")

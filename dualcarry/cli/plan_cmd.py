@@ -287,6 +287,15 @@ def plan_command(
     help="Also smooth and time every path as `dualcarry plan` does, for the smoothed and flown figures "
     "(seconds per run; the planner's times are unchanged).",
 )
+@click.option(
+    "--clearance-margin",
+    "clearance_margin",
+    default="0",
+    show_default=True,
+    metavar="M|map",
+    help="The clearance margin every map asks for (m): 0, the thesis's problem (Table 6.1 like for like), or "
+    "'map' for each map's own flight.clearance_margin.",
+)
 @json_option("Print the summary as JSON on stdout.")
 def bench_command(
     maps: tuple[Path, ...],
@@ -301,6 +310,7 @@ def bench_command(
     params_file: Path | None,
     jobs: int | None,
     flown: bool,
+    clearance_margin: str,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
@@ -342,6 +352,7 @@ def bench_command(
         for a in algorithms
     ]
     chosen = maps or THESIS_MAPS
+    margin = _margin_choice(clearance_margin)
     total = len(chosen) * len(params) * runs
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
         with click.progressbar(length=total, label="planning", file=sys.stderr) as bar:
@@ -353,13 +364,35 @@ def bench_command(
                 progress=bar.update,
                 first_seed=first_seed,
                 flown=finish if flown else None,
+                clearance_margin=margin,
             )
     else:
         summary = run_bench(
-            chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=finish if flown else None
+            chosen,
+            params,
+            runs=runs,
+            jobs=jobs,
+            first_seed=first_seed,
+            flown=finish if flown else None,
+            clearance_margin=margin,
         )
     if as_json:
         emit_json(summary, indent=1)
     else:
         tables = [format_table(summary), format_quality_table(summary), format_figures_table(summary)]
         say("\n\n".join([*tables, *filter(None, [format_refinement_table(summary)])]))
+
+
+def _margin_choice(word: str) -> float | None:
+    """`bench --clearance-margin`: a margin in metres, or None for 'map' (each map's own)."""
+    from ..errors import InputError
+
+    if word.strip().lower() == "map":
+        return None
+    try:
+        margin = float(word)
+    except ValueError:
+        margin = float("nan")
+    if not margin >= 0:
+        raise InputError(f"--clearance-margin: {word!r} is neither a distance of 0 m or more nor 'map'")
+    return margin

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -150,6 +150,17 @@ class Map:
 
     #: Whether the chord allowance is given up too (`relaxed`, the last resort).
     allowance_relaxed: bool = False
+
+    def with_clearance_margin(self, margin: float) -> Map:
+        """This map asking for ``margin`` metres of clearance instead of its own ``flight.clearance_margin`` (a copy;
+        0: SPEC §1's exact world, as the thesis planned). Used by `bench`, whose Table 6.1 is the thesis's problem."""
+        if not margin >= 0:
+            raise ValueError(f"a clearance margin is a distance of 0 m or more, not {margin}")
+        other = copy.copy(self)
+        other.flight = replace(self.flight, clearance_margin=float(margin))
+        for cached in ("narrowed", "_margin_worlds"):
+            other.__dict__.pop(cached, None)
+        return other
 
     def relaxed(self) -> Map | None:
         """This map with its margin given up along the whole way, for a plan that found no way keeping it where the

@@ -84,14 +84,20 @@ def _single_threaded() -> None:
 Finish = Callable[[PlanResult], Any]
 
 
-def _run(task: tuple[str, PlanParams, Finish | None]) -> tuple[tuple[str, str, int], dict[str, Any]]:
-    """One benchmark run (in a worker process: the planner itself is single-threaded); with ``flown`` its path is
-    smoothed and timed as `dualcarry plan` does (``flown(result)``, the plan document), for the smoothed and flown
-    figures (not part of the times)."""
-    path, params, flown = task
+def _bench_map(path: str, clearance_margin: float | None) -> Any:
+    """The map at ``path`` as the bench plans on it (its own margin, or ``clearance_margin``), loaded once a process."""
     m = _MAPS.get(path)
     if m is None:
         m = _MAPS[path] = load_map(path)
+    return m if clearance_margin is None else m.with_clearance_margin(clearance_margin)
+
+
+def _run(task: tuple[str, PlanParams, Finish | None, float | None]) -> tuple[tuple[str, str, int], dict[str, Any]]:
+    """One benchmark run (in a worker process: the planner itself is single-threaded); with ``flown`` its path is
+    smoothed and timed as `dualcarry plan` does (``flown(result)``, the plan document), for the smoothed and flown
+    figures (not part of the times)."""
+    path, params, flown, clearance_margin = task
+    m = _bench_map(path, clearance_margin)
     r = plan(m, params)
     stats = {
         k: r.stats[k] for k in (*METRICS, *QUALITY, "objective", "refine_rounds", "integrated_cost", "path_length")
@@ -120,6 +126,7 @@ def run_bench(
     *,
     first_seed: int = 1,
     flown: Finish | None = None,
+    clearance_margin: float | None = 0.0,
 ) -> dict[str, Any]:
     """Run every (map, planner, seed first_seed .. first_seed + runs - 1) and summarise it as Table 6.1 with the
     thesis beside it.
@@ -129,7 +136,8 @@ def run_bench(
     at most 2 here); each run's timing is that of one single-threaded planner. ``progress(n)`` is called after
     every n finished runs. Every run reports its raw path's figures; with ``flown`` (`dualcarry.pipeline.finish`)
     each path is also smoothed and timed as `dualcarry plan` does (seconds per run), for the smoothed and flown
-    figures.
+    figures. ``clearance_margin``: what every map asks for; 0 by default, the thesis's problem (SPEC §1's exact
+    world, no margin: Table 6.1 like for like); None: each map's own ``flight.clearance_margin``.
     """
     base = [p if isinstance(p, PlanParams) else make_params(algorithm=p) for p in params]
     algorithms = [p.algorithm.value for p in base]
@@ -141,7 +149,9 @@ def run_bench(
     paths = [str(resolve_map_path(m)) for m in maps]
     for p in paths:  # bad files fail here, with their one-line error, before any worker starts
         _MAPS[p] = load_map(p)
-    tasks = [(p, b.replace(seed=seed), flown) for p in paths for b in base for seed in seeds]
+    if clearance_margin is not None and not clearance_margin >= 0:
+        raise InputError(f"the clearance margin must be 0 m or more, not {clearance_margin}")
+    tasks = [(p, b.replace(seed=seed), flown, clearance_margin) for p in paths for b in base for seed in seeds]
     jobs = jobs or min(2, os.cpu_count() or 1)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
     if jobs <= 1:
