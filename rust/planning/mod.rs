@@ -655,7 +655,7 @@ fn search<S: ConfigSpace + ?Sized>(
         (uav_distance(&problem.start) - l).abs(),
     );
     tree.track_target(problem.goal);
-    let mut transition = TransitionTest::new(params, c_max);
+    let mut transition = TransitionTest::new(params, c_max, 1);
     let mut guide_index = 0usize;
     let first_limits =
         Limits { nodes: params.max_nodes, iterations: params.max_iterations, stall: usize::MAX, deadline };
@@ -684,8 +684,8 @@ fn search<S: ConfigSpace + ?Sized>(
             let trial = 0.5 * (floor + bound);
             let (mut round, origin) = tree.within(trial);
             let mut index = round.guide_mark_max() as usize;
-            let mut test =
-                TransitionTest::new(params, c_max.min(deviation_cost(trial, cost).max(deviation_cost(-trial, cost))));
+            let round_c_max = c_max.min(deviation_cost(trial, cost).max(deviation_cost(-trial, cost)));
+            let mut test = TransitionTest::new(params, round_c_max, round.len());
             let limits = Limits { nodes: params.max_nodes, iterations: params.max_iterations - spent, stall, deadline };
             let before = search.iterations;
             let end = search.grow(&mut round, Band::around(problem, trial), &mut index, &mut test, limits);

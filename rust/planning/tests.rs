@@ -411,6 +411,20 @@ fn tightening_and_relaxation_never_deform_more_than_the_first_path() {
 }
 
 #[test]
+fn the_local_test_tightens_too() {
+    // A tightening round grows the part of the tree within its band: the local test keeps a temperature for each
+    // of those nodes (it indexed past its one root temperature before).
+    let (world, problem, guide) = elbow(1.5);
+    for seed in 0..2 {
+        let p = PlanParams { transition: TransitionKind::Local, ..params(Algorithm::TrrtPath, seed) };
+        let out = plan(&world, &problem, Some(&guide), &p).unwrap();
+        check_world_path(&world, &problem, &out, &p);
+        assert!(out.tightening_rounds > 0, "seed {seed}: the elbow's squeeze is tightened");
+        assert!(path_deviation(&out.path, problem.ideal_distance) <= out.first_deviation.unwrap() + 1e-12);
+    }
+}
+
+#[test]
 fn cost_blind_planners_are_neither_tightened_nor_relaxed() {
     let (world, problem, guide) = elbow(1.5);
     let p = params(Algorithm::RrtPath, 1);

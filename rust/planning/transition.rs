@@ -86,7 +86,9 @@ pub struct TransitionTest {
 }
 
 impl TransitionTest {
-    pub fn new(params: &PlanParams, c_max: f64) -> TransitionTest {
+    /// The test for a tree that starts with `nodes` nodes (the root alone, or the part of the tree a tightening
+    /// round keeps): the local test gives each of them the initial temperature.
+    pub fn new(params: &PlanParams, c_max: f64, nodes: usize) -> TransitionTest {
         TransitionTest {
             kind: params.transition,
             temperature: params.initial_temperature,
@@ -97,7 +99,7 @@ impl TransitionTest {
             max_fails: params.jaillet_max_fails,
             fails: 0,
             node_temperature: if params.transition == TransitionKind::Local {
-                vec![params.initial_temperature]
+                vec![params.initial_temperature; nodes.max(1)]
             } else {
                 Vec::new()
             },
@@ -233,7 +235,7 @@ mod tests {
     #[test]
     fn thesis_test_follows_algorithm_4() {
         let params = PlanParams { initial_temperature: 1.0, min_temperature: 0.0, ..PlanParams::default() };
-        let mut t = TransitionTest::new(&params, 100.0);
+        let mut t = TransitionTest::new(&params, 100.0, 1);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         assert!(!t.accept(0, 0.0, 101.0, &mut rng), "above c_max");
         assert_eq!(t.temperature(), 1.0, "c_max refusal leaves T alone");
@@ -269,7 +271,7 @@ mod tests {
             jaillet_max_fails: 2,
             ..PlanParams::default()
         };
-        let mut t = TransitionTest::new(&params, 100.0);
+        let mut t = TransitionTest::new(&params, 100.0, 1);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         assert!(t.accept(0, 2.0, 1.0, &mut rng));
         assert!(!t.accept(0, 0.0, 101.0, &mut rng));
@@ -288,7 +290,7 @@ mod tests {
             min_temperature: 0.5,
             ..PlanParams::default()
         };
-        let mut t = TransitionTest::new(&params, 100.0);
+        let mut t = TransitionTest::new(&params, 100.0, 1);
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         assert!(t.accept(0, 0.0, 0.0, &mut rng), "level move below T");
         t.added(1, 0, 0.0, 0.0);
