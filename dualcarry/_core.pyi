@@ -96,6 +96,7 @@ class _PlanParamsFields(TypedDict, total=False):
     jaillet_k: float
     jaillet_max_fails: int
     cost: CostKind | str
+    slide: bool
     max_turn: float
     distance_step: float
     tighten_rounds: int
@@ -208,6 +209,13 @@ class PlanParams:
         """The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
         asymmetric: closing in 16× cheaper than stretching, thesis §6.3). Default 'thesis', allowed thesis,
         asymmetric."""
+    @property
+    def slide(self) -> bool:
+        """When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
+        the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
+        on for T-RRT, whose uniform samples beyond a corridor's bend pull its front nodes into the walls
+        (docs/planning.md, "Forced deformation"); off for the others, whose figures it would change. Default
+        False, allowed true, false."""
     @property
     def max_turn(self) -> float:
         """Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each UAV

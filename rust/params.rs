@@ -231,6 +231,22 @@ impl ParamType for Option<f64> {
     }
 }
 
+impl ParamType for bool {
+    const TYPE_NAME: &'static str = "bool";
+    fn from_value(value: &ParamValue) -> Result<Self, ValueIssue> {
+        match value {
+            ParamValue::Bool(b) => Ok(*b),
+            _ => Err(ValueIssue::WrongType),
+        }
+    }
+    fn to_value(&self) -> ParamValue {
+        ParamValue::Bool(*self)
+    }
+    fn allowed(_range: &Range) -> String {
+        "true, false".into()
+    }
+}
+
 macro_rules! int_param {
     ($($t:ty),+) => {$(
         impl ParamType for $t {

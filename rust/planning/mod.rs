@@ -510,25 +510,30 @@ impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
             };
             let aim = if toward_goal { goal_distance } else { l };
             let mut expansion = Expansion::NoMotion;
-            for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
-                let d = d.clamp(band.lo, band.hi);
-                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
-                if q_new == q_near {
-                    continue;
+            // The sample, then (`slide`) the sample slid onto the node's axis when the map refuses every motion
+            // toward it.
+            let slid = if params.slide { sampling::slide_target(&q_near, &target) } else { None };
+            'targets: for target in [Some(target), slid].into_iter().flatten() {
+                for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
+                    let d = d.clamp(band.lo, band.hi);
+                    let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
+                    if q_new == q_near {
+                        continue;
+                    }
+                    let c_new = config_cost(&q_new, l, cost);
+                    // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear)
+                    // collision check changes no outcome, only the work. The later choices lie no nearer l.
+                    if algorithm.uses_transition_test() && c_new > c_max {
+                        expansion = Expansion::AboveCMax;
+                        break 'targets;
+                    }
+                    // q_near is a tree node: the start and every node passed this check, so it is feasible.
+                    if band.holds_motion(&q_near, &q_new) && space.motion_feasible_from_feasible(&q_near, &q_new) {
+                        expansion = Expansion::Feasible(q_new, c_new);
+                        break 'targets;
+                    }
+                    expansion = Expansion::Infeasible;
                 }
-                let c_new = config_cost(&q_new, l, cost);
-                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear)
-                // collision check changes no outcome, only the work. The later choices lie no nearer l.
-                if algorithm.uses_transition_test() && c_new > c_max {
-                    expansion = Expansion::AboveCMax;
-                    break;
-                }
-                // q_near is a tree node: the start and every node passed this check, so it is feasible.
-                if band.holds_motion(&q_near, &q_new) && space.motion_feasible_from_feasible(&q_near, &q_new) {
-                    expansion = Expansion::Feasible(q_new, c_new);
-                    break;
-                }
-                expansion = Expansion::Infeasible;
             }
             let (q_new, c_new) = match expansion {
                 Expansion::Feasible(q, c) => (q, c),

@@ -120,6 +120,11 @@ typed_params! {
         /// The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
         /// asymmetric: closing in 16× cheaper than stretching, thesis §6.3).
         cost: CostKind = CostKind::Thesis, Range::ANY;
+        /// When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
+        /// the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
+        /// on for T-RRT, whose uniform samples beyond a corridor's bend pull its front nodes into the walls
+        /// (docs/planning.md, "Forced deformation"); off for the others, whose figures it would change.
+        slide: bool = false, Range::ANY;
         /// Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each
         /// UAV at most `step` whatever the turn.
         max_turn: f64 = 0.1, Range::above(0.0);
@@ -174,7 +179,8 @@ impl PlanParams {
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
         let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
-        PlanParams { algorithm, goal_bias, aligned_share, ..PlanParams::default() }
+        let slide = algorithm == Algorithm::Trrt;
+        PlanParams { algorithm, goal_bias, aligned_share, slide, ..PlanParams::default() }
     }
 }
 

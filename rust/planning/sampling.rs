@@ -194,6 +194,19 @@ pub fn steer_body(from: &Config, target: &Config, ordered: bool, distance: f64, 
     q
 }
 
+/// The sample `target` slid onto `from`'s axis: its centre projected onto the line through `from`'s centre
+/// along `from`'s heading, its heading and distance kept. None when the projection is (almost) nothing.
+pub fn slide_target(from: &Config, target: &Config) -> Option<Config> {
+    let a = Body::of(from);
+    let t = Body::of(target);
+    let (s, c) = a.heading.sin_cos();
+    let along = (t.centre[0] - a.centre[0]) * c + (t.centre[1] - a.centre[1]) * s;
+    if along.abs() < 1e-6 {
+        return None;
+    }
+    Some(Body { centre: [a.centre[0] + along * c, a.centre[1] + along * s], ..t }.config())
+}
+
 /// The guiding path resampled at arc-length `spacing` along the polyline; the first and last points are kept.
 pub fn resample_guide(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = Vec::new();
@@ -312,6 +325,22 @@ pub fn guide_yaws(guide: &[[f64; 2]], start_yaw: f64, goal_yaw: f64, goal_zone: 
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_slid_target_lies_on_the_nodes_axis() {
+        let from = Body { centre: [1.0, 2.0], heading: 0.5, distance: 3.0 }.config();
+        let target = Body { centre: [4.0, -1.0], heading: 2.0, distance: 2.5 }.config();
+        let slid = Body::of(&slide_target(&from, &target).unwrap());
+        let (s, c) = 0.5f64.sin_cos();
+        let along = 3.0 * c - 3.0 * s;
+        assert!(
+            (slid.centre[0] - (1.0 + along * c)).abs() < 1e-12 && (slid.centre[1] - (2.0 + along * s)).abs() < 1e-12
+        );
+        assert!((slid.heading - 2.0).abs() < 1e-12 && (slid.distance - 2.5).abs() < 1e-12);
+        // Straight across the axis there is nothing to slide.
+        let across = Body { centre: [1.0 - s, 2.0 + c], heading: 0.5, distance: 3.0 }.config();
+        assert!(slide_target(&from, &across).is_none());
+    }
+
     use super::*;
     use rand::SeedableRng;
 

@@ -425,6 +425,27 @@ fn the_local_test_tightens_too() {
 }
 
 #[test]
+fn trrt_closes_up_through_the_elbow_and_sliding_helps() {
+    // Uniform samples beyond the elbow pull the corridor's front nodes into the walls; sliding toward them along
+    // the pair's axis, and level moves that leave T heated for the squeeze, take T-RRT through.
+    let (world, problem, _) = elbow(1.5);
+    let (mut with, mut without) = (0, 0);
+    for seed in 0..6 {
+        let p = params(Algorithm::Trrt, seed);
+        assert!(p.slide, "T-RRT slides by default");
+        let out = plan(&world, &problem, None, &p).unwrap();
+        if out.success {
+            check_world_path(&world, &problem, &out, &p);
+            assert!(out.first_deviation.unwrap() > 0.25, "seed {seed}: the elbow forces a squeeze");
+            with += 1;
+        }
+        let bare = PlanParams { slide: false, ..p };
+        without += plan(&world, &problem, None, &bare).unwrap().success as usize;
+    }
+    assert!(with >= 5 && with > without, "T-RRT crossed the elbow on {with} of 6 seeds, {without} without sliding");
+}
+
+#[test]
 fn cost_blind_planners_are_neither_tightened_nor_relaxed() {
     let (world, problem, guide) = elbow(1.5);
     let p = params(Algorithm::RrtPath, 1);

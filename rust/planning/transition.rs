@@ -50,10 +50,12 @@ fn cost_scale(stretched: bool, kind: CostKind) -> f64 {
 }
 
 /// Is a move from cost `c_near` to `c_new` level (to rounding)? Algorithm 4 counts a level move as uphill: below
-/// T it passes and cools T to its cost (kept), above T it was refused and heated T. The T-RRT planners let a level
-/// move above T pass without touching T instead (`TransitionTest::accept`): the pair holding a squeeze the map
-/// forces is no climb, and refusing it starved the tree in a forced corner, where the climb's T is soon cooled
-/// again by the level moves at d = l elsewhere (docs/planning.md, "Forced deformation").
+/// T it passes and cools T to its cost, above T it is refused and heats T. The T-RRT planners accept a level move
+/// without touching T instead (`TransitionTest::accept`), as Jaillet, Cortés and Siméon's T-RRT (the thesis's
+/// [32]) accepts every move that does not climb: the pair holding a squeeze the map forces is no climb, and
+/// refusing it starved the tree in a forced corner; and every move at d = l elsewhere in the tree (cost 0, below
+/// T) cooled T back to its floor, undoing the heating the next squeeze needs, so T-RRT, whose uniform samples
+/// mostly grow the rooms, almost never closed up far enough (docs/planning.md, "Forced deformation").
 #[inline]
 pub fn level(c_near: f64, c_new: f64) -> bool {
     (c_new - c_near).abs() <= 1e-9 * (1.0 + c_near)
@@ -149,7 +151,7 @@ impl TransitionTest {
         false
     }
 
-    /// Algorithm 4, line by line.
+    /// Algorithm 4, line by line, but for a level move (`level`), which passes without touching T.
     fn thesis(&mut self, c_near: f64, c_new: f64) -> bool {
         if c_new > self.c_max {
             return false;
@@ -157,10 +159,11 @@ impl TransitionTest {
         if c_new < c_near {
             return true;
         }
+        if level(c_near, c_new) {
+            return true;
+        }
         if c_new < self.temperature {
             self.temperature = c_new.max(self.floor);
-            true
-        } else if level(c_near, c_new) {
             true
         } else {
             self.temperature *= self.ratio;
@@ -251,15 +254,19 @@ mod tests {
         assert!(t.accept(0, 81.0, 81.0 * (1.0 + 1e-12), &mut rng), "level");
         assert_eq!(t.temperature(), before);
         assert!(!t.accept(0, 81.0, 81.0 * (1.0 + 1e-6), &mut rng), "a real climb is uphill");
-        // Below T a level move cools T to its cost, as Algorithm 4's uphill branch does.
-        assert!(t.accept(0, 0.2, 0.2, &mut rng));
+        // Below T too a level move leaves T alone (Algorithm 4 cooled T to its cost: every move at d = l
+        // elsewhere in the tree undid the heating a forced squeeze needs); an uphill one cools it.
+        let hot = t.temperature();
+        assert!(hot > 0.2 && t.accept(0, 0.2, 0.2, &mut rng));
+        assert_eq!(t.temperature(), hot);
+        assert!(t.accept(0, 0.1, 0.2, &mut rng));
         assert_eq!(t.temperature(), 0.2);
-        // T = 0 would never recover; the floor keeps the increase working.
-        assert!(t.accept(0, 0.0, 0.0, &mut rng));
-        assert_eq!(t.temperature(), MIN_TEMPERATURE);
+        // A tiny climb cools T to its cost (the floor, MIN_TEMPERATURE here, lies below any climb that is not level).
+        assert!(t.accept(0, 0.0, 2e-9, &mut rng));
+        assert_eq!(t.temperature(), 2e-9);
         assert!(t.accept(0, 0.0, 0.0, &mut rng), "zero-cost moves stay acceptable");
         assert!(!t.accept(0, 0.0, 1e-6, &mut rng));
-        assert!(t.temperature() > MIN_TEMPERATURE);
+        assert!(t.temperature() > 2e-9);
     }
 
     #[test]
