@@ -213,9 +213,9 @@ class PlanParams:
     def slide(self) -> bool:
         """When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
         the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
-        on for T-RRT, whose uniform samples beyond a corridor's bend pull its front nodes into the walls
-        (docs/planning.md, "Forced deformation"); off for the others, whose figures it would change. Default
-        False, allowed true, false."""
+        on for RRT-Path, T-RRT and T-RRT-Path (on forced-deformation maps samples beyond a corridor's bend pull
+        its front nodes into the walls: docs/planning.md, "Forced deformation"); off for RRT, whose Table 6.1
+        path costs it would raise. Default False, allowed true, false."""
     @property
     def max_turn(self) -> float:
         """Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each UAV

@@ -122,8 +122,9 @@ typed_params! {
         cost: CostKind = CostKind::Thesis, Range::ANY;
         /// When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
         /// the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
-        /// on for T-RRT, whose uniform samples beyond a corridor's bend pull its front nodes into the walls
-        /// (docs/planning.md, "Forced deformation"); off for the others, whose figures it would change.
+        /// on for RRT-Path, T-RRT and T-RRT-Path (on forced-deformation maps samples beyond a corridor's bend
+        /// pull its front nodes into the walls: docs/planning.md, "Forced deformation"); off for RRT, whose
+        /// Table 6.1 path costs it would raise.
         slide: bool = false, Range::ANY;
         /// Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each
         /// UAV at most `step` whatever the turn.
@@ -179,7 +180,7 @@ impl PlanParams {
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
         let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
-        let slide = algorithm == Algorithm::Trrt;
+        let slide = algorithm != Algorithm::Rrt;
         PlanParams { algorithm, goal_bias, aligned_share, slide, ..PlanParams::default() }
     }
 }
