@@ -109,6 +109,14 @@ def plan(
             return _no_way(m, p, problem, prepare_time)
     try:
         out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
+        spent = out["plan_time"]
+        relaxed = None if out["success"] else m.relaxed()
+        while relaxed is not None:  # no way keeping the margin: again without it (then without the allowance)
+            m = relaxed
+            out = _core.plan(m.world, m.start_config, m.goal_config, None if points is None else points.tolist(), p)
+            spent += out["plan_time"]
+            relaxed = None if out["success"] else m.relaxed()
+        out["plan_time"] = spent
     except _core.CoreInputError as err:
         raise InputError(str(err)) from None
 

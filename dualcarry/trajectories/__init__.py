@@ -8,10 +8,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from .. import _core
 from ..errors import InputError, JobFailed
 from ..maps import resolve_map
-from ..planfile import PlanDocument, load_plan
+from ..planfile import PlanDocument, Trajectory, load_plan
 
 if TYPE_CHECKING:
     from ..maps import Flight, Map
@@ -24,6 +26,7 @@ from .report import flown_figures, format_figures, slowdowns, trajectory_figures
 from .smoothing import SmoothResult, smooth_path
 from .timing import (
     Sampled,
+    check_chords,
     configs,
     limit_violations,
     plan_trajectory,
@@ -34,6 +37,8 @@ from .timing import (
 )
 
 __all__ = [
+    "check_chords",
+    "clearance_report",
     "FORMATS",
     "Exported",
     "Polyline",
@@ -116,9 +121,47 @@ def _sample_into(m: Map, doc: PlanDocument, flight: Flight) -> None:
     ideal = float(m.formation.ideal_distance)
     doc.stats["figures"] = {
         "raw": raw if raw is not None else path_figures(m, doc.path, cost)["figures"]["raw"],
-        "smoothed": None if doc.smoothed_path is None else dict(curve.figures(m.world, ideal, cost)),
+        "smoothed": None if doc.smoothed_path is None else dict(curve.figures(m.exact_world, ideal, cost)),
         "flown": figures["flown"],
     }
+    doc.stats["clearance"] = clearance_report(m, sampled.trajectory)
+
+
+def clearance_report(m: Map, traj: Trajectory) -> dict[str, Any]:
+    """The clearance margin the map asks for and where the trajectory keeps less (the narrowed places it passes:
+    within a place's radius of the UAV-to-UAV segment at some sample), each ``{"place": [x, y], "margin": kept}``.
+    The smallest clearance flown is ``stats["figures"]["flown"]["min_clearance"]``."""
+    q = configs(traj)
+    asked = m.flight.clearance_margin
+    narrowed = []
+    if m.margin_relaxed:  # given up along the whole way: each run of samples nearer than the margin, at its nearest
+        near = m.pair_distance(q)
+        low = near < asked
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], low.astype(np.int8), [0]])))
+        ideal = float(m.formation.ideal_distance)
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            k = a + int(np.argmin(near[a:b]))
+            place = [round(float(q[k, 0] + q[k, 2]) / 2, 3), round(float(q[k, 1] + q[k, 3]) / 2, 3)]
+            run = np.ascontiguousarray(q[max(a - 1, 0) : min(b + 1, len(q))])  # with the lines into and out of it
+            kept = float(_core.polyline_figures(m.exact_world, run, ideal, None)["min_clearance"])
+            narrowed.append({"place": place, "margin": float(np.floor(kept * 1e4) / 1e4)})
+    else:
+        for p in m.narrowed:
+            if p.margin < asked and _segment_distance(q, p.x, p.y).min() <= p.radius:
+                narrowed.append({"place": [round(p.x, 3), round(p.y, 3)], "margin": round(p.margin, 4)})
+    out: dict[str, Any] = {"clearance_margin": asked, "relaxed": m.margin_relaxed, "narrowed": narrowed}
+    if m.allowance_relaxed:
+        out["allowance_relaxed"] = True
+    return out
+
+
+def _segment_distance(q: np.ndarray, x: float, y: float) -> np.ndarray:
+    """(N,) metres from (x, y) to each configuration's UAV-to-UAV segment."""
+    a, b = q[:, :2], q[:, 2:]
+    d = b - a
+    len2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    t = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, d) / len2, 0.0, 1.0)
+    return np.asarray(np.hypot(*(a + t[:, None] * d - (x, y)).T))
 
 
 def plan_stem(plan_file: str | Path) -> str:
@@ -176,6 +219,11 @@ def export_plan(
             m = None
     if resample:
         assert m is not None  # resampling resolved the map above, or failed
+        clearance = doc.stats.get("clearance")
+        if isinstance(clearance, dict) and clearance.get("relaxed"):  # planned without the margin: so re-made
+            m = m.relaxed() or m
+            if clearance.get("allowance_relaxed"):
+                m = m.relaxed() or m
         fl = m.flight
         flight = replace(
             fl,

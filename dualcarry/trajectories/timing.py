@@ -201,7 +201,9 @@ def time_optimal(
                 ratio = max(ratio, (finite_jerk(q[:, cols], dt).max() / max_jerk) ** (1 / 3))
         if ratio <= 1 + _TOL:
             return Sampled(_trajectory(dt, t, q, altitude, heading), path, k, lam_s, total)
-        scale *= ratio * (1 + 1e-6)
+        # The samples depend on the scale only through their count: a stretch too small to add a sample would
+        # give the same samples again, so at least one is added (what growing the scale round by round reached).
+        scale = max(scale * ratio * (1 + 1e-6), len(t) * dt / total)  # len(t) = samples + 1
     raise JobFailed("time parameterization could not meet the speed/acceleration limits (numerical)")
 
 
@@ -271,7 +273,7 @@ def plan_trajectory(
     blended = blend_corners(m, curve) if blend else curve
     sampled = time_optimal(blended, fl, heading=start_heading(path) if heading is None else heading, max_jerk=max_jerk)
     traj = sampled.trajectory
-    ok = np.asarray(m.feasible(configs(traj)), dtype=bool)
+    ok = np.asarray(m.world.feasible(configs(traj)), dtype=bool)
     if not ok.all():
         j = int(np.flatnonzero(~ok)[0])
         raise JobFailed(f"trajectory sample {j} (t = {traj.t[j]:.3f} s) is not a feasible configuration")
@@ -280,7 +282,29 @@ def plan_trajectory(
         raise JobFailed(
             f"trajectory between samples {bad} and {bad + 1} (t = {traj.t[bad]:.3f} s) is not a feasible motion"
         )
+    check_chords(m, traj)
     return sampled
+
+
+def check_chords(m: Map, traj: Trajectory) -> None:
+    """Raise `JobFailed` unless every sample of ``traj`` and every straight line between two consecutive samples
+    (what a tracker interpolates: each UAV on its chord, the object between them) keeps the map's clearance margin,
+    narrowed where the map demands (`Map.chord_world`; the core's continuous check of a straight motion). Nothing
+    is checked where the map asks for nothing (`Map.keeps_chords`: margin 0, or a plan that gave the allowance up)."""
+    if not m.keeps_chords:
+        return
+    q = np.ascontiguousarray(configs(traj))
+    world = m.chord_world
+    ok = np.asarray(world.feasible(q), dtype=bool)
+    if len(q) > 1:
+        ok[1:] &= np.asarray(world.motion_feasible(q[:-1], q[1:]), dtype=bool)
+    if not ok.all():
+        j = int(np.flatnonzero(~ok)[0])
+        where = f"sample {j}" if j == 0 else f"the line from sample {j - 1} to {j}"
+        raise JobFailed(
+            f"trajectory {where} (t = {traj.t[j]:.3f} s) comes within the clearance margin "
+            f"({m.flight.clearance_margin:g} m) of an obstacle"
+        )
 
 
 def sample_path(m: Map, path: ArrayLike, *, dt: float | None = None, heading: float | None = None) -> Trajectory:
