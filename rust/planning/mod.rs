@@ -510,25 +510,30 @@ impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
             };
             let aim = if toward_goal { goal_distance } else { l };
             let mut expansion = Expansion::NoMotion;
-            for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
-                let d = d.clamp(band.lo, band.hi);
-                let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
-                if q_new == q_near {
-                    continue;
+            // The sample, then (`slide`) the sample slid onto the node's axis when the map refuses every motion
+            // toward it.
+            let slid = if params.slide { sampling::slide_target(&q_near, &target) } else { None };
+            'targets: for target in [Some(target), slid].into_iter().flatten() {
+                for d in distance_choices(aim, uav_distance(&q_near), uav_distance(&target), params.distance_step) {
+                    let d = d.clamp(band.lo, band.hi);
+                    let q_new = steer_body(&q_near, &target, ordered, d, params.step, params.max_turn);
+                    if q_new == q_near {
+                        continue;
+                    }
+                    let c_new = config_cost(&q_new, l, cost);
+                    // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear)
+                    // collision check changes no outcome, only the work. The later choices lie no nearer l.
+                    if algorithm.uses_transition_test() && c_new > c_max {
+                        expansion = Expansion::AboveCMax;
+                        break 'targets;
+                    }
+                    // q_near is a tree node: the start and every node passed this check, so it is feasible.
+                    if band.holds_motion(&q_near, &q_new) && space.motion_feasible_from_feasible(&q_near, &q_new) {
+                        expansion = Expansion::Feasible(q_new, c_new);
+                        break 'targets;
+                    }
+                    expansion = Expansion::Infeasible;
                 }
-                let c_new = config_cost(&q_new, l, cost);
-                // Algorithm 4 refuses c_new > c_max without touching T, so testing it before the (dear)
-                // collision check changes no outcome, only the work. The later choices lie no nearer l.
-                if algorithm.uses_transition_test() && c_new > c_max {
-                    expansion = Expansion::AboveCMax;
-                    break;
-                }
-                // q_near is a tree node: the start and every node passed this check, so it is feasible.
-                if band.holds_motion(&q_near, &q_new) && space.motion_feasible_from_feasible(&q_near, &q_new) {
-                    expansion = Expansion::Feasible(q_new, c_new);
-                    break;
-                }
-                expansion = Expansion::Infeasible;
             }
             let (q_new, c_new) = match expansion {
                 Expansion::Feasible(q, c) => (q, c),
@@ -655,7 +660,7 @@ fn search<S: ConfigSpace + ?Sized>(
         (uav_distance(&problem.start) - l).abs(),
     );
     tree.track_target(problem.goal);
-    let mut transition = TransitionTest::new(params, c_max);
+    let mut transition = TransitionTest::new(params, c_max, 1);
     let mut guide_index = 0usize;
     let first_limits =
         Limits { nodes: params.max_nodes, iterations: params.max_iterations, stall: usize::MAX, deadline };
@@ -684,8 +689,8 @@ fn search<S: ConfigSpace + ?Sized>(
             let trial = 0.5 * (floor + bound);
             let (mut round, origin) = tree.within(trial);
             let mut index = round.guide_mark_max() as usize;
-            let mut test =
-                TransitionTest::new(params, c_max.min(deviation_cost(trial, cost).max(deviation_cost(-trial, cost))));
+            let round_c_max = c_max.min(deviation_cost(trial, cost).max(deviation_cost(-trial, cost)));
+            let mut test = TransitionTest::new(params, round_c_max, round.len());
             let limits = Limits { nodes: params.max_nodes, iterations: params.max_iterations - spent, stall, deadline };
             let before = search.iterations;
             let end = search.grow(&mut round, Band::around(problem, trial), &mut index, &mut test, limits);

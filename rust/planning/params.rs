@@ -120,6 +120,12 @@ typed_params! {
         /// The configuration cost every node, path cost and statistic uses (thesis: eq. 6.1, Table 6.1's;
         /// asymmetric: closing in 16× cheaper than stretching, thesis §6.3).
         cost: CostKind = CostKind::Thesis, Range::ANY;
+        /// When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
+        /// the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
+        /// on for RRT-Path, T-RRT and T-RRT-Path (on forced-deformation maps samples beyond a corridor's bend
+        /// pull its front nodes into the walls: docs/planning.md, "Forced deformation"); off for RRT, whose
+        /// Table 6.1 path costs it would raise.
+        slide: bool = false, Range::ANY;
         /// Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each
         /// UAV at most `step` whatever the turn.
         max_turn: f64 = 0.1, Range::above(0.0);
@@ -174,7 +180,8 @@ impl PlanParams {
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
         let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
-        PlanParams { algorithm, goal_bias, aligned_share, ..PlanParams::default() }
+        let slide = algorithm != Algorithm::Rrt;
+        PlanParams { algorithm, goal_bias, aligned_share, slide, ..PlanParams::default() }
     }
 }
 
