@@ -96,6 +96,7 @@ class _PlanParamsFields(TypedDict, total=False):
     jaillet_k: float
     jaillet_max_fails: int
     cost: CostKind | str
+    slide: bool
     max_turn: float
     distance_step: float
     tighten_rounds: int
@@ -209,6 +210,13 @@ class PlanParams:
         asymmetric: closing in 16× cheaper than stretching, thesis §6.3). Default 'thesis', allowed thesis,
         asymmetric."""
     @property
+    def slide(self) -> bool:
+        """When the map refuses every motion toward a sample, try once more toward the sample's centre slid onto
+        the node's axis (its heading and distance kept): along a corridor the pair lies in, the way on. Default
+        on for RRT-Path, T-RRT and T-RRT-Path (on forced-deformation maps samples beyond a corridor's bend pull
+        its front nodes into the walls: docs/planning.md, "Forced deformation"); off for RRT, whose Table 6.1
+        path costs it would raise. Default False, allowed true, false."""
+    @property
     def max_turn(self) -> float:
         """Largest turn of the pair's heading in one expansion (rad); the centre moves at most `step` and each UAV
         at most `step` whatever the turn. Default 0.1, allowed (0, inf)."""
@@ -317,6 +325,10 @@ class World:
     ) -> NDArray[np.bool_]: ...
     def pair_distance(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
     def clearance(self, p: NDArray[np.float64]) -> NDArray[np.float64]: ...
+    def with_margin(self, base: float, zones: list[tuple[float, float, float, float]] = ...) -> World: ...
+    @property
+    def margin(self) -> tuple[float, list[tuple[float, float, float, float]]]: ...
+    def margin_at(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
     def free_cells(
         self, xs: NDArray[np.float64], ys: NDArray[np.float64], origin: tuple[float, float], resolution: float
     ) -> int: ...

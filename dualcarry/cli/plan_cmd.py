@@ -294,6 +294,15 @@ def plan_command(
     help="Also write the runs in OMPL's benchmark log format (for ompl_benchmark_statistics.py and Planner "
     "Arena): this file for one map, FILE's stem + .MAP + its suffix for each of several.",
 )
+@click.option(
+    "--clearance-margin",
+    "clearance_margin",
+    default="0",
+    show_default=True,
+    metavar="M|map",
+    help="The clearance margin every map asks for (m): 0, the thesis's problem (Table 6.1 like for like), or "
+    "'map' for each map's own flight.clearance_margin.",
+)
 @json_option("Print the summary as JSON on stdout.")
 def bench_command(
     maps: tuple[Path, ...],
@@ -309,6 +318,7 @@ def bench_command(
     jobs: int | None,
     flown: bool,
     ompl_log: Path | None,
+    clearance_margin: str,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
@@ -353,6 +363,7 @@ def bench_command(
         for a in algorithms
     ]
     chosen = maps or THESIS_MAPS
+    margin = _margin_choice(clearance_margin)
     total = len(chosen) * len(params) * runs
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
         with click.progressbar(length=total, label="planning", file=sys.stderr) as bar:
@@ -365,6 +376,7 @@ def bench_command(
                 first_seed=first_seed,
                 flown=finish if flown else None,
                 ompl_log=ompl_log,
+                clearance_margin=margin,
             )
     else:
         summary = run_bench(
@@ -375,6 +387,7 @@ def bench_command(
             first_seed=first_seed,
             flown=finish if flown else None,
             ompl_log=ompl_log,
+            clearance_margin=margin,
         )
     if as_json:
         emit_json(summary, indent=1)
@@ -382,3 +395,18 @@ def bench_command(
         tables = [format_table(summary), format_quality_table(summary), format_figures_table(summary)]
         say("\n\n".join([*tables, *filter(None, [format_refinement_table(summary)])]))
     say_wrote(summary.get("ompl_log", []), as_json)
+
+
+def _margin_choice(word: str) -> float | None:
+    """`bench --clearance-margin`: a margin in metres, or None for 'map' (each map's own)."""
+    from ..errors import InputError
+
+    if word.strip().lower() == "map":
+        return None
+    try:
+        margin = float(word)
+    except ValueError:
+        margin = float("nan")
+    if not margin >= 0:
+        raise InputError(f"--clearance-margin: {word!r} is neither a distance of 0 m or more nor 'map'")
+    return margin
