@@ -287,6 +287,22 @@ def plan_command(
     help="Also smooth and time every path as `dualcarry plan` does, for the smoothed and flown figures "
     "(seconds per run; the planner's times are unchanged).",
 )
+@click.option(
+    "--ompl-log",
+    "ompl_log",
+    type=click.Path(path_type=Path),
+    help="Also write the runs in OMPL's benchmark log format (for ompl_benchmark_statistics.py and Planner "
+    "Arena): this file for one map, FILE's stem + .MAP + its suffix for each of several.",
+)
+@click.option(
+    "--clearance-margin",
+    "clearance_margin",
+    default="0",
+    show_default=True,
+    metavar="M|map",
+    help="The clearance margin every map asks for (m): 0, the thesis's problem (Table 6.1 like for like), or "
+    "'map' for each map's own flight.clearance_margin.",
+)
 @json_option("Print the summary as JSON on stdout.")
 def bench_command(
     maps: tuple[Path, ...],
@@ -301,6 +317,8 @@ def bench_command(
     params_file: Path | None,
     jobs: int | None,
     flown: bool,
+    ompl_log: Path | None,
+    clearance_margin: str,
     as_json: bool,
 ) -> None:
     """Table 6.1 for each MAP (files or shipped map names; default: the four thesis benchmark maps): medians and
@@ -313,7 +331,9 @@ def bench_command(
     --guide, --max-nodes, --cost and --time-limit (which cannot set the algorithm or the seed). With --cost
     asymmetric the costs are not the thesis's eq. 6.1 and no ratio against Table 6.1 is given. With
     --time-limit (or --param refine_rounds=N) every run refines its first path, and a third table sets the
-    first path's figures beside the refined ones.
+    first path's figures beside the refined ones. --ompl-log FILE also writes every run in OMPL's benchmark
+    log format, one experiment per map (OMPL's ompl_benchmark_statistics.py reads it into Planner Arena's
+    database).
 
     \b
     Example:
@@ -321,6 +341,7 @@ def bench_command(
       dualcarry bench narrow-passage-2 -a rrt-path -a trrt-path --json
       dualcarry bench narrow-passage-1 -a trrt-path --seed 51 --runs 50 --param step=0.2
       dualcarry bench two-corners -a trrt-path --runs 10 --time-limit 0.5
+      dualcarry bench acute-corner -a rrt-path,trrt-path --runs 5 --time-limit 1 --ompl-log acute.log
     """
     import sys
 
@@ -342,6 +363,7 @@ def bench_command(
         for a in algorithms
     ]
     chosen = maps or THESIS_MAPS
+    margin = _margin_choice(clearance_margin)
     total = len(chosen) * len(params) * runs
     if sys.stderr.isatty():  # a bar for a person; nothing for a pipe or a log file
         with click.progressbar(length=total, label="planning", file=sys.stderr) as bar:
@@ -353,13 +375,38 @@ def bench_command(
                 progress=bar.update,
                 first_seed=first_seed,
                 flown=finish if flown else None,
+                ompl_log=ompl_log,
+                clearance_margin=margin,
             )
     else:
         summary = run_bench(
-            chosen, params, runs=runs, jobs=jobs, first_seed=first_seed, flown=finish if flown else None
+            chosen,
+            params,
+            runs=runs,
+            jobs=jobs,
+            first_seed=first_seed,
+            flown=finish if flown else None,
+            ompl_log=ompl_log,
+            clearance_margin=margin,
         )
     if as_json:
         emit_json(summary, indent=1)
     else:
         tables = [format_table(summary), format_quality_table(summary), format_figures_table(summary)]
         say("\n\n".join([*tables, *filter(None, [format_refinement_table(summary)])]))
+    say_wrote(summary.get("ompl_log", []), as_json)
+
+
+def _margin_choice(word: str) -> float | None:
+    """`bench --clearance-margin`: a margin in metres, or None for 'map' (each map's own)."""
+    from ..errors import InputError
+
+    if word.strip().lower() == "map":
+        return None
+    try:
+        margin = float(word)
+    except ValueError:
+        margin = float("nan")
+    if not margin >= 0:
+        raise InputError(f"--clearance-margin: {word!r} is neither a distance of 0 m or more nor 'map'")
+    return margin
