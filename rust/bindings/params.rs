@@ -244,14 +244,15 @@ impl PyPlanParams {
         Ok(PyPlanParams { inner: base })
     }
 
-    /// The defaults a set of fields starts from: the named algorithm's, when it is among them.
+    /// The defaults a set of fields starts from: the documented defaults of the named algorithm, or of the default
+    /// algorithm when none is named (`PlanParams::for_algorithm` either way, so `PlanParams()` is
+    /// `PlanParams.for_algorithm("trrt-path")`, as `dualcarry plan` without `-a` plans).
     fn base(fields: Option<&Bound<'_, PyDict>>) -> PyResult<PlanParams> {
         let mut base = PlanParams::default();
         if let Some(algorithm) = fields.map(|f| f.get_item("algorithm")).transpose()?.flatten() {
             base.set("algorithm", &param_value(&algorithm)?)?;
-            base = PlanParams::for_algorithm(base.algorithm);
         }
-        Ok(base)
+        Ok(PlanParams::for_algorithm(base.algorithm))
     }
 
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
