@@ -81,19 +81,26 @@ def agreement(exe: Path, m, n: int = 20000, seed: int = 7) -> tuple[int, int]:
     the verdicts are close calls); any orientation; distance up to 0.2 m beyond the limits either side."""
     rng = np.random.default_rng(seed)
     (x0, y0), (x1, y1) = np.asarray(m.bounds, dtype=float).reshape(2, 2)
-    f = m.formation
     c = rng.uniform([x0, y0], [x1, y1], size=(n, 2))
     boxes = [(o.points.min(axis=0) - 1.5, o.points.max(axis=0) + 1.5) for o in m.obstacles]
     for i in range(n // 2 if boxes else 0):
         lo, hi = boxes[i % len(boxes)]
         c[i] = rng.uniform(lo, hi)
+    return checker_disagreements(exe, m.file, m, c, rng)
+
+
+def checker_disagreements(exe: Path, problem, m, centres: np.ndarray, rng) -> tuple[int, int]:
+    """(disagreements, feasible count) of a peer's checker (`EXE PROBLEM --verdicts`, one configuration a line on
+    stdin, 1 or 0 a line back) and dualcarry's world on pairs centred at ``centres``: any orientation, UAV
+    distance up to 0.2 m beyond the limits either side, drawn from ``rng``. The one query both peer benches run."""
+    n, f = len(centres), m.formation
     th = rng.uniform(0, math.pi, n)
     d = rng.uniform(f.min_distance - 0.2, f.max_distance + 0.2, n)
     h = 0.5 * d[:, None] * np.stack([np.cos(th), np.sin(th)], axis=1)
-    q = np.hstack([c - h, c + h])
+    q = np.hstack([centres - h, centres + h])
     text = "\n".join(" ".join(repr(float(v)) for v in row) for row in q)
     out = subprocess.run(
-        [str(exe), m.file, "--verdicts"], input=text, check=True, capture_output=True, text=True
+        [str(exe), str(problem), "--verdicts"], input=text, check=True, capture_output=True, text=True
     ).stdout.split()
     theirs = np.array([v == "1" for v in out])
     ours = np.asarray(m.feasible(q), dtype=bool)

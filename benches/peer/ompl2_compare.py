@@ -51,6 +51,9 @@ from dualcarry.maps.generate import FORCED_KINDS, generated_map  # noqa: E402
 from dualcarry.maps.model import Circle, Map  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from compare import checker_disagreements  # noqa: E402  (the OMPL 1.5 peer's bench, beside this one)
+
 PLANNERS = ("TRRT", "TRRTstar", "ATRRT", "AORRTC", "BITstar")
 LIMITS = (1.0, 10.0)
 #: The generated forced-deformation maps' seed (one per kind; any seed < 1000, the tuning range).
@@ -117,22 +120,11 @@ def agreement(exe: Path, problem: Path, m: Map, n: int = 20000, seed: int = 7) -
     centres uniform over the map's box, half within 0.6 m of a border or obstacle vertex (close calls)."""
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = m.bounds
-    f = m.formation
     c = rng.uniform([x0, y0], [x1, y1], size=(n, 2))
     vertices = np.vstack([m.border, *(o.points for o in m.obstacles)])
     near = vertices[rng.integers(len(vertices), size=n // 2)] + rng.uniform(-0.6, 0.6, size=(n // 2, 2))
     c[: n // 2] = near
-    th = rng.uniform(0, math.pi, n)
-    d = rng.uniform(f.min_distance - 0.2, f.max_distance + 0.2, n)
-    h = 0.5 * d[:, None] * np.stack([np.cos(th), np.sin(th)], axis=1)
-    q = np.hstack([c - h, c + h])
-    text = "\n".join(" ".join(repr(float(v)) for v in row) for row in q)
-    out = subprocess.run(
-        [str(exe), str(problem), "--verdicts"], input=text, check=True, capture_output=True, text=True
-    ).stdout.split()
-    theirs = np.array([v == "1" for v in out])
-    ours = np.asarray(m.feasible(q), dtype=bool)
-    return int((theirs != ours).sum()), int(ours.sum())
+    return checker_disagreements(exe, problem, m, c, rng)
 
 
 def judge(m: Map, path: list[list[float]] | np.ndarray, params: dc.PlanParams) -> tuple[bool, float]:
