@@ -71,6 +71,8 @@
 #include <string>
 #include <vector>
 
+#include "peer_common.hpp"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
@@ -259,11 +261,7 @@ private:
 
 // ---- the objective ----
 
-static double distance_cost(double d, double ideal)
-{
-    const double e = (d - ideal) * 10.0;
-    return (e * e) * (e * e);
-}
+using peer::distance_cost;
 
 static double edge_length(const double *a, const double *b)
 {
@@ -600,32 +598,12 @@ int main(int argc, char **argv)
             auto space = std::make_shared<ob::RealVectorStateSpace>(4);
             space->setBounds(-1e6, 1e6);
             PairChecker checker(std::make_shared<ob::SpaceInformation>(space), p);
-            double a, b, c, d;
-            std::string verdicts;
-            while (std::cin >> a >> b >> c >> d)
-                verdicts += checker.feasible(a, b, c, d) ? "1\n" : "0\n";
-            std::cout << verdicts;
-            return 0;
+            return peer::print_verdicts(checker);
         }
         const std::vector<std::string> known = {"TRRT", "TRRTstar", "ATRRT", "AORRTC", "BITstar"};
         if (std::find(known.begin(), known.end(), o.planner) == known.end())
             throw std::runtime_error("unknown planner " + o.planner + " (TRRT, TRRTstar, ATRRT, AORRTC, BITstar)");
-        for (int r = 0; r < o.runs; ++r)
-        {
-            std::cout.flush();
-            const pid_t pid = fork();
-            if (pid < 0)
-                throw std::runtime_error("fork failed");
-            if (pid == 0)
-            {
-                run_one(p, o, o.seed + r);
-                std::_Exit(0);
-            }
-            int status = 0;
-            waitpid(pid, &status, 0);
-            if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-                throw std::runtime_error("run with seed " + std::to_string(o.seed + r) + " crashed");
-        }
+        peer::run_each_seed_forked(o.runs, o.seed, [&](unsigned long seed) { run_one(p, o, seed); });
     }
     catch (const std::exception &e)
     {

@@ -55,6 +55,8 @@
 #include <string>
 #include <vector>
 
+#include "peer_common.hpp"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
@@ -276,9 +278,7 @@ private:
 
 static double pair_cost(double x1, double y1, double x2, double y2, double ideal)
 {
-    const double d = std::hypot(x2 - x1, y2 - y1);
-    const double e = (d - ideal) * 10.0;
-    return (e * e) * (e * e);
+    return peer::distance_cost(std::hypot(x2 - x1, y2 - y1), ideal);
 }
 
 class DistanceCost : public ob::OptimizationObjective
@@ -441,29 +441,9 @@ int main(int argc, char **argv)
             auto space = std::make_shared<ob::RealVectorStateSpace>(4);
             space->setBounds(m.border.x0 - 1, m.border.x1 + 1);
             PairChecker checker(std::make_shared<ob::SpaceInformation>(space), m);
-            double x1, y1, x2, y2;
-            std::string verdicts;
-            while (std::cin >> x1 >> y1 >> x2 >> y2)
-                verdicts += checker.feasible(x1, y1, x2, y2) ? "1\n" : "0\n";
-            std::cout << verdicts;
-            return 0;
+            return peer::print_verdicts(checker);
         }
-        for (int r = 0; r < o.runs; ++r)
-        {
-            std::cout.flush();
-            const pid_t pid = fork();
-            if (pid < 0)
-                throw std::runtime_error("fork failed");
-            if (pid == 0)
-            {
-                run_one(m, o, o.seed + r);
-                std::_Exit(0);
-            }
-            int status = 0;
-            waitpid(pid, &status, 0);
-            if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-                throw std::runtime_error("run with seed " + std::to_string(o.seed + r) + " crashed");
-        }
+        peer::run_each_seed_forked(o.runs, o.seed, [&](unsigned long seed) { run_one(m, o, seed); });
     }
     catch (const std::exception &e)
     {
