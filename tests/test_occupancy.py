@@ -434,8 +434,13 @@ def test_plan_export_and_show_on_a_grid_map_through_the_cli(tmp_path):
     r = run_cli("plan", m.file, "-o", plan_file, "--export", "csv", "--seed", "3")
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "depot.csv").exists()
-    r = run_cli("export", plan_file, "--format", "mrs", "--dt", "0.5", "-o", tmp_path)
+    # re-timed at another dt: 0.1 s, whose lines between samples keep the margin as the plan's 0.2 s ones do; at 0.5 s
+    # they cut into it at the depot's shelves, which export refuses in one line
+    r = run_cli("export", plan_file, "--format", "mrs", "--dt", "0.1", "-o", tmp_path)
     assert r.returncode == 0, r.stderr
+    r = run_cli("export", plan_file, "--format", "mrs", "--dt", "0.5", "-o", tmp_path / "coarse")
+    assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1 and "a smaller dt" in r.stderr, r.stderr
+    assert not list((tmp_path / "coarse").glob("*.txt"))
     # bench forks its workers after loading the map: building a grid world must leave no thread pool behind
     r = run_cli("bench", m.file, "--runs", "2", "--algorithms", "trrt-path", "--jobs", "2", "--json")
     assert r.returncode == 0 and '"depot"' in r.stdout, r.stderr

@@ -303,7 +303,8 @@ def check_chords(m: Map, traj: Trajectory) -> None:
         where = f"sample {j}" if j == 0 else f"the line from sample {j - 1} to {j}"
         raise JobFailed(
             f"trajectory {where} (t = {traj.t[j]:.3f} s) comes within the clearance margin "
-            f"({m.flight.clearance_margin:g} m) of an obstacle"
+            f"({m.flight.clearance_margin:g} m) of an obstacle: a smaller dt or a lower max speed keeps the lines "
+            f"between samples (now {traj.dt:g} s apart) closer to the curve"
         )
 
 
