@@ -96,7 +96,6 @@ def smooth_path(
         if len(b) < 3 or idle >= patience:
             done -= 1
             break
-        gained = False
         length_at_round = length
         delta = np.diff(b, axis=0)
         seg_w = seg_len.mean(axis=1)
@@ -145,10 +144,10 @@ def smooth_path(
                 t_len, t_cost = bd.straight_integrals(trial_b[:-1], trial_b[1:], ideal, cost)
             trial_cost, trial_len = float(t_cost.sum()), float(t_len.sum())
             if trial_cost <= best and trial_len < length:
-                b, q, best, length, gained = trial_b, trial_q, trial_cost, trial_len, True
+                b, q, best, length = trial_b, trial_q, trial_cost, trial_len
                 seg_len, seg_cost = t_len, t_cost
                 accepted += 1
-        idle = 0 if gained and length_at_round - length > min_gain else idle + 1
+        idle = 0 if length_at_round - length > min_gain else idle + 1  # every accepted shortcut shortens
     zero_length, zero_cost = _core.rounding_limits(ideal, np.ascontiguousarray(q), cost)
     stats = {
         "seed": seed,
