@@ -81,6 +81,8 @@ class _PlanParamsFields(TypedDict, total=False):
     guide_spacing: float
     aligned_share: float
     aligned_spread: float
+    narrow_share: float
+    narrow_straight_keep: float
     transition: TransitionKind | str
     initial_temperature: float
     min_temperature: float
@@ -172,9 +174,21 @@ class PlanParams:
         """Aligned samples deviate uniformly up to this much from their direction (rad). Default 0.26, allowed [0,
         inf)."""
     @property
+    def narrow_share(self) -> float:
+        """Unguided planners: share of samples drawn where the map is narrow (an object centre where the pair at
+        the ideal distance could not spin, `ConfigSpace::narrow_axis`), lying along the narrow place (across the
+        nearest obstacle's direction, within `aligned_spread`), either end first. Default 0.5 for T-RRT, 0 for
+        RRT (docs/planning.md, "Forced deformation: the T-RRT planners"). Default 0.0, allowed [0, 1]."""
+    @property
+    def narrow_straight_keep(self) -> float:
+        """Unguided planners' narrow samples: a narrow place that runs straight on is kept with this probability
+        (else redrawn), so corners draw more of them (1: uniform over the narrow places). Default 0.25, allowed
+        [0, 1]."""
+    @property
     def transition(self) -> TransitionKind:
-        """T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008). Default
-        'thesis', allowed thesis, jaillet, local."""
+        """T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008; local: Algorithm
+        4 with one temperature per node). Default thesis for T-RRT-Path, local for T-RRT. Default 'thesis',
+        allowed thesis, jaillet, local."""
     @property
     def initial_temperature(self) -> float:
         """Initial temperature of the transition test (cost units). Default 0.0625, allowed (0, inf)."""

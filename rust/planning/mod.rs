@@ -57,6 +57,13 @@ pub trait ConfigSpace {
     fn room_to_spin(&self, _centre: [f64; 2], _d: f64) -> bool {
         true
     }
+    /// Where the pair at UAV distance `d` could not spin about the free point `centre` (the map is narrow there),
+    /// the direction across that of the nearest obstacle (rad): along a corridor, round a corner's tip. None
+    /// where it could spin, inside an obstacle, or from a space that cannot say. T-RRT's narrow samples
+    /// (`PlanParams::narrow_share`) lie along it.
+    fn narrow_axis(&self, _centre: [f64; 2], _d: f64) -> Option<f64> {
+        None
+    }
     /// Metres from the pair at the feasible `q` to the nearest obstacle or border edge (0 when it touches one),
     /// for the squeeze relaxation (`relax`); None from a space that cannot say (the relaxation then does nothing).
     fn pair_clearance(&self, _q: &Config) -> Option<f64> {
@@ -85,6 +92,23 @@ impl ConfigSpace for World {
         let f = self.formation();
         let reach = (0.5 * d + f.uav_radius).max(norm(0.5 * d, 0.5 * f.object_width));
         self.clearance(centre) >= reach
+    }
+    fn narrow_axis(&self, centre: [f64; 2], d: f64) -> Option<f64> {
+        let f = self.formation();
+        let reach = (0.5 * d + f.uav_radius).max(norm(0.5 * d, 0.5 * f.object_width));
+        let clearance = self.clearance(centre);
+        if clearance <= 0.0 || clearance >= reach {
+            return None;
+        }
+        let p = self.nearest_obstacle_point(centre)?;
+        // Narrow across, not only near a wall: the point d from the nearest obstacle straight across lies in
+        // another (a room's walls have room across them, a corridor narrower than d has none).
+        let (ux, uy) = ((centre[0] - p[0]) / clearance, (centre[1] - p[1]) / clearance);
+        let across = [centre[0] + ux * (d - clearance), centre[1] + uy * (d - clearance)];
+        if self.clearance(across) > 0.0 {
+            return None;
+        }
+        Some(uy.atan2(ux) + 0.5 * std::f64::consts::PI)
     }
     fn pair_clearance(&self, q: &Config) -> Option<f64> {
         Some(self.pair_distance(q))
@@ -459,8 +483,31 @@ impl<'a, S: ConfigSpace + ?Sized> Search<'a, S> {
             }
             let rng = &mut self.rng;
 
-            let sample = if rng.random::<f64>() < params.goal_bias {
+            // Unguided: a share of the samples where the map is narrow (T-RRT's default, `narrow_share`).
+            let goal = rng.random::<f64>() < params.goal_bias;
+            let narrow = !goal
+                && self.course.is_none()
+                && params.narrow_share > 0.0
+                && rng.random::<f64>() < params.narrow_share;
+            let narrow = if narrow {
+                sampling::narrow_sample(
+                    space,
+                    rng,
+                    bounds,
+                    l,
+                    sample_lo,
+                    sample_hi,
+                    params.aligned_spread,
+                    params.guide_bend,
+                    params.narrow_straight_keep,
+                )
+            } else {
+                None
+            };
+            let sample = if goal {
                 Sample::Goal
+            } else if let Some(s) = narrow {
+                s
             } else {
                 let aligned = rng.random::<f64>() < params.aligned_share;
                 let (region, orientation) = match self.course {

@@ -101,7 +101,16 @@ typed_params! {
         aligned_share: f64 = 0.8, Range::closed(0.0, 1.0);
         /// Aligned samples deviate uniformly up to this much from their direction (rad).
         aligned_spread: f64 = 0.26, Range::at_least(0.0);
-        /// T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008).
+        /// Unguided planners: share of samples drawn where the map is narrow (an object centre where the pair
+        /// at the ideal distance could not spin, `ConfigSpace::narrow_axis`), lying along the narrow place (across
+        /// the nearest obstacle's direction, within `aligned_spread`), either end first. Default 0.5 for T-RRT, 0
+        /// for RRT (docs/planning.md, "Forced deformation: the T-RRT planners").
+        narrow_share: f64 = 0.0, Range::closed(0.0, 1.0);
+        /// Unguided planners' narrow samples: a narrow place that runs straight on is kept with this probability
+        /// (else redrawn), so corners draw more of them (1: uniform over the narrow places).
+        narrow_straight_keep: f64 = 0.25, Range::closed(0.0, 1.0);
+        /// T-RRT planners: the transition test (thesis: Algorithm 4; jaillet: Jaillet et al. 2008; local: Algorithm
+        /// 4 with one temperature per node). Default thesis for T-RRT-Path, local for T-RRT.
         transition: TransitionKind = TransitionKind::Thesis, Range::ANY;
         /// Initial temperature of the transition test (cost units).
         initial_temperature: f64 = 0.0625, Range::above(0.0);
@@ -176,12 +185,17 @@ impl PlanParams {
     /// (0.2 instead of 0.05), as nothing else draws them toward it; T-RRT orients 95% of its samples toward the
     /// goal instead of 80%, since with the expansion before issue #10 its transition test made every turn of the
     /// pair an uphill move that had to wait for the temperature (68 against 99 ms median on narrow passage 1; RRT
-    /// is slower at 95%); not re-tuned for the body expansion, whose turns keep d = l.
+    /// is slower at 95%); not re-tuned for the body expansion, whose turns keep d = l. T-RRT also draws half its
+    /// samples where the map is narrow (`narrow_share` 0.5) and runs the `local` transition test (one temperature
+    /// per node), without which it seldom closes up through a forced corner (docs/planning.md, "Forced
+    /// deformation: the T-RRT planners").
     pub fn for_algorithm(algorithm: Algorithm) -> PlanParams {
         let goal_bias = if algorithm.guided() { 0.05 } else { 0.2 };
         let aligned_share = if algorithm == Algorithm::Trrt { 0.95 } else { 0.8 };
         let slide = algorithm != Algorithm::Rrt;
-        PlanParams { algorithm, goal_bias, aligned_share, slide, ..PlanParams::default() }
+        let narrow_share = if algorithm == Algorithm::Trrt { 0.5 } else { 0.0 };
+        let transition = if algorithm == Algorithm::Trrt { TransitionKind::Local } else { TransitionKind::Thesis };
+        PlanParams { algorithm, goal_bias, aligned_share, slide, narrow_share, transition, ..PlanParams::default() }
     }
 }
 

@@ -101,6 +101,52 @@ pub fn sample_pair(
     Sample::Unordered([a, b])
 }
 
+/// Tries of [`narrow_sample`] for a centre where the map is narrow before it gives up (the caller then draws an
+/// ordinary sample).
+pub const NARROW_TRIES: usize = 32;
+
+/// A sample where the map is narrow (T-RRT, `PlanParams::narrow_share`): an object centre uniform over `bounds`,
+/// redrawn up to [`NARROW_TRIES`] times until the pair at the ideal distance `l` could not spin about it
+/// (`ConfigSpace::narrow_axis`); a narrow place that runs straight on (the axis the same, within `bend`, l/2
+/// ahead and behind along it) is kept only with probability `straight_keep`, so corners, where the pair must
+/// turn and close up, draw more of the samples. The heading along the narrow place within ± `spread`
+/// (± 2·`spread` at a corner), either end first; the UAV distance uniform in [min_distance, max_distance].
+/// None when no try lands in a narrow place.
+#[allow(clippy::too_many_arguments)]
+pub fn narrow_sample<S: super::ConfigSpace + ?Sized>(
+    space: &S,
+    rng: &mut Pcg64Mcg,
+    bounds: [f64; 4],
+    l: f64,
+    min_distance: f64,
+    max_distance: f64,
+    spread: f64,
+    bend: f64,
+    straight_keep: f64,
+) -> Option<Sample> {
+    let [x0, y0, x1, y1] = bounds;
+    let axis_gap = |a: f64, b: f64| {
+        let g = (a - b).rem_euclid(PI);
+        g.min(PI - g)
+    };
+    for _ in 0..NARROW_TRIES {
+        let center = [x0 + (x1 - x0) * rng.random::<f64>(), y0 + (y1 - y0) * rng.random::<f64>()];
+        let Some(yaw) = space.narrow_axis(center, l) else { continue };
+        let (s, c) = yaw.sin_cos();
+        let straight = [-1.0, 1.0].iter().all(|&side| {
+            let probe = [center[0] + side * 0.5 * l * c, center[1] + side * 0.5 * l * s];
+            space.narrow_axis(probe, l).is_some_and(|a| axis_gap(a, yaw) <= bend)
+        });
+        if straight && rng.random::<f64>() >= straight_keep {
+            continue;
+        }
+        let spread = if straight { spread } else { 2.0 * spread };
+        let orientation = Orientation::Along { yaw, spread, ordered: false };
+        return Some(sample_pair(rng, Region::Disc { center, radius: 0.0 }, min_distance, max_distance, orientation));
+    }
+    None
+}
+
 /// A configuration seen as a body: the object's centre, the heading (UAV 1 toward UAV 2) and the UAV distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
