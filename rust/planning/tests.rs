@@ -1,6 +1,7 @@
 //! Planner tests on a small analytic configuration space (axis-aligned box obstacles, sampled checks).
 
 use super::*;
+use std::f64::consts::PI;
 
 /// A rectangle with box obstacles; UAV discs and the object segment (thickened by `half_width`) must stay
 /// clear. Checks sample the segment and the motion finely: slow but independent of the collision world.
@@ -425,14 +426,60 @@ fn the_local_test_tightens_too() {
 }
 
 #[test]
+fn narrow_places_lie_along_corridors_and_corners_draw_more_samples() {
+    // The elbow of 1.5 m: a 7 m room, a leg along +x (y 2.25–3.75, x 7–14), a leg along +y (x 12.5–14).
+    let (world, problem, _) = elbow(1.5);
+    let l = problem.ideal_distance;
+    let axis_gap = |a: f64, b: f64| {
+        let g = (a - b).rem_euclid(PI);
+        g.min(PI - g)
+    };
+    let along = world.narrow_axis([9.0, 3.2], l).expect("the +x leg is narrow");
+    assert!(axis_gap(along, 0.0) < 1e-9, "{along}");
+    let up = world.narrow_axis([13.1, 8.0], l).expect("the +y leg is narrow");
+    assert!(axis_gap(up, 0.5 * PI) < 1e-9, "{up}");
+    assert_eq!(world.narrow_axis([3.5, 3.5], l), None, "the room's middle: the pair can spin");
+    assert_eq!(world.narrow_axis([1.0, 3.5], l), None, "by the room's wall, with room across");
+    assert_eq!(world.narrow_axis([9.0, 1.0], l), None, "outside the border");
+    // Corners draw more of the narrow samples than their share of the narrow places.
+    let bounds = world.bounds();
+    let (lo, hi) = (problem.min_distance, problem.max_distance);
+    let corner_share = |keep: f64| {
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        let (mut corner, mut all) = (0, 0);
+        for _ in 0..4000 {
+            if let Some(Sample::Unordered([a, _])) =
+                sampling::narrow_sample(&world, &mut rng, bounds, l, lo, hi, 0.26, 0.5, keep)
+            {
+                let c = centre(&a);
+                assert!(world.narrow_axis(c, l).is_some(), "{c:?}");
+                all += 1;
+                corner += (norm(c[0] - 13.25, c[1] - 3.0) < 2.0) as usize;
+            }
+        }
+        corner as f64 / all as f64
+    };
+    let (uniform, biased) = (corner_share(1.0), corner_share(0.25));
+    assert!(biased > 1.5 * uniform, "corner share {biased} against {uniform} uniform over the narrow places");
+}
+
+#[test]
 fn trrt_closes_up_through_the_elbow_and_sliding_helps() {
     // Uniform samples beyond the elbow pull the corridor's front nodes into the walls; sliding toward them along
-    // the pair's axis, and level moves that leave T heated for the squeeze, take T-RRT through.
+    // the pair's axis, and level moves that leave T heated for the squeeze, take T-RRT through. Sliding's gain is
+    // measured with uniform samples and Algorithm 4's one temperature (T-RRT's defaults before its narrow samples
+    // and local test, which cross this elbow with or without sliding).
     let (world, problem, _) = elbow(1.5);
-    let (mut with, mut without) = (0, 0);
+    let (mut with, mut without, mut defaults) = (0, 0, 0);
     for seed in 0..6 {
-        let p = params(Algorithm::Trrt, seed);
-        assert!(p.slide, "T-RRT slides by default");
+        let d = params(Algorithm::Trrt, seed);
+        assert!(d.slide, "T-RRT slides by default");
+        let out = plan(&world, &problem, None, &d).unwrap();
+        if out.success {
+            check_world_path(&world, &problem, &out, &d);
+            defaults += 1;
+        }
+        let p = PlanParams { narrow_share: 0.0, transition: TransitionKind::Thesis, ..d };
         let out = plan(&world, &problem, None, &p).unwrap();
         if out.success {
             check_world_path(&world, &problem, &out, &p);
@@ -443,6 +490,7 @@ fn trrt_closes_up_through_the_elbow_and_sliding_helps() {
         without += plan(&world, &problem, None, &bare).unwrap().success as usize;
     }
     assert!(with >= 5 && with > without, "T-RRT crossed the elbow on {with} of 6 seeds, {without} without sliding");
+    assert_eq!(defaults, 6, "T-RRT with its defaults crossed the elbow on {defaults} of 6 seeds");
 }
 
 #[test]
