@@ -4,7 +4,7 @@ path checked independently, beside the least-deformation reference.
 
     python3 benches/deformation_bench.py [--kinds acute,hairpin,zigzag,elbow] [--seeds 5] [--first-seed 1000]
         [--maps FILE ...] [--runs 20] [--algorithms rrt,rrt-path,trrt,trrt-path] [--jobs 1] [--json]
-        [--output FILE] [--resolution XY_M THETA_DEG]
+        [--output FILE] [--resolution XY_M THETA_DEG] [--no-reference]
 
 Maps: the forced kinds of the generator (`dualcarry.maps.generate.FORCED_KINDS`), seeds --first-seed ..
 --first-seed + --seeds − 1. **Seeds 0–999 are the tuning range** (tune the planners there); the default
@@ -18,7 +18,8 @@ the max |d − l| over the motions (each straight edge's exact distance range, `
 of the integrated cost (eq. 6.1 over arc length, `_core.path_statistics`) and, over all runs, of the plan time
 (`total_time`: guide and search). Beside them the reference's lower and feasible bounds
 (benches/deformation_reference.py), cached per map sha256 in deformation_reference_cache.json beside --output
-(or in the current folder), so reruns are quick. Then issue #21's verdicts per map: T-RRT-Path ≥ 99% and
+(or in the current folder), so reruns are quick; --no-reference skips computing the bounds the cache lacks (for
+success and time alone). Then issue #21's verdicts per map: T-RRT-Path ≥ 99% and
 RRT-Path ≥ 99% success, T-RRT ≥ 95%, T-RRT-Path's median max |d − l| ≤ the feasible bound, T-RRT-Path's median
 integrated cost < RRT-Path's, T-RRT-Path's median plan time ≤ 50 ms; and a final line saying which hold on every
 map. Workers are processes (--jobs), each run on one thread (RAYON_NUM_THREADS=1). Quote the load (`uptime`).
@@ -161,6 +162,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--output", type=Path, help="write the JSON results here too (the reference cache goes beside it)")
     ap.add_argument("--resolution", nargs=2, type=float, default=[dref.DEFAULT_XY, dref.DEFAULT_THETA_DEG])
+    ap.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="do not compute the reference bounds (a cached one is still shown; the bound's verdict is then missing)",
+    )
     args = ap.parse_args(argv)
     kinds = [k for k in args.kinds.split(",") if k]
     for k in kinds:
@@ -190,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     shas = {spec: _map(spec)[0].sha256 for spec in specs}
     resolution = [float(v) for v in args.resolution]
     key = {spec: f"{shas[spec]}@{resolution[0]:g},{resolution[1]:g}" for spec in specs}
-    todo = [(spec, *resolution) for spec in specs if key[spec] not in cache]
+    todo = [] if args.no_reference else [(spec, *resolution) for spec in specs if key[spec] not in cache]
     runs = [(spec, a, seed) for spec in specs for a in algorithms for seed in range(1, args.runs + 1)]
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("fork")
@@ -210,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
     results = []
     held = {}
     for spec in specs:
-        ref = cache[key[spec]]
+        ref = cache.get(key[spec], {"lower_bound": None, "feasible_bound": None})
         cells = {a: summarize(rows, spec, a) for a in algorithms}
         v = verdicts(cells, ref)
         for name, ok in v.items():
