@@ -1,10 +1,11 @@
 """Issue #21: T-RRT (unguided) closes up through the corners of generated forced-deformation maps.
 
 Seed 0 of every forced kind (`dualcarry.maps.generate.FORCED_KINDS`: the tuning range, never the held-out seeds
-≥ 1000), planner seeds 1..2 (a fixed range), default parameters but for the tightening rounds and the squeeze relaxation
-after the first path (off, for time: they lower the deformation of a path found, they never decide success);
-every path judged by the independent checker (tests/reference_geometry.py). Before T-RRT's narrow-place samples and local transition test it failed on the
-hairpin and the elbow of these maps (docs/planning.md, "Forced deformation: the T-RRT planners").
+≥ 1000), planner seeds 1..2 (a fixed range), default parameters but for the tightening rounds and the squeeze
+relaxation after the first path (off, for time: they lower the deformation of a path found, they never decide
+success); every path judged by the independent checker (tests/reference_geometry.py). Before T-RRT's narrow-place
+samples and local transition test it failed on the hairpin and the elbow of these maps (docs/planning.md,
+"Forced deformation: the T-RRT planners").
 """
 
 import numpy as np
