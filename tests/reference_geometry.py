@@ -250,7 +250,9 @@ class Geometry:
         dmax = np.maximum(np.sqrt(np.sum(ra * ra, axis=1)), np.sqrt(np.sum(rb * rb, axis=1)))
         return dmin, dmax
 
-    def _advance(self, at: Any, speed: FloatArray, ok: NDArray[np.bool_], margin: ArrayLike = 0.0) -> NDArray[np.bool_]:
+    def _advance(
+        self, at: Any, speed: FloatArray, ok: NDArray[np.bool_], margin: ArrayLike = 0.0, max_steps: int = MAX_STEPS
+    ) -> NDArray[np.bool_]:
         """Conservative advancement of each motion i (configuration at(t, idx), point speed bound speed[i]) from
         t = 0 to 1, the end checked too; ok[i] False is infeasible already. With ``margin`` (m, one or one per
         motion) every part must stay more than it away from everything: the clearance less the margin advances."""
@@ -268,7 +270,7 @@ class Geometry:
             active[idx[finished]] = False
             idx, clearance = idx[~finished], clearance[~finished]
             steps[idx] += 1
-            over = steps[idx] > MAX_STEPS
+            over = steps[idx] > max_steps
             result[idx[over]] = False
             active[idx[over]] = False
             idx, clearance = idx[~over], clearance[~over]
@@ -278,7 +280,9 @@ class Geometry:
             t[idx] = np.where(v > 0, np.minimum(t[idx] + clearance / np.where(v > 0, v, 1.0), 1.0), 1.0)
         return result
 
-    def motion_feasible(self, a: ArrayLike, b: ArrayLike, margin: ArrayLike = 0.0) -> NDArray[np.bool_]:
+    def motion_feasible(
+        self, a: ArrayLike, b: ArrayLike, margin: ArrayLike = 0.0, max_steps: int = MAX_STEPS
+    ) -> NDArray[np.bool_]:
         """Each straight motion a[i] -> b[i] in (x1, y1, x2, y2), checked continuously (both ends included); with
         ``margin`` (m, one or one per motion), every part more than the margin from every obstacle and border edge
         all along (what a tracker flies between two samples keeping a clearance margin)."""
@@ -294,9 +298,9 @@ class Geometry:
         def at(t: FloatArray, idx: NDArray[np.int64]) -> FloatArray:
             return np.asarray(a[idx] + t[:, None] * (b[idx] - a[idx]))
 
-        return self._advance(at, speed, ok, margin)
+        return self._advance(at, speed, ok, margin, max_steps)
 
-    def body_motion_feasible(self, a: ArrayLike, b: ArrayLike) -> NDArray[np.bool_]:
+    def body_motion_feasible(self, a: ArrayLike, b: ArrayLike, max_steps: int = MAX_STEPS) -> NDArray[np.bool_]:
         """Each body motion a[i] -> b[i] in (cx, cy, θ, d), centre, heading and distance linear in t (the heading
         turns by b[i, 2] − a[i, 2] as given, not the shorter way), checked continuously."""
         a, b = _rows(a, 4), _rows(b, 4)
@@ -311,7 +315,7 @@ class Geometry:
         def at(t: FloatArray, idx: NDArray[np.int64]) -> FloatArray:
             return body_to_config(a[idx] + t[:, None] * (b[idx] - a[idx]))
 
-        return self._advance(at, speed, ok)
+        return self._advance(at, speed, ok, max_steps=max_steps)
 
     def path_feasible(self, path: ArrayLike) -> tuple[bool, str]:
         """A path of configurations (K, 4): every node feasible and every edge a feasible straight motion;

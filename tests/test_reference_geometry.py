@@ -87,11 +87,17 @@ goal: {{x: 15, y: 2, yaw_deg: 0}}
 """
 
 
+GRAZE_STEPS = 20_000
+
+
 @pytest.mark.parametrize("gap", [0.0, 1e-6])
 def test_touching_is_a_collision_for_both_and_a_hair_more_is_not(gap: float) -> None:
     """Dyadic coordinates, so "touching" is exact: a disc tangent to the border, the object's edge tangent to a
     pole (configurations), and a pair whose discs graze a pole in the middle of a straight and of a body motion.
-    Both checkers refuse them all when they touch and accept them all 1e-6 m apart."""
+    Both checkers refuse them all when they touch and accept them all 1e-6 m apart. The reference's conservative
+    advancement creeps toward a grazing contact in ever smaller steps and refuses a motion it cannot clear within
+    its step budget: 1e-6 m apart its 10 m motions clear in 8 893 steps, so a budget of 20 000 (instead of the
+    default 100 000, minutes of numpy calls) still tells the two cases apart."""
     m = parse_map(TOUCH_MAP.format(cy=3.0 + gap), source="touch")
     g = Geometry.from_map(m)
     configs = np.array(
@@ -106,10 +112,10 @@ def test_touching_is_a_collision_for_both_and_a_hair_more_is_not(gap: float) -> 
     # Discs at y = 2 pass under the pole at (10, 3 + gap): each touches it at x = 10, halfway.
     a, b = np.array([[3.0, 2.0, 7.0, 2.0]]), np.array([[13.0, 2.0, 17.0, 2.0]])
     assert bool(m.motion_feasible(a, b)[0]) is expected
-    assert bool(g.motion_feasible(a, b)[0]) is expected
+    assert bool(g.motion_feasible(a, b, max_steps=GRAZE_STEPS)[0]) is expected
     body_a, body_b = np.array([[5.0, 2.0, 0.0, 4.0]]), np.array([[15.0, 2.0, 0.0, 4.0]])
     assert bool(m.body_motion_feasible(body_a, (body_a + body_b) / 2, body_b)[0]) is expected
-    assert bool(g.body_motion_feasible(body_a, body_b)[0]) is expected
+    assert bool(g.body_motion_feasible(body_a, body_b, max_steps=GRAZE_STEPS)[0]) is expected
     np.testing.assert_allclose(body_to_config(body_a), a)
 
 
