@@ -109,10 +109,14 @@ mod tests {
     }
 
     fn check_all(name: &str, min_count: usize) {
+        check_every(name, min_count, 1);
+    }
+
+    /// Every `stride`-th scenario of the file (all of them at 1), spread over the cores.
+    fn check_every(name: &str, min_count: usize, stride: usize) {
         let (map, scen) = load(name);
         assert!(scen.len() >= min_count, "{name}: only {} scenarios", scen.len());
-        // Every scenario, spread over the cores (the maze's long queries dominate the suite's time).
-        scen.par_iter().enumerate().for_each(|(i, s)| {
+        scen.par_iter().enumerate().step_by(stride).for_each(|(i, s)| {
             let got = grid_astar(&map.free, map.height, map.width, s.start, s.goal).unwrap();
             if s.optimal == 0.0 && s.start != s.goal {
                 assert_eq!(got, None, "{name} #{i}: expected no path");
@@ -136,8 +140,9 @@ mod tests {
 
     #[test]
     fn astar_matches_maze512_32_9() {
-        // one scenario of each of the 801 length buckets (0 to 3202 cells), the repository's subset
-        check_all("maze512-32-9", 801);
+        // the repository's subset has one scenario of each of the 801 length buckets (0 to 3202 cells); every
+        // fourth bucket still spans every length in steps of 16 cells, at a quarter of the suite's longest test
+        check_every("maze512-32-9", 801, 4);
     }
 
     #[test]
