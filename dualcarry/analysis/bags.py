@@ -268,8 +268,10 @@ def _read_ros1(p: BagPass) -> None:
     try:
         reader.open()
     # struct.error: an index record cut short; AssertionError: an index record whose size disagrees with its count;
-    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded)
-    except (ReaderError, struct.error, AssertionError, UnicodeDecodeError) as err:
+    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded);
+    # ValueError: a record of an unknown type where rosbags expects a chunk (its message names the type by
+    # RecordType(...), which raises for an unknown one; found by fuzzing)
+    except (ReaderError, struct.error, AssertionError, UnicodeDecodeError, ValueError) as err:
         why = " ".join(str(err.args[0] if err.args else err).split())
         if "magic" in why or "not supported" in why or "empty" in why:
             raise InputError(f"{p.path}: not a readable ROS 1 bag ({why})") from None

@@ -11,6 +11,7 @@ definitions. The MCAP is written by the ``mcap`` library, atomically.
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import struct
 from collections.abc import Callable
@@ -99,27 +100,50 @@ def _writer(handle: Any) -> Any:
 Progress = Callable[[int, int], None] | None
 
 
-def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progress) -> None:
-    from rosbags.convert.converter import generate_message_converter, is_same_wireformat
-    from rosbags.rosbag1 import Reader, ReaderError
+@functools.lru_cache(maxsize=16)
+def _ros1_stores(defined: tuple[tuple[str, str], ...]) -> tuple[Any, Any]:
+    """rosbags' ROS 1 and ROS 2 type stores with the bag's own definitions ``defined`` ((type, definition), in
+    the bag's order) of the types they lack: made once per process for each such set, since a store compiles a
+    type's (de)serializers on its first use (most of the time a small bag takes). A definition rosbags cannot
+    parse raises its `TypesysError`."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     src = get_typestore(Stores.ROS1_NOETIC)
     dst = get_typestore(Stores.ROS2_HUMBLE)
+    for msgtype, text in defined:
+        if msgtype not in src.fielddefs:
+            types = get_types_from_msg(text, msgtype)
+            src.register(types)
+            types.pop("std_msgs/msg/Header", None)
+            dst.register({k: v for k, v in types.items() if k not in dst.fielddefs})
+    return src, dst
+
+
+def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progress) -> None:
+    from rosbags.convert.converter import generate_message_converter, is_same_wireformat
+    from rosbags.rosbag1 import Reader, ReaderError
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import TypesysError
+
     try:
         reader = Reader(source)
         reader.open()
     # struct.error: an index record cut short; AssertionError: an index whose size disagrees with its count;
-    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded)
-    except (ReaderError, OSError, struct.error, AssertionError, UnicodeDecodeError) as err:
+    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded);
+    # ValueError: a record of an unknown type where a chunk should be (`analysis.bags._read_ros1`)
+    except (ReaderError, OSError, struct.error, AssertionError, UnicodeDecodeError, ValueError) as err:
         raise _unreadable(source, err) from None
     try:
-        for conn in reader.connections:  # the bag's own definitions for the types the stores lack
-            if conn.msgtype not in src.fielddefs and conn.msgdef.data:
-                types = get_types_from_msg(conn.msgdef.data, conn.msgtype)
-                src.register(types)
-                types.pop("std_msgs/msg/Header", None)
-                dst.register({k: v for k, v in types.items() if k not in dst.fielddefs})
+        base = _ros1_stores(())[0].fielddefs
+        defined = tuple(
+            (conn.msgtype, conn.msgdef.data)  # the bag's own definitions for the types the stores lack
+            for conn in reader.connections
+            if conn.msgtype not in base and conn.msgdef.data
+        )
+        try:
+            src, dst = _ros1_stores(defined)
+        except TypesysError as err:  # found by fuzzing: a definition rosbags cannot parse (a message of lines)
+            raise _unreadable(source, err) from None
         total = reader.message_count
         with atomic_write(output, "wb") as handle:
             writer = _writer(handle)
@@ -150,32 +174,55 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
                     result.messages += 1
                     if progress is not None and i % 4096 == 0:
                         progress(i, total)
-            # AssertionError: rosbags asserts that a chunk's records agree with its index (found by fuzzing)
-            except (ReaderError, OSError, ValueError, KeyError, struct.error, AssertionError) as err:
+            # AssertionError: rosbags asserts that a chunk's records agree with its index; RuntimeError: an LZ4
+            # chunk that does not decompress; SerdeError: a message that does not decode (all found by fuzzing)
+            except (
+                ReaderError,
+                OSError,
+                ValueError,
+                KeyError,
+                struct.error,
+                AssertionError,
+                RuntimeError,
+                SerdeError,
+            ) as err:
                 raise _unreadable(source, err) from None
             writer.finish()
     finally:
         reader.close()
 
 
-def _from_rosbag2(source: Path, output: Path, result: Conversion, progress: Progress) -> None:
-    from rosbags.rosbag2 import Reader, ReaderError
-    from rosbags.rosbag2.metadata import dump_qos_v8
+@functools.lru_cache(maxsize=16)
+def _ros2_store(defined: tuple[tuple[Any, Any], ...]) -> Any:
+    """rosbags' ROS 2 type store with the log's own definitions ``defined`` ((type, definition), in the log's
+    order) of the types it lacks, made once per process for each such set (as `_ros1_stores`); a definition it
+    cannot parse (an IDL one, a damaged one) is left out: its schema is copied as it is."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.ROS2_HUMBLE)
+    for msgtype, text in defined:
+        if msgtype not in store.fielddefs:
+            try:
+                store.register(get_types_from_msg(text, msgtype))
+            except Exception:  # an IDL definition or one rosbags cannot parse: copied as it is
+                pass
+    return store
+
+
+def _from_rosbag2(source: Path, output: Path, result: Conversion, progress: Progress) -> None:
+    from rosbags.rosbag2 import Reader, ReaderError
+    from rosbags.rosbag2.metadata import dump_qos_v8
+
     try:
         reader = Reader(source)
         reader.open()
     except (ReaderError, OSError, KeyError, ValueError, TypeError) as err:
         raise _unreadable(source, err) from None
     try:
-        for conn in reader.connections:
-            if conn.msgtype not in store.fielddefs and conn.msgdef.data:
-                try:
-                    store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
-                except Exception:  # an IDL definition or one rosbags cannot parse: copied as it is below
-                    pass
+        base = _ros2_store(()).fielddefs
+        store = _ros2_store(
+            tuple((c.msgtype, c.msgdef.data) for c in reader.connections if c.msgtype not in base and c.msgdef.data)
+        )
         total = reader.message_count
         with atomic_write(output, "wb") as handle:
             writer = _writer(handle)
