@@ -278,6 +278,7 @@ class PlanParams:
 # ---- collision world (rust/world.rs, rust/world/) ----------------------------------------------------------
 
 MAX_GRID_CELLS: int
+CHORD_ALLOWANCE: float
 
 class World:
     def __init__(

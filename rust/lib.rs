@@ -51,8 +51,8 @@ pub use world::curve::{
 };
 pub use world::{
     lerp, segment_min_distance, uav_distance, BezierMotion, CellRect, Config, Formation, GridFrame, GridSpec,
-    Infeasibility, Margin, Obstacle, Part, World, WorldSpec, Zone, CONTACT_TOLERANCE, MAX_ADVANCEMENT_STEPS,
-    MAX_GRID_CELLS, ZONE_SLOPE,
+    Infeasibility, Margin, Obstacle, Part, World, WorldSpec, Zone, CHORD_ALLOWANCE, CONTACT_TOLERANCE,
+    MAX_ADVANCEMENT_STEPS, MAX_GRID_CELLS, ZONE_SLOPE,
 };
 
 pub use grid::guide::widest_bottleneck;

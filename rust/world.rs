@@ -40,7 +40,7 @@ pub(crate) use bezier::unit_quadratic_roots;
 pub use bezier::BezierMotion;
 use clearance::{ClearanceGrid, BOUND_MARGIN};
 pub use grid::{CellRect, GridFrame, GridSpec, MAX_GRID_CELLS};
-pub use margin::{Margin, Zone, ZONE_SLOPE};
+pub use margin::{Margin, Zone, CHORD_ALLOWANCE, ZONE_SLOPE};
 pub use motion::{segment_min_distance, CONTACT_TOLERANCE, MAX_ADVANCEMENT_STEPS};
 use spec::{check_formation, obstacle_pieces, simple_polygon, Placed};
 pub use spec::{lerp, uav_distance, Config, Formation, Obstacle, WorldSpec};

@@ -67,10 +67,33 @@ def test_the_margin_defaults_to_a_tenth_and_zero_is_allowed():
     assert parse_map(OPEN.format(margin="")).flight.clearance_margin == 0.1
     m = parse_map(OPEN.format(margin="  clearance_margin: 0\n"))
     assert m.flight.clearance_margin == 0.0
-    assert m.world.margin == (0.0, []) and m.narrowed == []  # SPEC §1's checks: the plans of a map without one
+    assert m.world.margin == (0.0, []) and m.narrowed == []  # SPEC §1's checks: the planner's world
     doc, q = _flown(m, smooth=False)
-    assert Geometry.from_map(m).feasible(q).all()
-    assert doc.stats["clearance"] == {"clearance_margin": 0.0, "relaxed": False, "narrowed": []}
+    g = Geometry.from_map(m)
+    assert g.feasible(q).all() and g.motion_feasible(q[:-1], q[1:]).all()
+    # the curve kept the chord allowance along the raw path (the open map leaves room for it everywhere)
+    assert doc.stats["clearance"] == {
+        "clearance_margin": 0.0,
+        "relaxed": False,
+        "narrowed": [],
+        "allowance_along": True,
+    }
+    assert doc.stats["figures"]["flown"]["min_clearance"] >= CHORD_ALLOWANCE - 1e-6
+
+
+@pytest.mark.parametrize("name", ["acute-corner", "hairpin"])
+def test_maps_without_a_margin_export_lines_between_samples_that_touch_nothing(name):
+    """The shipped maps at the pair's limit carry margin 0: the planner searches SPEC §1's exact world, and the
+    curve made from its path keeps the chord allowance wherever the raw path does (less where the raw path
+    passes closer), so that the straight lines between the exported samples touch nothing (before: 3 and 6 lines
+    touched a wall, benches/clearance_bench.py)."""
+    m = dc.load_map(name)
+    assert m.flight.clearance_margin == 0.0
+    doc, q = _flown(m)
+    assert doc.stats["clearance"].get("allowance_along") is True
+    g = Geometry.from_map(m)
+    assert g.feasible(q).all()
+    assert g.motion_feasible(q[:-1], q[1:]).all()
 
 
 def test_the_margin_is_kept_at_the_samples_and_between_them_on_an_open_map():

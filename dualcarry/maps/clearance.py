@@ -22,10 +22,9 @@ import numpy as np
 
 from .. import _core
 
-#: Metres the curve keeps beyond the margin, so that the straight lines between samples keep the margin: a chord
-#: between samples 0.2 s apart at 1 m/s cuts at most a few millimetres off the curve (measured: 8.7 mm at most
-#: on the shipped and held-out maps without a margin).
-CHORD_ALLOWANCE = 0.01
+#: Metres the curve keeps beyond the margin, so that the straight lines between samples keep the margin (the
+#: core's one definition, `rust/world/margin.rs`).
+CHORD_ALLOWANCE: float = _core.CHORD_ALLOWANCE
 #: The share of a narrow place's room (its width less the pair's, per side) that the margin keeps there: the rest
 #: is the planner's tolerance to pass.
 KEEP = 0.5
@@ -92,18 +91,70 @@ def _resampled(points: np.ndarray, step: float) -> np.ndarray:
     return np.column_stack([np.interp(at, s, points[:, 0]), np.interp(at, s, points[:, 1])])
 
 
-def _merged(places: list[Narrowed]) -> list[Narrowed]:
-    """Places nearer than `MERGE` to a kept one fold into it, the smaller margin kept; in the order found."""
+def _merged(places: list[Narrowed], near: float = MERGE, radius: float = 0.0) -> list[Narrowed]:
+    """Places nearer than ``near`` to a kept one fold into it, the smaller margin kept, its radius at least
+    ``radius``; in the order found."""
     kept: list[Narrowed] = []
     for p in places:
         for i, k in enumerate(kept):
-            if np.hypot(p.x - k.x, p.y - k.y) < MERGE:
-                if p.curve_margin < k.curve_margin:
-                    kept[i] = Narrowed(k.x, k.y, max(k.radius, p.radius), p.curve_margin)
+            if np.hypot(p.x - k.x, p.y - k.y) < near:
+                if p.curve_margin < k.curve_margin or k.radius < radius:
+                    margin = min(k.curve_margin, p.curve_margin)
+                    kept[i] = Narrowed(k.x, k.y, max(k.radius, p.radius, radius), margin)
                 break
         else:
             kept.append(p)
     return kept
+
+
+#: Metres between the configurations at which a raw path's clearance is measured (`path_places`).
+PATH_STEP = 0.01
+#: Samples either way over which a raw path's smallest room is taken (`path_places`).
+PATH_WINDOW = 3
+#: Metres of room below which a raw path is taken to touch (`path_places`: the curve keeps nothing there).
+PATH_CONTACT = 1e-3
+#: Places of a raw path nearer than this to each other are one (`path_places`); a place's zone reaches this much
+#: farther than the configurations it stands for.
+PATH_MERGE = 0.05
+
+
+def path_places(world: _core.World, path: np.ndarray) -> list[Narrowed]:
+    """The places where the raw ``path`` ((K, 4) nodes, flown as straight body motions on the exact ``world``)
+    keeps less than twice `CHORD_ALLOWANCE`: on a map without a margin (SPEC §1's exact world, which the planner
+    searches) the curve keeps the allowance everywhere but there, and there `KEEP` of what the raw path keeps
+    (never more than the allowance), so that the raw path itself is a way on the curve's world. Each place is the
+    point of the pair's UAV-to-UAV segment nearest an obstacle at such a configuration, its zone reaching
+    `PATH_MERGE` beyond it (nearer places merged, the smallest margin kept)."""
+    curve = _core.BodyCurve.of_path(world, np.ascontiguousarray(path, dtype=np.float64))
+    span = float(curve.span)
+    s = np.unique(np.concatenate([np.arange(0.0, span, PATH_STEP), np.cumsum(curve.spans), [0.0, span]]))
+    s = s[s <= span]
+    q = np.asarray(curve.sample(s))
+    room = np.asarray(world.pair_distance(q))
+    low = np.flatnonzero(room < 2 * CHORD_ALLOWANCE)
+    if not len(low):
+        return []
+    # the smallest room within `PATH_WINDOW` samples either way: the raw path between samples may pass nearer
+    padded = np.pad(room, PATH_WINDOW, mode="edge")
+    window = np.min([padded[i : i + len(room)] for i in range(2 * PATH_WINDOW + 1)], axis=0)
+    t = np.linspace(0.0, 1.0, 11)
+    found = []
+    for k in low:
+        a, b = q[k, :2], q[k, 2:]
+        points = a + t[:, None] * (b - a)
+        x, y = points[int(np.argmin(np.asarray(world.clearance(points))))]
+        keep = min(CHORD_ALLOWANCE, KEEP * float(window[k])) if window[k] >= PATH_CONTACT else 0.0
+        found.append(Narrowed(float(x), float(y), PATH_MERGE, keep + CHORD_ALLOWANCE))
+    # a merged place's zone covers the places folded into it, and the motion between two samples
+    return _merged(found, PATH_MERGE, 2 * (PATH_MERGE + PATH_STEP))
+
+
+def path_worlds(world: _core.World, places: list[Narrowed]) -> tuple[_core.World, _core.World]:
+    """The worlds of a map without a margin for the curve made from a raw path (`Map.along`): the curve keeps the
+    chord allowance except at the path's tight ``places`` (`path_places`); the samples and the lines between them
+    are checked for contact on the exact ``world``."""
+    zones = [(p.x, p.y, p.radius, p.curve_margin - CHORD_ALLOWANCE) for p in places]
+    return world.with_margin(CHORD_ALLOWANCE, zones), world
 
 
 def allowance_worlds(world: _core.World) -> tuple[_core.World, _core.World]:

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .clearance import Narrowed, allowance_worlds, margin_worlds, narrowed_places
+from .clearance import Narrowed, allowance_worlds, margin_worlds, narrowed_places, path_places, path_worlds
 from .occupancy import OccupancyGrid
 
 
@@ -158,6 +158,7 @@ class Map:
             raise ValueError(f"a clearance margin is a distance of 0 m or more, not {margin}")
         other = copy.copy(self)
         other.flight = replace(self.flight, clearance_margin=float(margin))
+        other.allowance_along = False
         for cached in ("narrowed", "_margin_worlds"):
             other.__dict__.pop(cached, None)
         return other
@@ -180,6 +181,26 @@ class Map:
         other.margin_relaxed = True
         return other
 
+    #: Whether the curve keeps the chord allowance along a raw path on a map without a margin (`along`).
+    allowance_along: bool = False
+
+    def along(self, path: np.ndarray) -> Map | None:
+        """On a map without a clearance margin (0: the planner searches SPEC §1's exact world), this map for the
+        curve made from the raw ``path``: smoothing, blending and timing keep the chord allowance wherever the raw
+        path does (`clearance.path_places`), and the exported samples and the lines between them are checked for
+        contact (`keeps_chords`). A copy; None with a margin (its worlds keep the allowance already) or when the
+        raw path is no way on the exact world."""
+        if self.flight.clearance_margin > 0 or self.margin_relaxed:
+            return None
+        try:
+            places = path_places(self.exact_world, np.asarray(path, dtype=np.float64))
+        except _core.CoreJobFailed:
+            return None
+        other = copy.copy(self)
+        other.__dict__["_margin_worlds"] = path_worlds(self.exact_world, places)
+        other.allowance_along = True
+        return other
+
     @property
     def world(self) -> _core.World:
         """The world planning, smoothing, blending and timing check the pair on: the exact world keeping the
@@ -189,9 +210,10 @@ class Map:
     @property
     def keeps_chords(self) -> bool:
         """Whether the exported samples and the straight lines between them are checked (`chord_world`): when the
-        map asks for a margin and its plan did not give up the chord allowance. With margin 0 nothing beyond SPEC §1
-        is asked, as before the margin: the lines between samples may cut a few millimetres off the curve."""
-        return self.flight.clearance_margin > 0 and not self.allowance_relaxed
+        map asks for a margin and its plan did not give up the chord allowance, or, on a map without a margin, for
+        the curve made along a raw path (`along`: checked for contact). A map without a margin whose raw path
+        leaves no room for the allowance is planned as SPEC §1 asks, its lines between samples not checked."""
+        return (self.flight.clearance_margin > 0 and not self.allowance_relaxed) or self.allowance_along
 
     @property
     def chord_world(self) -> _core.World:

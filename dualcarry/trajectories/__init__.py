@@ -3,7 +3,7 @@ UAVs within the map's speed and acceleration limits, exports (SPEC §3) and plot
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -88,14 +88,32 @@ def finish_plan(
     """
     if not doc.success or len(doc.path) == 0:
         return doc
-    doc.smoothed_path = None
-    if smooth:
-        result = smooth_path(m, doc.path, seed=doc.seed if seed is None else seed, cost=doc.parameters.cost)
-        doc.smoothed_path = result.path
-        doc.extra["smoothing"] = result.stats
-    flight = m.flight if dt is None else replace(m.flight, dt=dt)
-    _sample_into(m, doc, flight)
+
+    def made(on: Map) -> None:
+        doc.smoothed_path = None
+        doc.extra.pop("smoothing", None)
+        if smooth:
+            result = smooth_path(on, doc.path, seed=doc.seed if seed is None else seed, cost=doc.parameters.cost)
+            doc.smoothed_path = result.path
+            doc.extra["smoothing"] = result.stats
+        _sample_into(on, doc, on.flight if dt is None else replace(on.flight, dt=dt))
+
+    _along_first(m, doc, made)
     return doc
+
+
+def _along_first(m: Map, doc: PlanDocument, made: Callable[[Map], None]) -> None:
+    """``made(m.along(raw path))`` on a map without a clearance margin (the curve keeps the chord allowance where
+    the raw path does, the lines between samples checked for contact), ``made(m)`` as SPEC §1 plans when that
+    fails (the raw path is no way with the allowance, or a line between samples touches)."""
+    kept = m.along(doc.path)
+    if kept is not None:
+        try:
+            made(kept)
+            return
+        except JobFailed:
+            pass
+    made(m)
 
 
 def _sample_into(m: Map, doc: PlanDocument, flight: Flight) -> None:
@@ -152,6 +170,8 @@ def clearance_report(m: Map, traj: Trajectory) -> dict[str, Any]:
     out: dict[str, Any] = {"clearance_margin": asked, "relaxed": m.margin_relaxed, "narrowed": narrowed}
     if m.allowance_relaxed:
         out["allowance_relaxed"] = True
+    if m.allowance_along:
+        out["allowance_along"] = True
     return out
 
 
@@ -231,7 +251,7 @@ def export_plan(
             max_speed=fl.max_speed if max_speed is None else max_speed,
             max_acceleration=fl.max_acceleration if max_acceleration is None else max_acceleration,
         )
-        _sample_into(m, doc, flight)
+        _along_first(m, doc, lambda on: _sample_into(on, doc, flight))
         figures = doc.extra["trajectory"]
     elif stored is not None:
         figures = stored

@@ -293,6 +293,7 @@ impl PyWorld {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add("MAX_GRID_CELLS", crate::MAX_GRID_CELLS)?;
+    m.add("CHORD_ALLOWANCE", crate::CHORD_ALLOWANCE)?;
     m.add_function(wrap_pyfunction!(polygon_self_intersection, m)?)
 }
 
