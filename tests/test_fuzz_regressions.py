@@ -107,18 +107,22 @@ def test_ros1_bag_with_a_header_field_name_not_utf8_is_one_line(tmp_path):
         ("lz4-chunk-damaged", "LZ4F_decompress failed"),
         ("string-length-beyond-message", "Invalid string length"),
         ("definition-rosbags-cannot-parse", "Could not parse"),
+        ("field-of-an-undefined-type", "is unknown"),
     ],
 )
 def test_ros1_bag_rosbags_cannot_read_is_one_line_for_convert_and_read_by_analyze(tmp_path, name, why):
     """rosbags' own errors escaped `convert`: a record of an unknown type where a chunk should be (rosbags' message
     about it raises a ValueError; `analyze` then raised it too), an LZ4 chunk that does not decompress (lz4's
-    RuntimeError), a string length beyond its message (SerdeError) and a bag's own type definition rosbags cannot
-    parse (TypesysError, its message of several lines). convert refuses each in one line and writes nothing;
-    analyze reads what is left (its report, exit 0)."""
+    RuntimeError), a string length beyond its message (SerdeError), a bag's own type definition rosbags cannot
+    parse (TypesysError, its message of several lines) and one whose field names a type nobody defines
+    (TypesysError while its ROS 2 schema is written). convert refuses each in one line and writes nothing;
+    analyze reads what is left (its report, or a one-line refusal when that is no flight of two UAVs)."""
     bag = tmp_path / "damaged.bag"
     bag.write_bytes((targets.REGRESSIONS / "ros1_bag" / name).read_bytes())
     assert_one_line_error(run_cli("convert", bag, "-o", tmp_path / "out.mcap"), 2, "damaged.bag", why)
     assert not (tmp_path / "out.mcap").exists()
     result = run_cli("analyze", bag)
-    assert result.returncode == 0, result.stderr
-    assert "/uav1/odometry" in result.stdout
+    if result.returncode == 0:
+        assert "/uav1/odometry" in result.stdout
+    else:  # what is left is not a flight of two UAVs: refused in one line
+        assert_one_line_error(result, 1, "damaged.bag")

@@ -153,7 +153,12 @@ def _from_ros1(source: Path, output: Path, result: Conversion, progress: Progres
             for conn in reader.connections:
                 name = conn.msgtype
                 if name not in schemas:
-                    schemas[name] = writer.register_schema(name, "ros2msg", _schema_text(name, dst).encode())
+                    try:
+                        text = _schema_text(name, dst)
+                    # found by fuzzing: a definition whose field names a type neither the stores nor the bag define
+                    except TypesysError as err:
+                        raise _unreadable(source, err) from None
+                    schemas[name] = writer.register_schema(name, "ros2msg", text.encode())
                 latched = getattr(conn.ext, "latching", None)
                 qos = _DEFAULT_QOS.replace("durability: 2", "durability: 1") if latched else _DEFAULT_QOS
                 topic = text_column(conn.topic)
