@@ -16,7 +16,9 @@ rather than starving the machine until libFuzzer's once-a-second check sees it; 
 (a library reserving what a damaged 32-bit length field claims) is not memory used. A crash, hang or memory
 blow-up leaves the input in `fuzz/artifacts/TARGET/` and fails the run (exit 1); put it in
 `fuzz/regressions/TARGET/` with a test in `tests/test_fuzz_regressions.py` once it is fixed. One line per target:
-inputs run, wall seconds, inputs per second, and the CPU time (what a loaded machine does not change much).
+inputs run, wall seconds, inputs per second, and the CPU time: in all, and an input's after the target's setup
+(imports, instrumentation, the seeds once), with the inputs per CPU second that gives (what a loaded machine
+does not change much, and what one core of a quiet one would run).
 
 Needs the `fuzz` extra (atheris 3.0.0; CPython 3.11).
 """
@@ -82,6 +84,9 @@ def child(name: str, libfuzzer_args: list[str]) -> None:
                 f"the input took {used:.2f} s of CPU time (over {HANG_CPU_S} s: a hang)"
             )
 
+    # The setup's CPU time (imports, instrumentation, the seeds once), for the parent's line: what an input costs
+    # is the rest over the inputs.
+    print(f"dualcarry-fuzz setup CPU {time.process_time():.3f} s", flush=True)
     # Above the footprint after setup (interpreter, numpy, the core, rclpy...): a GiB of resident memory (libFuzzer
     # stops the input), 6 GiB of address space (MemoryError).
     rss_mb = _vm_kib("VmRSS") // 1024 + MEMORY_MARGIN_MB
@@ -132,9 +137,12 @@ def run_target(
     log = proc.stdout
     done = re.search(r"stat::number_of_executed_units:\s*(\d+)", log)
     executed = int(done.group(1)) if done else 0
+    setup = re.search(r"dualcarry-fuzz setup CPU ([0-9.]+) s", log)
+    per_input = (cpu - (float(setup.group(1)) if setup else 0.0)) / max(executed, 1)
     line = (
         f"{name:16s} {executed:>9d} inputs {elapsed:8.1f} s {executed / max(elapsed, 1e-9):8.0f}/s"
-        f"  CPU {cpu:7.1f} s ({1000 * cpu / max(executed, 1):.2f} ms an input, setup included)"
+        f"  CPU {cpu:7.1f} s, {1000 * per_input:.3f} ms an input after the setup "
+        f"({1 / max(per_input, 1e-9):,.0f} inputs per CPU second)"
     )
     if proc.returncode != 0:
         found = re.findall(r"Test unit written to (\S+)", log)

@@ -95,10 +95,9 @@ def plans(work: Path) -> None:
     import dualcarry as dc
 
     m = dc.load_map(MAPS / "without-obstacles.yaml")
-    r = dc.plan(m, algorithm="rrt", seed=1, max_nodes=2000)
-    doc = r.document()
+    setup = dc.PlanSetup(m, algorithm="rrt", seed=1, max_nodes=2000)
     path = work / "p.plan.json"
-    r.save(path)
+    setup.save(path)
     full = json.loads(path.read_text())
     full["map"]["file"] = "without-obstacles.yaml"  # found as the shipped map of that name and sha256
     # Short: the trajectory cut to 12 samples and the stored figures dropped (export then computes them).
@@ -110,7 +109,6 @@ def plans(work: Path) -> None:
     put("plan_json", "short.json", json.dumps(short).encode())
     failed = dict(short, success=False, reason="tree_nodes limit reached", trajectory=None, smoothed_path=None)
     put("plan_json", "failed.json", json.dumps(failed).encode())
-    assert doc is not None
 
 
 def logs(work: Path) -> None:
@@ -206,6 +204,56 @@ def _message(kind: int, payload: bytes) -> bytes:
     return bytes([kind, len(payload)]) + payload
 
 
+def _long_message(kind: int, payload: bytes) -> bytes:
+    return bytes([kind]) + len(payload).to_bytes(2, "big") + payload
+
+
+class _Cdr:
+    """Little-endian CDR as a ROS 2 middleware writes it (the 4-byte encapsulation header, then each value aligned
+    to its size from the start of the data)."""
+
+    def __init__(self) -> None:
+        self.data = bytearray()
+
+    def _align(self, n: int) -> None:
+        self.data += b"\0" * (-len(self.data) % n)
+
+    def int32(self, *values: int) -> None:
+        self._align(4)
+        self.data += struct.pack(f"<{len(values)}i", *values)
+
+    def float64(self, *values: float) -> None:
+        self._align(8)
+        self.data += struct.pack(f"<{len(values)}d", *values)
+
+    def string(self, text: bytes) -> None:
+        self.int32(len(text) + 1)
+        self.data += text + b"\0"
+
+    def message(self) -> bytes:
+        return b"\x00\x01\x00\x00" + bytes(self.data)
+
+
+def _string_cdr(text: bytes) -> bytes:
+    """std_msgs/String."""
+    c = _Cdr()
+    c.string(text)
+    return c.message()
+
+
+def _odometry_cdr(x: float, y: float, z: float, frame: bytes = b"world") -> bytes:
+    """nav_msgs/Odometry at rest at (x, y, z)."""
+    c = _Cdr()
+    c.int32(0, 0)  # header.stamp
+    c.string(frame)
+    c.string(b"")  # child_frame_id
+    c.float64(x, y, z, 0.0, 0.0, 0.0, 1.0)  # pose.pose
+    c.float64(*([0.0] * 36))  # pose.covariance
+    c.float64(*([0.0] * 6))  # twist.twist
+    c.float64(*([0.0] * 36))  # twist.covariance
+    return c.message()
+
+
 def ros() -> None:
     sys.path.insert(0, str(ROOT / "fuzz"))
     from targets import _sync_flight
@@ -220,6 +268,16 @@ def ros() -> None:
         return _message(1, bytes([len(frame)]) + frame + struct.pack("<6d", x, y, 2.5, 0.0, 0.0, 0.0))
 
     put("ros_sync", "flight", odometry(1.0, 1.0) + _message(2, b"") + b"".join(announce(i) for i in range(5)))
+    # the same flight with its messages as CDR, as rclpy deserializes them (kinds 3 and 4; a kind byte with its high
+    # bit set takes a length of two bytes: 0x80 = 128, an announcement; 0x81 = 129, odometry)
+    text = [json.dumps({**base, "index": i}, separators=(",", ":")).encode() for i in range(5)]
+    put(
+        "ros_sync",
+        "flight-cdr",
+        _long_message(0x81, _odometry_cdr(1.0, 1.0, 2.5))
+        + _message(2, b"")
+        + b"".join(_long_message(0x80, _string_cdr(t)) for t in text),
+    )
     put(
         "ros_sync",
         "refusals",

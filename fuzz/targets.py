@@ -495,24 +495,71 @@ def _sync_flight() -> Any:
     return Flight(uav1, 0.2, digest, both[:, :3].min(axis=0), both[:, :3].max(axis=0))
 
 
-def _unpack_messages(data: bytes) -> Iterator[tuple[int, bytes]]:
-    """The input as messages: a kind byte, a length byte, then that many bytes."""
+def _unpack_messages(data: bytes, long: bool = False) -> Iterator[tuple[int, bytes]]:
+    """The input as messages: a kind byte, a length byte, then that many bytes. With ``long``, a kind byte whose
+    high bit is set is followed by a length of two bytes (big-endian): room for a message's CDR (an Odometry's
+    is ~700 bytes)."""
     pos = 0
     while pos + 2 <= len(data):
-        kind, n = data[pos], data[pos + 1]
-        yield kind, data[pos + 2 : pos + 2 + n]
-        pos += 2 + n
+        kind, n, head = data[pos], data[pos + 1], 2
+        if long and kind & 0x80:
+            n = int.from_bytes(data[pos + 1 : pos + 3], "big")
+            head = 3
+        yield kind, data[pos + head : pos + head + n]
+        pos += head + n
+
+
+class _Publisher:
+    """A ROS target's publisher: what the node publishes is serialized by rclpy (a message rclpy could not send
+    fails as it would), not sent (no other participant would read it)."""
+
+    def __init__(self, kind: Any):
+        self.kind = kind
+
+    def publish(self, msg: Any) -> None:
+        from rclpy.serialization import serialize_message
+
+        if not isinstance(msg, self.kind):
+            raise PropertyViolation(f"published a {type(msg).__name__} on a {self.kind.__name__} publisher")
+        serialize_message(msg)
+
+
+class _ReusedNode:
+    """The rclpy node of a ROS target, for a node object made afresh for every input: publishers serialize what
+    they are handed (`_Publisher`); subscriptions, services and timers are not made, since the target calls
+    their callbacks itself, as rclpy's executor calls them. Everything else is the real node's (its logger, its
+    clock, its parameters)."""
+
+    def __init__(self, node: Any):
+        self._node = node
+
+    def create_publisher(self, kind: Any, topic: str, qos: Any, **options: Any) -> _Publisher:
+        return _Publisher(kind)
+
+    def create_subscription(self, *args: Any, **options: Any) -> None:
+        return None
+
+    def create_service(self, *args: Any, **options: Any) -> None:
+        return None
+
+    def create_timer(self, *args: Any, **options: Any) -> None:
+        return None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._node, name)
 
 
 @target(
     "ros_sync",
     "the sync node's inputs as its callbacks receive them: the peer's announcements (std_msgs/String JSON) and "
-    "odometry (nav_msgs/Odometry), then the handshake's step",
-    max_len=1024,
+    "odometry (nav_msgs/Odometry), each built from fields or deserialized from CDR bytes by rclpy, then the "
+    "handshake's step",
+    max_len=2048,
 )
 def _ros_sync() -> Callable[[bytes], None]:
     from nav_msgs.msg import Odometry
     from rclpy.logging import LoggingSeverity
+    from rclpy.serialization import deserialize_message
     from std_msgs.msg import String
 
     from dualcarry.ros.sync import SyncNode, SyncNodeOptions
@@ -521,7 +568,9 @@ def _ros_sync() -> Callable[[bytes], None]:
     import rclpy
 
     flight = _sync_flight()
-    options = SyncNodeOptions(uav="uav1", peer="uav2", trajectory=Path("fuzz.plan.json"))
+    # A horizon of 4 reference points (40 by default): the same message made and published at every step, a
+    # tenth of the points (each a handful of rclpy message objects: the step's cost).
+    options = SyncNodeOptions(uav="uav1", peer="uav2", trajectory=Path("fuzz.plan.json"), horizon=4)
 
     def odometry(payload: bytes) -> Any:
         msg = Odometry()
@@ -534,30 +583,36 @@ def _ros_sync() -> Callable[[bytes], None]:
         p.x, p.y, p.z, v.x, v.y, v.z = values
         return msg
 
-    # One node for the run (making a node costs ~25 ms); each input gets a SyncNode of its own on it, whose
-    # publishers, subscriptions, services and timer are destroyed after the input.
+    def deserialized(payload: bytes, kind: Any) -> Any:
+        """The message rclpy deserializes from CDR ``payload`` as a subscription does (None: rclpy refuses it,
+        as the middleware drops a message it cannot deserialize)."""
+        try:
+            return deserialize_message(payload, kind)
+        except Exception:  # noqa: BLE001 - rclpy's refusal of malformed CDR (RuntimeError, ValueError, ...)
+            return None
+
+    # One rclpy node for the run (making a node costs ~25 ms, its entities ~2 ms an input); each input gets a
+    # SyncNode of its own on it (`_ReusedNode`), so that no input's state leaks into the next.
     node = rclpy.create_node("fuzz_sync", namespace="/uav1", context=context)
     node.get_logger().set_level(LoggingSeverity.ERROR)  # each refusal is a warning: not worth a line per input
+    reused = _ReusedNode(node)
 
     def one(data: bytes) -> None:
-        kinds = ("publishers", "subscriptions", "services", "timers")
-        before = {kind: set(getattr(node, kind)) for kind in kinds}
-        try:
-            sync = SyncNode(node, options, flight)
-            for kind, payload in _unpack_messages(data):
-                if kind % 3 == 0:
-                    sync.link._receive(String(data=payload.decode("utf-8", "replace")))
-                elif kind % 3 == 1:
-                    sync._odometry(odometry(payload))
-                else:
-                    with allowed():
-                        sync.start()
-                sync.tick()
-        finally:
-            for kind in kinds:
-                destroy = getattr(node, f"destroy_{kind[:-1]}")
-                for entity in set(getattr(node, kind)) - before[kind]:
-                    destroy(entity)
+        sync = SyncNode(reused, options, flight)
+        for kind, payload in _unpack_messages(data, long=True):
+            if kind % 5 == 0:
+                sync.link._receive(String(data=payload.decode("utf-8", "replace")))
+            elif kind % 5 == 1:
+                sync._odometry(odometry(payload))
+            elif kind % 5 == 2:
+                with allowed():
+                    sync.start()
+            elif kind % 5 == 3:
+                if (msg := deserialized(payload, String)) is not None:
+                    sync.link._receive(msg)
+            elif (msg := deserialized(payload, Odometry)) is not None:
+                sync._odometry(msg)
+            sync.tick()
 
     return one
 
@@ -587,10 +642,48 @@ def _parameter_values(payload: bytes) -> Iterator[tuple[str, Any]]:
             yield name, bool(raw[0] & 1)
 
 
+class _BoardPort:
+    """A serial port to an emulated board in this process (`Emulator` not started: no pty, no thread): what the
+    client writes, the board handles at once; its replies are then there to read. Time moves on the virtual
+    clock by the read's timeout when nothing is there, so a request's waits cost no real time."""
+
+    def __init__(self, board: Any, clock: VirtualClock):
+        self.board = board
+        self.clock = clock
+        self.timeout: float | None = 0.01
+        self.pending = bytearray()
+
+    @property
+    def in_waiting(self) -> int:
+        return len(self.pending)
+
+    def read(self, size: int = 1) -> bytes:
+        if not self.pending:
+            self.clock.now += self.timeout or 0.01
+            return b""
+        chunk = bytes(self.pending[:size])
+        del self.pending[:size]
+        self.clock.now += 0.0005
+        return chunk
+
+    def write(self, data: bytes) -> int:
+        self.board._receive(data)
+        for _, reply in self.board._out:
+            self.pending += reply
+        self.board._out.clear()
+        return len(data)
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
 @target(
     "ros_gripper",
     "the gripper node's inputs as rclpy hands them over: threshold parameter changes (any name, type and value, "
-    "one by one and atomically) and power service requests, on a node driving an emulated board on a real pty",
+    "one by one and atomically) and power service requests, on a node whose driver asks an emulated board",
     max_len=256,
 )
 def _ros_gripper() -> Callable[[bytes], None]:
@@ -600,22 +693,39 @@ def _ros_gripper() -> Callable[[bytes], None]:
     from rclpy.parameter import Parameter
     from std_srvs.srv import SetBool
 
-    from dualcarry.gripper import Emulator
+    from dualcarry.gripper import Emulator, device
     from dualcarry.gripper import protocol as p
-    from dualcarry.ros.gripper import GripperNode, GripperNodeOptions
+    from dualcarry.ros.gripper import Driver, GripperNode, GripperNodeOptions
 
     context = _OPEN.enter_context(_ros_context())
-    # Status at 100 Hz: a power request's status comes sooner (the node handles it the same).
-    emu = _OPEN.enter_context(Emulator("thesis", seed=1, period=0.01))
+    clock = VirtualClock()
+    device.time = clock  # type: ignore[assignment]  # the client's waits on the virtual clock (the harness's)
+    board = Emulator("thesis", seed=1)  # never started: `_BoardPort` hands it the client's bytes
+
+    class InlineDriver(Driver):
+        """The node's driver with the board in this process: a request runs at once on the caller's thread
+        (the link thread's work, `Driver._serve_requests`, without the thread) on a `_BoardPort`."""
+
+        def connect(self) -> None:
+            opt = self.options
+            gripper = device.Gripper("loop://", dialect=opt.dialect, timeout=opt.timeout, retries=opt.retries)
+            gripper._ser = _BoardPort(board, clock)  # type: ignore[assignment]
+            self.gripper = gripper
+
+        def call(self, work: Callable[[Any], Any]) -> Any:
+            if self.gripper is None:
+                raise device.DeviceError(f"the gripper on {self.options.port} is not connected")
+            return work(self.gripper)
+
     node = rclpy.create_node("gripper", namespace="/uav1", context=context)
     node.get_logger().set_level(LoggingSeverity.ERROR)  # each refusal is a warning: not worth a line per input
-    ros = GripperNode(node, GripperNodeOptions(port=emu.port, uav="uav1", timeout=0.1, retries=1))
+    options = GripperNodeOptions(port="board://fuzz", uav="uav1", timeout=0.1, retries=1)
+    ros = GripperNode(node, options, driver_factory=InlineDriver)
     ros.driver.connect()
-    ros.driver.start()
     factory = p.Thresholds(*_FACTORY)
 
     def one(data: bytes) -> None:
-        emu.eeprom[p.THRESHOLDS_ADDR : p.THRESHOLDS_ADDR + 6] = factory.pack()
+        board.eeprom[p.THRESHOLDS_ADDR : p.THRESHOLDS_ADDR + 6] = factory.pack()
         ros.driver.syncing = True
         ros.on_connect(factory)
         ros.driver.syncing = False
