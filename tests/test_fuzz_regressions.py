@@ -126,3 +126,14 @@ def test_ros1_bag_rosbags_cannot_read_is_one_line_for_convert_and_read_by_analyz
         assert "/uav1/odometry" in result.stdout
     else:  # what is left is not a flight of two UAVs: refused in one line
         assert_one_line_error(result, 1, "damaged.bag")
+
+
+def test_rosbag2_sqlite_with_a_topic_id_that_is_not_a_number_is_one_line(tmp_path):
+    """A damaged topics table whose row has a NULL id: `int(None)` in the analysis's topic numbering (a TypeError
+    traceback). The row is skipped with a warning (its messages are not read); here nothing else is left, so
+    analyze refuses in one line, and convert (rosbags cannot open the file) too."""
+    db = tmp_path / "damaged.db3"
+    db.write_bytes((targets.REGRESSIONS / "rosbag2_sqlite" / "topic-id-null").read_bytes())
+    assert_one_line_error(run_cli("analyze", db), 1, "damaged.db3", "no UAV pose topic", "damaged")
+    assert_one_line_error(run_cli("convert", db, "-o", tmp_path / "out.mcap"), 2, "damaged.db3")
+    assert not (tmp_path / "out.mcap").exists()

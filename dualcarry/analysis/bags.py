@@ -483,6 +483,9 @@ def _read_sqlite(p: BagPass, path: Path, compressed_messages: bool, opened: Any 
         p.expected += expected
     ids: dict[int, int] = {}
     for tid, topic, type_name, fmt, msgdef in topics:
+        if not isinstance(tid, int):  # a damaged page's row: an id of the wrong type (found by fuzzing: NULL)
+            p.damage.warnings.append(f"topic {topic!r} has no topic id ({tid!r}): its messages are not read")
+            continue
         ids[tid] = _native_id(p, path, tid)
         p.bind(ids[tid], topic, type_name, fmt, _definition(type_name, msgdef))
     decompress = None
