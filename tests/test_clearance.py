@@ -146,3 +146,23 @@ def test_the_lines_between_samples_are_checked_not_only_the_samples():
     with pytest.raises(JobFailed, match="the line from sample 0 to 1"):
         check_chords(m, traj([a, b]))
     check_chords(m, traj([a, [5.0, 8.5, 7.6, 8.5]]))  # a short line in the open passes
+
+
+def test_along_a_raw_path_the_curve_keeps_the_allowance_except_where_the_raw_path_passes_closer():
+    """`Map.along`: the exact world keeping the chord allowance, with zones at the raw path's own tight places,
+    so that the raw path is a way on it; the lines between samples are then checked on the exact world. Only
+    for a map without a margin (a margin's worlds keep the allowance already)."""
+    from dualcarry import _core
+
+    m = dc.load_map("hairpin")
+    raw = np.ascontiguousarray(dc.PlanSetup(m, seed=1).solve().path)
+    kept = m.along(raw)
+    assert kept is not None and kept.keeps_chords and not m.keeps_chords
+    base, zones = kept.world.margin
+    assert base == CHORD_ALLOWANCE and zones, "the hairpin's raw path passes closer than the allowance somewhere"
+    assert all(zone_margin < CHORD_ALLOWANCE for *_, zone_margin in zones)
+    _core.BodyCurve.of_path(kept.world, raw)  # the raw path is a way there (raises CoreJobFailed otherwise)
+    assert kept.chord_world is m.exact_world and m.world is m.exact_world  # the planner's world unchanged
+    assert kept.shortcut_world is kept.world
+    assert m.along(raw, strict=True).shortcut_world.margin == (CHORD_ALLOWANCE, [])
+    assert m.with_clearance_margin(0.1).along(raw) is None

@@ -12,7 +12,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .clearance import Narrowed, allowance_worlds, margin_worlds, narrowed_places, path_places, path_worlds
+from .clearance import (
+    CHORD_ALLOWANCE,
+    Narrowed,
+    allowance_worlds,
+    margin_worlds,
+    narrowed_places,
+    path_places,
+    path_worlds,
+)
 from .occupancy import OccupancyGrid
 
 
@@ -159,6 +167,7 @@ class Map:
         other = copy.copy(self)
         other.flight = replace(self.flight, clearance_margin=float(margin))
         other.allowance_along = False
+        other._shortcut_world = None
         for cached in ("narrowed", "_margin_worlds"):
             other.__dict__.pop(cached, None)
         return other
@@ -184,12 +193,16 @@ class Map:
     #: Whether the curve keeps the chord allowance along a raw path on a map without a margin (`along`).
     allowance_along: bool = False
 
-    def along(self, path: np.ndarray) -> Map | None:
+    #: The world the smoothing's shortcuts must be ways on, when not `world` (`along` with ``strict``).
+    _shortcut_world: _core.World | None = None
+
+    def along(self, path: np.ndarray, *, strict: bool = False) -> Map | None:
         """On a map without a clearance margin (0: the planner searches SPEC §1's exact world), this map for the
         curve made from the raw ``path``: smoothing, blending and timing keep the chord allowance wherever the raw
         path does (`clearance.path_places`), and the exported samples and the lines between them are checked for
-        contact (`keeps_chords`). A copy; None with a margin (its worlds keep the allowance already) or when the
-        raw path is no way on the exact world."""
+        contact (`keeps_chords`). With ``strict`` the smoothing's shortcuts keep the whole allowance
+        (`shortcut_world`): where the raw path passes closer, its stretch stays as it is. A copy; None with a
+        margin (its worlds keep the allowance already) or when the raw path is no way on the exact world."""
         if self.flight.clearance_margin > 0 or self.margin_relaxed:
             return None
         try:
@@ -199,7 +212,15 @@ class Map:
         other = copy.copy(self)
         other.__dict__["_margin_worlds"] = path_worlds(self.exact_world, places)
         other.allowance_along = True
+        if strict:
+            other._shortcut_world = self.exact_world.with_margin(CHORD_ALLOWANCE)
         return other
+
+    @property
+    def shortcut_world(self) -> _core.World:
+        """The world a shortcut of the smoothing must be a way on: `world`, except along a raw path with strict
+        shortcuts (`along`), the exact world keeping the whole chord allowance."""
+        return self.world if self._shortcut_world is None else self._shortcut_world
 
     @property
     def world(self) -> _core.World:

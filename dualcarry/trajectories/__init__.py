@@ -89,30 +89,39 @@ def finish_plan(
     if not doc.success or len(doc.path) == 0:
         return doc
 
-    def made(on: Map) -> None:
+    def made(on: Map, smoothing: bool = smooth) -> None:
         doc.smoothed_path = None
         doc.extra.pop("smoothing", None)
-        if smooth:
+        if smoothing:
             result = smooth_path(on, doc.path, seed=doc.seed if seed is None else seed, cost=doc.parameters.cost)
             doc.smoothed_path = result.path
             doc.extra["smoothing"] = result.stats
         _sample_into(on, doc, on.flight if dt is None else replace(on.flight, dt=dt))
 
-    _along_first(m, doc, made)
+    _along_first(m, doc, made, unsmoothed=(lambda on: made(on, False)) if smooth else None)
     return doc
 
 
-def _along_first(m: Map, doc: PlanDocument, made: Callable[[Map], None]) -> None:
+def _along_first(
+    m: Map, doc: PlanDocument, made: Callable[[Map], None], unsmoothed: Callable[[Map], None] | None = None
+) -> None:
     """``made(m.along(raw path))`` on a map without a clearance margin (the curve keeps the chord allowance where
-    the raw path does, the lines between samples checked for contact), ``made(m)`` as SPEC §1 plans when that
-    fails (the raw path is no way with the allowance, or a line between samples touches)."""
-    kept = m.along(doc.path)
-    if kept is not None:
+    the raw path does, the lines between samples checked for contact); when a line touches, again with the
+    smoothing's shortcuts keeping the whole allowance (the raw path's tight stretches left as they are), then
+    ``unsmoothed`` (the raw path blended and timed as it is; the plan's ``stats["clearance"]["unsmoothed"]``);
+    then ``made(m)`` as SPEC §1 plans when that fails too (or the raw path is no way with the allowance)."""
+    tries = [(False, made), (True, made)] + ([(False, unsmoothed)] if unsmoothed is not None else [])
+    for strict, make in tries:
+        kept = m.along(doc.path, strict=strict)
+        if kept is None:
+            break
         try:
-            made(kept)
-            return
+            make(kept)
         except JobFailed:
-            pass
+            continue
+        if make is unsmoothed:
+            doc.stats["clearance"]["unsmoothed"] = True
+        return
     made(m)
 
 

@@ -76,13 +76,14 @@ def straight(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def feasible(m: Map, control: np.ndarray) -> np.ndarray:
-    """(N,) bool: each body motion (N, 3, 4) checked continuously by the map's margin world (``m.world``: the
-    clearance margin kept, docs/maps.md)."""
+    """(N,) bool: each body motion (N, 3, 4), a shortcut of the smoothing, checked continuously by the map's
+    shortcut world (``m.shortcut_world``: its margin world ``m.world``, the clearance margin kept, docs/maps.md;
+    along a raw path with strict shortcuts, the whole chord allowance)."""
     if len(control) == 0:
         return np.zeros(0, dtype=bool)
     c = np.ascontiguousarray(control, dtype=np.float64)
     parts = (np.ascontiguousarray(c[:, k]) for k in range(3))
-    return np.asarray(m.world.body_motion_feasible(*parts), dtype=bool)
+    return np.asarray(m.shortcut_world.body_motion_feasible(*parts), dtype=bool)
 
 
 def distance_range(control: np.ndarray) -> np.ndarray:
