@@ -114,6 +114,10 @@ def judge(m: dc.maps.Map, label: str) -> dict[str, Any]:
         short=int((clear < need - CSV_ROUNDING).sum() + (~lines).sum()),
         unjustified=unjustified,
         min_clearance=doc.stats["figures"]["flown"]["min_clearance"],
+        # at margin 0: how the curve was made (docs/maps.md, "Without a margin")
+        along=("unsmoothed" if report.get("unsmoothed") else "strict" if report.get("strict_shortcuts") else "kept")
+        if report.get("allowance_along")
+        else None,
     )
     return row
 

@@ -1,7 +1,7 @@
 """Inputs the fuzzers found breaking the property (issue #23, item 2), each committed in fuzz/regressions/TARGET/ and
 run through its target again (fuzz/targets.py): a result, or a one-line error of dualcarry's own (`InputError`,
 `JobFailed`), never another exception, a panic or an error message of several lines. The seed corpora
-(fuzz/corpus/TARGET/) pass the same check. The fuzzing itself: `benches/fuzz.py` (250 inputs a target in
+(fuzz/corpus/TARGET/) pass the same check. The fuzzing itself: `benches/fuzz.py` (10^4 inputs a target in
 scripts/test)."""
 
 from __future__ import annotations

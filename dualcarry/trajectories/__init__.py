@@ -107,9 +107,10 @@ def _along_first(
 ) -> None:
     """``made(m.along(raw path))`` on a map without a clearance margin (the curve keeps the chord allowance where
     the raw path does, the lines between samples checked for contact); when a line touches, again with the
-    smoothing's shortcuts keeping the whole allowance (the raw path's tight stretches left as they are), then
-    ``unsmoothed`` (the raw path blended and timed as it is; the plan's ``stats["clearance"]["unsmoothed"]``);
-    then ``made(m)`` as SPEC §1 plans when that fails too (or the raw path is no way with the allowance)."""
+    smoothing's shortcuts keeping the whole allowance (the raw path's tight stretches left as they are; the plan's
+    ``stats["clearance"]["strict_shortcuts"]``), then ``unsmoothed`` (the raw path blended and timed as it is;
+    the plan's ``stats["clearance"]["unsmoothed"]``); then ``made(m)`` as SPEC §1 plans when that fails too (or
+    the raw path is no way with the allowance)."""
     tries = [(False, made), (True, made)] + ([(False, unsmoothed)] if unsmoothed is not None else [])
     for strict, make in tries:
         kept = m.along(doc.path, strict=strict)
@@ -121,6 +122,8 @@ def _along_first(
             continue
         if make is unsmoothed:
             doc.stats["clearance"]["unsmoothed"] = True
+        elif strict:
+            doc.stats["clearance"]["strict_shortcuts"] = True
         return
     made(m)
 
