@@ -121,8 +121,7 @@ def run_target(
         if corpus.is_dir():
             args.append(str(corpus))
         started = time.monotonic()
-        cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run(
+        proc = subprocess.Popen(
             [sys.executable, __file__, "--child", name, *args],
             env={**os.environ, "DUALCARRY_FUZZ_INSTRUMENT": "1" if instrument else "0"},
             cwd=scratch,
@@ -131,10 +130,15 @@ def run_target(
             text=True,
             errors="replace",
         )
+        assert proc.stdout is not None
+        log = proc.stdout.read()
+        proc.stdout.close()
+        # The child's own CPU time (wait4): RUSAGE_CHILDREN would also count the other targets' children that
+        # ended meanwhile (--jobs).
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
         elapsed = time.monotonic() - started
-        cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
-    log = proc.stdout
+    cpu = usage.ru_utime + usage.ru_stime
     done = re.search(r"stat::number_of_executed_units:\s*(\d+)", log)
     executed = int(done.group(1)) if done else 0
     setup = re.search(r"dualcarry-fuzz setup CPU ([0-9.]+) s", log)
