@@ -137,3 +137,14 @@ def test_rosbag2_sqlite_with_a_topic_id_that_is_not_a_number_is_one_line(tmp_pat
     assert_one_line_error(run_cli("analyze", db), 1, "damaged.db3", "no UAV pose topic", "damaged")
     assert_one_line_error(run_cli("convert", db, "-o", tmp_path / "out.mcap"), 2, "damaged.db3")
     assert not (tmp_path / "out.mcap").exists()
+
+
+def test_rosbag2_sqlite_whose_schema_version_is_null_is_one_line(tmp_path):
+    """rosbags compares the schema table's version with a number unguarded: a NULL one raised a TypeError out
+    of `analyze` (found with libFuzzer's seed 2). analyze reads what SQLite still returns (here: nothing, a
+    one-line refusal, exit 2), convert refuses in one line."""
+    db = tmp_path / "damaged.db3"
+    db.write_bytes((targets.REGRESSIONS / "rosbag2_sqlite" / "schema-version-null").read_bytes())
+    assert_one_line_error(run_cli("analyze", db), 2, "damaged.db3", "not a readable rosbag2 SQLite file")
+    assert_one_line_error(run_cli("convert", db, "-o", tmp_path / "out.mcap"), 2, "damaged.db3", "not supported")
+    assert not (tmp_path / "out.mcap").exists()

@@ -417,9 +417,10 @@ def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[
     reader = Sqlite3Reader(path)
     try:
         reader.open()
-    # UnicodeDecodeError: a text column that is not UTF-8; KeyError: a definition encoding rosbags does not know
-    # (found by fuzzing)
-    except (ReaderError, apsw.Error, UnicodeDecodeError, KeyError) as err:
+    # UnicodeDecodeError: a text column that is not UTF-8; KeyError: a definition encoding rosbags does not know;
+    # TypeError, ValueError: a value of the wrong type where rosbags expects a number (a NULL schema version)
+    # (all found by fuzzing)
+    except (ReaderError, apsw.Error, UnicodeDecodeError, KeyError, TypeError, ValueError) as err:
         why = " ".join(str(err).split())
         p.damage.warnings.append(f"{path.name}: rosbags cannot open it ({why}); reading what SQLite still returns")
         p.damage.truncated = True
