@@ -116,10 +116,13 @@ def logs(work: Path) -> None:
     from dualcarry.analysis.synth_bags import write_bag
     from dualcarry.gripper.record import recording
 
-    t = np.arange(0.0, 1.0, 0.1)
+    # Half a second at 10 Hz: every kind of record and several chunks (chunk_size below), in files a few KiB small,
+    # since each input of the log targets is read whole several times (a file twice the size, an input twice the
+    # time).
+    t = np.arange(0.0, 0.5, 0.1)
     uav1 = np.column_stack([t, np.zeros_like(t), np.full_like(t, 2.0)])
     uav2 = np.column_stack([t, np.full_like(t, 2.6), np.full_like(t, 2.0)])
-    grip = GripperStates("/uav1/gripper/status", t, t > 0.5, t > 0.6, np.full(len(t), 500), np.full(len(t), 230))
+    grip = GripperStates("/uav1/gripper/status", t, t > 0.15, t > 0.25, np.full(len(t), 500), np.full(len(t), 230))
     tracks = [Track("/uav1/odometry", t, uav1), Track("/uav2/odometry", t, uav2)]
     for encoding, pose, compression in (
         ("ros2", "odometry", "zstd"),
