@@ -98,20 +98,26 @@ def finish_plan(
             doc.extra["smoothing"] = result.stats
         _sample_into(on, doc, on.flight if dt is None else replace(on.flight, dt=dt))
 
-    _along_first(m, doc, made, unsmoothed=(lambda on: made(on, False)) if smooth else None)
+    _along_first(m, doc, made, unsmoothed=(lambda on: made(on, False)) if smooth else None, smoothing=smooth)
     return doc
 
 
 def _along_first(
-    m: Map, doc: PlanDocument, made: Callable[[Map], None], unsmoothed: Callable[[Map], None] | None = None
+    m: Map,
+    doc: PlanDocument,
+    made: Callable[[Map], None],
+    unsmoothed: Callable[[Map], None] | None = None,
+    *,
+    smoothing: bool = True,
 ) -> None:
     """``made(m.along(raw path))`` on a map without a clearance margin (the curve keeps the chord allowance where
     the raw path does, the lines between samples checked for contact); when a line touches, again with the
     smoothing's shortcuts keeping the whole allowance (the raw path's tight stretches left as they are; the plan's
     ``stats["clearance"]["strict_shortcuts"]``), then ``unsmoothed`` (the raw path blended and timed as it is;
     the plan's ``stats["clearance"]["unsmoothed"]``); then ``made(m)`` as SPEC §1 plans when that fails too (or
-    the raw path is no way with the allowance)."""
-    tries = [(False, made), (True, made)] + ([(False, unsmoothed)] if unsmoothed is not None else [])
+    the raw path is no way with the allowance). Without ``smoothing`` (``made`` smooths nothing) the strict
+    shortcuts change nothing and are not tried."""
+    tries = [(False, made)] + ([(True, made)] if smoothing else []) + ([(False, unsmoothed)] if unsmoothed else [])
     for strict, make in tries:
         kept = m.along(doc.path, strict=strict)
         if kept is None:
@@ -263,7 +269,7 @@ def export_plan(
             max_speed=fl.max_speed if max_speed is None else max_speed,
             max_acceleration=fl.max_acceleration if max_acceleration is None else max_acceleration,
         )
-        _along_first(m, doc, lambda on: _sample_into(on, doc, flight))
+        _along_first(m, doc, lambda on: _sample_into(on, doc, flight), smoothing=False)  # re-timed, not smoothed
         figures = doc.extra["trajectory"]
     elif stored is not None:
         figures = stored
