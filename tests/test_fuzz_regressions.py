@@ -148,3 +148,13 @@ def test_rosbag2_sqlite_whose_schema_version_is_null_is_one_line(tmp_path):
     assert_one_line_error(run_cli("analyze", db), 2, "damaged.db3", "not a readable rosbag2 SQLite file")
     assert_one_line_error(run_cli("convert", db, "-o", tmp_path / "out.mcap"), 2, "damaged.db3", "not supported")
     assert not (tmp_path / "out.mcap").exists()
+
+
+def test_mcap_with_a_line_break_in_a_topic_name_is_one_line(tmp_path):
+    """A damaged channel record whose topic holds a line break and NULs (found with libFuzzer's seed 3): the
+    refusal listing the log's topics ran over several lines. Names are shown with what is not printable
+    escaped (`analysis.reading.shown`)."""
+    log = tmp_path / "damaged.mcap"
+    log.write_bytes((targets.REGRESSIONS / "mcap" / "topic-with-a-line-break").read_bytes())
+    line = assert_one_line_error(run_cli("analyze", log), 1, "damaged.mcap", "no UAV pose topic")
+    assert "\\n3\\n" in line and "\\x00" in line

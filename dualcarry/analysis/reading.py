@@ -42,9 +42,15 @@ def scan_log(path: str | Path, *, time: str = "header", progress: Callable[[int,
 # Choosing the topics
 
 
+def shown(name: str) -> str:
+    """A topic or type name from a log as an error message shows it: a character that is not printable (a line
+    break in a damaged log's topic, found by fuzzing) escaped, so that the message stays one line."""
+    return name if name.isprintable() else "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in name)
+
+
 def _topic_list(scan: LogScan) -> str:
     items = [
-        f"{c.topic} ({c.type}, {c.messages} msgs{', skipped' if c.role == 'skipped' else ''})"
+        f"{shown(c.topic)} ({shown(c.type)}, {c.messages} msgs{', skipped' if c.role == 'skipped' else ''})"
         for c in sorted(scan.channels.values(), key=lambda c: c.topic)
     ]
     return ", ".join(items) if items else "none"
@@ -94,7 +100,7 @@ def select_poses(
         key=lambda t: t.topic,
     )
     if not candidates or len(candidates) + len(taken) < 2:
-        have = [t.topic for t in scan.poses.values()]
+        have = [shown(t.topic) for t in scan.poses.values()]
         raise NoPoses(
             f"{scan.path}: the log has {'only ' + ', '.join(have) if have else 'no'} UAV pose topic "
             f"(Odometry, PoseStamped or JSON x/y/z); it has: {_topic_list(scan)}",
