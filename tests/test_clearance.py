@@ -67,10 +67,33 @@ def test_the_margin_defaults_to_a_tenth_and_zero_is_allowed():
     assert parse_map(OPEN.format(margin="")).flight.clearance_margin == 0.1
     m = parse_map(OPEN.format(margin="  clearance_margin: 0\n"))
     assert m.flight.clearance_margin == 0.0
-    assert m.world.margin == (0.0, []) and m.narrowed == []  # SPEC §1's checks: the plans of a map without one
+    assert m.world.margin == (0.0, []) and m.narrowed == []  # SPEC §1's checks: the planner's world
     doc, q = _flown(m, smooth=False)
-    assert Geometry.from_map(m).feasible(q).all()
-    assert doc.stats["clearance"] == {"clearance_margin": 0.0, "relaxed": False, "narrowed": []}
+    g = Geometry.from_map(m)
+    assert g.feasible(q).all() and g.motion_feasible(q[:-1], q[1:]).all()
+    # the curve kept the chord allowance along the raw path (the open map leaves room for it everywhere)
+    assert doc.stats["clearance"] == {
+        "clearance_margin": 0.0,
+        "relaxed": False,
+        "narrowed": [],
+        "allowance_along": True,
+    }
+    assert doc.stats["figures"]["flown"]["min_clearance"] >= CHORD_ALLOWANCE - 1e-6
+
+
+@pytest.mark.parametrize("name", ["acute-corner", "hairpin"])
+def test_maps_without_a_margin_export_lines_between_samples_that_touch_nothing(name):
+    """The shipped maps at the pair's limit carry margin 0: the planner searches SPEC §1's exact world, and the
+    curve made from its path keeps the chord allowance wherever the raw path does (less where the raw path
+    passes closer), so that the straight lines between the exported samples touch nothing (before: 3 and 6 lines
+    touched a wall, benches/clearance_bench.py)."""
+    m = dc.load_map(name)
+    assert m.flight.clearance_margin == 0.0
+    doc, q = _flown(m)
+    assert doc.stats["clearance"].get("allowance_along") is True
+    g = Geometry.from_map(m)
+    assert g.feasible(q).all()
+    assert g.motion_feasible(q[:-1], q[1:]).all()
 
 
 def test_the_margin_is_kept_at_the_samples_and_between_them_on_an_open_map():
@@ -123,3 +146,23 @@ def test_the_lines_between_samples_are_checked_not_only_the_samples():
     with pytest.raises(JobFailed, match="the line from sample 0 to 1"):
         check_chords(m, traj([a, b]))
     check_chords(m, traj([a, [5.0, 8.5, 7.6, 8.5]]))  # a short line in the open passes
+
+
+def test_along_a_raw_path_the_curve_keeps_the_allowance_except_where_the_raw_path_passes_closer():
+    """`Map.along`: the exact world keeping the chord allowance, with zones at the raw path's own tight places,
+    so that the raw path is a way on it; the lines between samples are then checked on the exact world. Only
+    for a map without a margin (a margin's worlds keep the allowance already)."""
+    from dualcarry import _core
+
+    m = dc.load_map("hairpin")
+    raw = np.ascontiguousarray(dc.PlanSetup(m, seed=1).solve().path)
+    kept = m.along(raw)
+    assert kept is not None and kept.keeps_chords and not m.keeps_chords
+    base, zones = kept.world.margin
+    assert base == CHORD_ALLOWANCE and zones, "the hairpin's raw path passes closer than the allowance somewhere"
+    assert all(zone_margin < CHORD_ALLOWANCE for *_, zone_margin in zones)
+    _core.BodyCurve.of_path(kept.world, raw)  # the raw path is a way there (raises CoreJobFailed otherwise)
+    assert kept.chord_world is m.exact_world and m.world is m.exact_world  # the planner's world unchanged
+    assert kept.shortcut_world is kept.world
+    assert m.along(raw, strict=True).shortcut_world.margin == (CHORD_ALLOWANCE, [])
+    assert m.with_clearance_margin(0.1).along(raw) is None

@@ -268,8 +268,10 @@ def _read_ros1(p: BagPass) -> None:
     try:
         reader.open()
     # struct.error: an index record cut short; AssertionError: an index record whose size disagrees with its count;
-    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded)
-    except (ReaderError, struct.error, AssertionError, UnicodeDecodeError) as err:
+    # UnicodeDecodeError: a record header field name that is not UTF-8 (rosbags reads all three unguarded);
+    # ValueError: a record of an unknown type where rosbags expects a chunk (its message names the type by
+    # RecordType(...), which raises for an unknown one; found by fuzzing)
+    except (ReaderError, struct.error, AssertionError, UnicodeDecodeError, ValueError) as err:
         why = " ".join(str(err.args[0] if err.args else err).split())
         if "magic" in why or "not supported" in why or "empty" in why:
             raise InputError(f"{p.path}: not a readable ROS 1 bag ({why})") from None
@@ -415,9 +417,10 @@ def _open_sqlite(p: BagPass, path: Path, opened: Any = None) -> tuple[Any, list[
     reader = Sqlite3Reader(path)
     try:
         reader.open()
-    # UnicodeDecodeError: a text column that is not UTF-8; KeyError: a definition encoding rosbags does not know
-    # (found by fuzzing)
-    except (ReaderError, apsw.Error, UnicodeDecodeError, KeyError) as err:
+    # UnicodeDecodeError: a text column that is not UTF-8; KeyError: a definition encoding rosbags does not know;
+    # TypeError, ValueError: a value of the wrong type where rosbags expects a number (a NULL schema version)
+    # (all found by fuzzing)
+    except (ReaderError, apsw.Error, UnicodeDecodeError, KeyError, TypeError, ValueError) as err:
         why = " ".join(str(err).split())
         p.damage.warnings.append(f"{path.name}: rosbags cannot open it ({why}); reading what SQLite still returns")
         p.damage.truncated = True
@@ -481,6 +484,9 @@ def _read_sqlite(p: BagPass, path: Path, compressed_messages: bool, opened: Any 
         p.expected += expected
     ids: dict[int, int] = {}
     for tid, topic, type_name, fmt, msgdef in topics:
+        if not isinstance(tid, int):  # a damaged page's row: an id of the wrong type (found by fuzzing: NULL)
+            p.damage.warnings.append(f"topic {topic!r} has no topic id ({tid!r}): its messages are not read")
+            continue
         ids[tid] = _native_id(p, path, tid)
         p.bind(ids[tid], topic, type_name, fmt, _definition(type_name, msgdef))
     decompress = None
