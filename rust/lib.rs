@@ -78,7 +78,7 @@ pub use flightlog::{crc32, decode_pose, ChannelKind, ChunkReport, Pose, PoseColu
 pub use simulation::{
     swing_angle, AxisLimits, Body as ObjectBody, Command, Event, Formation as ObjectFormation,
     Geometry as ObjectGeometry, Hang, Joint, Link, LoadParams, Mechanics, MpcParams, PairFlight, Plant, PlantParams,
-    Sample as ObjectSample, StepOutcome, Tracker, TrackerStats, Trajectory, Wind,
+    Sample as ObjectSample, StepOutcome, TimeScaling, Tracker, TrackerStats, Trajectory, Wind,
     CAPTURE_RADIUS as GRIP_CAPTURE_RADIUS, CONTACT_TOLERANCE as GRIP_CONTACT_TOLERANCE, G as GRAVITY,
 };
 pub use trajectory::{time_optimal, Limits, PathPoint};

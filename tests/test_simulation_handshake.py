@@ -84,6 +84,34 @@ def test_with_a_ramp_the_pair_starts_together_from_rest():
     assert log[-1][1].tau == pytest.approx((120 - 13) * PERIOD - ramp / 2, abs=DT)
 
 
+def test_with_a_ramp_each_step_tells_the_tracker_how_its_time_runs_on():
+    # The tracker samples its horizon at the trajectory times the step's (rate, ramp) predict (the core's
+    # TimeScaling): over the start, each step's prediction for one control period on is the next step's tau
+    # wherever the rate grew freely; with a plain start (no ramp, no handshake) the trajectory runs as planned.
+    from dualcarry import _core
+
+    ramp = 1.5
+    clock, a, b = pair(latency=0.005, ramp=ramp)
+    log = fly(clock, (a, b), 80)
+    free = 0
+    for k in range(len(log) - 1):
+        for u in (0, 1):
+            now, then = log[k][u], log[k + 1][u]
+            assert now.ramp == ramp and 0.0 <= now.rate <= 1.0
+            grown = then.rate == pytest.approx(min(1.0, now.rate + PERIOD / ramp), abs=1e-12)
+            if grown and not (then.waiting or now.hold):
+                free += 1
+                predicted = now.tau + _core.time_scaling_advance(now.rate, now.ramp, PERIOD)
+                # exact on the linear part; where the rate reaches 1 inside the step the handshake's
+                # trapezoid and the integral differ by less than PERIOD² / (8 ramp)
+                assert then.tau == pytest.approx(predicted, abs=PERIOD**2 / (8 * ramp) + 1e-12), (k, u)
+    assert free > 100
+    assert log[-1][0].rate == 1.0 and _core.time_scaling_advance(1.0, ramp, 2.0) == 2.0
+    for enabled, r in ((True, 0.0), (False, ramp)):
+        clock, a, b = pair(enabled=enabled, ramp=r)
+        assert all((row[u].rate, row[u].ramp) == (1.0, 0.0) for row in fly(clock, (a, b), 10) for u in (0, 1))
+
+
 def test_with_a_ramp_both_run_together_again_after_a_stall():
     ramp = 1.5
     clock, a, b = pair(latency=0.005, ramp=ramp)

@@ -162,6 +162,24 @@ def test_the_handshake_starts_the_pair_on_a_ramp_that_swings_the_object_less():
     assert ramped["sync"]["waiting_time"]["uav1"] >= 0.6 - 1e-9  # UAV 1 still waited for its late partner
 
 
+def test_with_the_handshake_the_heavy_object_swings_less_than_without():
+    # The held-out bench's map 4 (benches/object_mission.py's seed 4: the largest swing of its offset case, with
+    # the handshake and without), UAV 2 0.6 s late. Before the trackers sampled their horizons at the handshake's
+    # ramped trajectory times they saw the plan's full 1 m/s² ahead of the slow start and took it as a step:
+    # 6.4° against 5.9° without the handshake (docs/simulation.md, "Why the swing was larger with the handshake").
+    m = random_map(4)
+    result = dc.plan(m, algorithm="trrt-path", seed=1)
+    assert result.success, result.reason
+    doc = finish(result)
+    swing = {
+        sync: dc.simulate(doc, SimOptions(sync=sync, start_offset=(0.0, 0.6), object=HEAVY, seed=4), map=m).summary[
+            "object"
+        ]["swing"]["max_deg"]
+        for sync in (True, False)
+    }
+    assert swing[True] < 0.85 * swing[False], swing
+
+
 def test_analyze_reads_the_object_back_from_a_simulated_log(tmp_path):
     m, doc = held_out()
     r = flown(True)

@@ -99,6 +99,11 @@ class SyncStep:
     #: or without word from the peer. (Sampling the trajectory ahead of a frozen ``tau`` would let the MPC creep
     #: on along it; a step only shortened by the peer goes on sampling ahead.)
     hold: bool = False
+    #: How ``tau`` runs on from here, for the tracker to sample its horizon at the times it will have reached:
+    #: ``rate`` trajectory seconds per second now, growing by 1 / ``ramp`` per second up to 1 (``ramp`` 0: it
+    #: stays; the core's ``TimeScaling``). Without a ramp (or the handshake) 1 and 0: the trajectory as planned.
+    rate: float = 1.0
+    ramp: float = 0.0
 
 
 class SetpointSync:
@@ -193,6 +198,8 @@ class SetpointSync:
         self.tau = proposed
         self.index = min(int(math.floor(self.tau / self.dt + _EPS)), self.length - 1)
         self.transport.announce(Announcement(self.trajectory, self.index))
+        if ramp > 0:
+            return SyncStep(self.tau, self.index, waiting, lost, peer_index, held, self.rate, ramp)
         return SyncStep(self.tau, self.index, waiting, lost, peer_index, held)
 
 

@@ -361,7 +361,7 @@ class Simulation:
                 what = f"peer lost: holding setpoint {step.index}" if step.peer_lost else "peer heard again"
                 self.events.append({"t": self.t, "kind": "sync", "uav": UAVS[u], "detail": what})
             self.tau[u] = step.tau
-            self.trackers[u].step(step.tau, step.hold)
+            self.trackers[u].step(step.tau, step.hold, step.rate, step.ramp)
             out.append((step.index, step.waiting, step.peer_lost, False))
         # A stalled tracker's model state is frozen: its UAV's controller keeps following that last command.
         self._fly_pair(self.trackers[0], self.trackers[1], self.h)

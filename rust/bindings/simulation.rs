@@ -17,7 +17,7 @@ use super::params::{param_value, plain_object};
 use crate::{
     swing_angle, Command, CoreError, Event, LoadParams, Mechanics, MpcParams, ObjectBody as Body,
     ObjectFormation as Formation, ObjectGeometry as Geometry, ObjectSample, PairFlight, ParamValue, PlantParams,
-    Tracker, Trajectory, Wind, GRAVITY as G, GRIP_CAPTURE_RADIUS, GRIP_CONTACT_TOLERANCE,
+    TimeScaling, Tracker, Trajectory, Wind, GRAVITY as G, GRIP_CAPTURE_RADIUS, GRIP_CONTACT_TOLERANCE,
 };
 
 type V3 = [f64; 3];
@@ -137,6 +137,13 @@ fn swing_angles<'py>(
     Ok(Array1::from(out).into_pyarray(py))
 }
 
+/// The trajectory time gone by `after` seconds from now when it runs at `rate` now and its rate grows by 1 / `ramp`
+/// per second up to 1 (`ramp` 0: it stays at `rate`): where `MpcTracker.step` samples its horizon.
+#[pyfunction]
+fn time_scaling_advance(rate: f64, ramp: f64, after: f64) -> PyResult<f64> {
+    Ok(TimeScaling::new(rate, ramp)?.advance(after))
+}
+
 fn point(p: (f64, f64, f64)) -> [f64; 3] {
     [p.0, p.1, p.2]
 }
@@ -166,12 +173,16 @@ impl PyTracker {
     }
 
     /// One control step at trajectory time `tau`; with `hold` the whole horizon holds the setpoint at `tau`
-    /// (hover). Returns `(solved, iterations)`: solved is False when any axis missed OSQP's "solved" status.
-    #[pyo3(signature = (tau, hold=false))]
-    fn step(&mut self, py: Python<'_>, tau: f64, hold: bool) -> (bool, u32) {
+    /// (hover). The trajectory time runs at `rate` (trajectory seconds per second) now and grows by 1 / `ramp` per
+    /// second up to 1 (the handshake's time scaling; `ramp` 0: it stays at `rate`): the horizon samples the
+    /// trajectory at the times that predicts (the default: as planned). Returns `(solved, iterations)`: solved is
+    /// False when any axis missed OSQP's "solved" status.
+    #[pyo3(signature = (tau, hold=false, rate=1.0, ramp=0.0))]
+    fn step(&mut self, py: Python<'_>, tau: f64, hold: bool, rate: f64, ramp: f64) -> PyResult<(bool, u32)> {
+        let scaling = TimeScaling::new(rate, ramp)?;
         let (inner, trajectory) = (&mut self.inner, &self.trajectory);
-        let out = py.detach(|| inner.step_with(trajectory, tau, hold));
-        (out.solved, out.iterations)
+        let out = py.detach(|| inner.step_scaled(trajectory, tau, hold, scaling));
+        Ok((out.solved, out.iterations))
     }
 
     fn position(&self) -> (f64, f64, f64) {
@@ -524,5 +535,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(object_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(object_hang, m)?)?;
     m.add_function(wrap_pyfunction!(swing_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(time_scaling_advance, m)?)?;
     Ok(())
 }

@@ -21,4 +21,4 @@ pub use mechanics::{Body, Joint, Link, Mechanics};
 pub use mpc::{AxisLimits, MpcParams, StepOutcome, Tracker, TrackerStats};
 pub use pair::{Event, PairFlight, Sample, CAPTURE_RADIUS, CONTACT_TOLERANCE};
 pub use plant::{Command, Plant, PlantParams, Wind};
-pub use trajectory::Trajectory;
+pub use trajectory::{TimeScaling, Trajectory};

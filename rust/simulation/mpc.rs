@@ -18,7 +18,7 @@
 
 use osqp::{CscMatrix, Problem, Settings, Status};
 
-use super::trajectory::Trajectory;
+use super::trajectory::{TimeScaling, Trajectory};
 use crate::params::{typed_params, Range};
 use crate::CoreError;
 
@@ -395,9 +395,15 @@ impl Tracker {
 
     /// As `step`; with `hold` every predicted state's reference is the setpoint at `tau` (hover there).
     pub fn step_with(&mut self, trajectory: &Trajectory, tau: f64, hold: bool) -> StepOutcome {
+        self.step_scaled(trajectory, tau, hold, TimeScaling::PLANNED)
+    }
+
+    /// As `step_with`, the trajectory time running as `scaling` predicts: each predicted state's reference is the
+    /// trajectory at the time it will have reached then (`TimeScaling::advance`).
+    pub fn step_scaled(&mut self, trajectory: &Trajectory, tau: f64, hold: bool, scaling: TimeScaling) -> StepOutcome {
         let mut outcome = StepOutcome { solved: true, iterations: 0 };
         for (s, o) in self.samples.iter_mut().zip(self.offsets.iter()) {
-            *s = trajectory.sample(if hold { tau } else { tau + o });
+            *s = trajectory.sample(if hold { tau } else { tau + scaling.advance(*o) });
         }
         for axis in 0..3 {
             for (r, s) in self.reference.iter_mut().zip(self.samples.iter()) {

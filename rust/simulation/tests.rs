@@ -37,6 +37,26 @@ fn trajectory_interpolates_and_holds_its_ends() {
 }
 
 #[test]
+fn time_scaling_integrates_the_rate_it_predicts() {
+    // The rate linear from `rate` up to 1, then 1: its integral against a fine midpoint sum, on both sides of
+    // the knee; without a ramp the rate stays; the plan's own timing is the identity.
+    for (rate, ramp) in [(0.0, 1.5), (0.4, 1.5), (0.9, 2.0), (0.3, 0.0), (1.0, 1.5)] {
+        let scaling = TimeScaling::new(rate, ramp).unwrap();
+        let rate_at = |t: f64| if ramp > 0.0 { (rate + t / ramp).min(1.0) } else { rate };
+        for after in [0.05, 0.4, 1.0, 2.5, 7.85] {
+            let n = 20_000;
+            let h = after / n as f64;
+            let sum: f64 = (0..n).map(|i| rate_at((i as f64 + 0.5) * h) * h).sum();
+            let got = scaling.advance(after);
+            assert!((got - sum).abs() < 1e-6, "rate {rate}, ramp {ramp}, after {after}: {got} against {sum}");
+        }
+    }
+    assert_eq!(TimeScaling::PLANNED.advance(3.25), 3.25);
+    assert!(TimeScaling::new(1.5, 1.0).is_err() && TimeScaling::new(-0.1, 1.0).is_err());
+    assert!(TimeScaling::new(0.5, -1.0).is_err() && TimeScaling::new(0.5, f64::NAN).is_err());
+}
+
+#[test]
 fn tracker_follows_a_ramp_within_its_limits() {
     let traj = ramp_trajectory();
     let params = MpcParams::default();

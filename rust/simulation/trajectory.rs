@@ -4,6 +4,47 @@
 
 use crate::CoreError;
 
+/// How fast a tracker's trajectory time runs from now on (the setpoint handshake's time scaling, docs/simulation.md
+/// "Time scaling"): `rate` trajectory seconds per second now, growing by 1 / `ramp` per second up to 1 (`ramp` 0:
+/// the rate stays where it is). The tracker samples its horizon at the trajectory times this predicts, so that its
+/// reference starts from rest as the trajectory time will, instead of the trajectory flown at full rate ahead of a
+/// slow time (which swings a hanging load as if the pair started at once).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeScaling {
+    rate: f64,
+    ramp: f64,
+}
+
+impl TimeScaling {
+    /// The trajectory flown as planned: one trajectory second per second.
+    pub const PLANNED: TimeScaling = TimeScaling { rate: 1.0, ramp: 0.0 };
+
+    /// `rate` within 0..=1, `ramp` a non-negative number of seconds.
+    pub fn new(rate: f64, ramp: f64) -> Result<TimeScaling, CoreError> {
+        if !(0.0..=1.0).contains(&rate) {
+            return Err(CoreError::InvalidInput(format!("the trajectory time's rate must be within 0..1, got {rate}")));
+        }
+        if !(ramp.is_finite() && ramp >= 0.0) {
+            return Err(CoreError::InvalidInput(format!("the time scaling's ramp must be >= 0 s, got {ramp}")));
+        }
+        Ok(TimeScaling { rate, ramp })
+    }
+
+    /// Trajectory time gone by `after` seconds from now: the integral of the rate, linear up to 1, then 1.
+    pub fn advance(&self, after: f64) -> f64 {
+        if self.ramp <= 0.0 || self.rate >= 1.0 {
+            return self.rate * after;
+        }
+        let slope = 1.0 / self.ramp;
+        let full = (1.0 - self.rate) * self.ramp; // seconds until the rate reaches 1
+        if after <= full {
+            self.rate * after + 0.5 * slope * after * after
+        } else {
+            self.rate * full + 0.5 * slope * full * full + (after - full)
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     dt: f64,
