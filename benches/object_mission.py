@@ -7,6 +7,9 @@ time, and the static check (the strings' vertical forces on the UAVs against the
 plan flight).
 
     python benches/object_mission.py [--seeds 6] [--mass 3.0] [--string-length 0.5] [--json]
+
+Tuning is done on other maps and another object (docs/simulation.md, "Time scaling"), e.g.
+``--first-seed 11 --mass 2.5 --string-length 0.6 --sync-ramp 1.5``.
 """
 
 from __future__ import annotations
@@ -59,12 +62,16 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=6)
     ap.add_argument("--mass", type=float, default=3.0, help="the object's mass (kg; default 1.5)")
     ap.add_argument("--string-length", type=float, default=0.5, help="m (the default is derived: 0.69 m)")
+    ap.add_argument("--first-seed", type=int, default=1, help="maps random_map(first-seed ...); default 1")
+    ap.add_argument(
+        "--sync-ramp", type=float, default=SimOptions.sync_ramp, help="the handshake's time scaling, s (the default)"
+    )
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     obj = ObjectParams(mass=args.mass, string_length=args.string_length)
     rows: dict[str, dict[str, list[dict[str, Any]]]] = {c: {"sync": [], "no sync": []} for c in CASES}
     used = []
-    for seed in range(1, args.seeds + 1):
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         m = random_map(seed)
         result = dc.plan(m, algorithm="trrt-path", seed=1)
         if not result.success:
@@ -73,9 +80,11 @@ def main() -> None:
         doc = finish(result)
         for case, kw in CASES.items():
             for label, sync in (("sync", True), ("no sync", False)):
-                r = dc.simulate(doc, SimOptions(sync=sync, object=obj, seed=seed, **kw), map=m)
+                opts = SimOptions(sync=sync, sync_ramp=args.sync_ramp, object=obj, seed=seed, **kw)
+                r = dc.simulate(doc, opts, map=m)
                 rows[case][label].append(figures(r))
     report: dict[str, Any] = {"seeds": used, "object": {"mass": args.mass, "string_length": args.string_length}}
+    report["sync_ramp"] = args.sync_ramp
     report["load_average"] = os.getloadavg()
     for case, by in rows.items():
         report[case] = {}
@@ -98,7 +107,10 @@ def main() -> None:
         print(json.dumps(report, indent=1))
         return
     nominal = report[next(iter(CASES))]["sync"]["nominal_tension"]
-    print(f"seeds {used}; object {args.mass:g} kg on {args.string_length:g} m strings; at rest {nominal:.1f} N")
+    print(
+        f"seeds {used}; object {args.mass:g} kg on {args.string_length:g} m strings; at rest {nominal:.1f} N; "
+        f"sync ramp {args.sync_ramp:g} s"
+    )
     print(
         f"{'case':24} {'':8} {'done':>5} {'swing max':>10} {'median':>7} {'tension min-max':>16} {'margin':>7} "
         f"{'slack':>6} "
