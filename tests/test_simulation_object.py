@@ -218,7 +218,7 @@ def test_a_gripper_pulled_past_its_holding_force_drops_the_object_and_stops_the_
     from sim_helpers import np1_plan
 
     m, doc = np1_plan()
-    # UAV 2 1 s late without the handshake stretches the strings to 43 N (docs/simulation.md); these magnets hold 30.
+    # UAV 2 1 s late without the handshake stretches the strings to 46 N (docs/simulation.md); these magnets hold 30.
     r = dc.simulate(
         doc, SimOptions(sync=False, start_offset=(0.0, 1.0), object=ObjectParams(holding_force=30.0)), map=m
     )
