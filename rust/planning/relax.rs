@@ -2,9 +2,11 @@
 //! pair is off its ideal distance is moved, at its own UAV distance, to where the pair has the most room
 //! (a pattern search over its object centre and heading, the pair's clearance as the measure), and its
 //! distance is then moved toward the ideal one by twice that room: lengthening the pair by δ moves each end by
-//! δ/2 along its axis, so no part comes nearer an obstacle by more than δ/2. A move stands only if the node and
-//! its two motions pass the exact checks and each UAV still moves at most one step along each motion. The
-//! sweeps repeat while some node gains; the path keeps its nodes and ends.
+//! δ/2 along its axis, so no part comes nearer an obstacle by more than δ/2. The lengthening is cut (bisection)
+//! to what keeps each UAV within one step of both neighbours. A move stands only if the node and its two
+//! motions pass the exact checks. The sweeps (over the nodes deformed at least half as much as the worst) repeat
+//! while some node gains; then the worst node, its long motions halved and with its neighbours, is relaxed
+//! again while it gains. The path keeps its ends; nodes are only added, on checked motions.
 
 use super::sampling::{longest_uav_move, Body};
 use super::transition::uav_distance;
@@ -18,6 +20,15 @@ const MARGIN: f64 = 1e-3;
 const STEPS: [f64; 3] = [0.02, 0.008, 0.003];
 /// Rounds of the pattern search at each step size.
 const ROUNDS: usize = 3;
+/// Bisections of the lengthening that keeps each UAV within one step of its neighbours.
+const STEP_BISECTIONS: usize = 12;
+/// The sweeps relax the nodes deformed at least this share of the most deformed node's |d − l|.
+const SWEEP_SHARE: f64 = 0.5;
+/// Rounds of the worst-first relaxation at most, nodes relaxed on either side of the worst one, and the gain (m)
+/// of the worst node's deviation below which it stops.
+const FOCUS_ROUNDS: usize = 200;
+const FOCUS_REACH: usize = 2;
+const FOCUS_GAIN: f64 = 1e-3;
 /// Nodes closer than this to the ideal distance are left as they are (m).
 const SETTLED: f64 = 1e-4;
 
@@ -31,51 +42,29 @@ pub fn relax_squeezes<S: ConfigSpace + ?Sized>(
     subdivide_squeezes(path, ideal_distance);
     let n = path.len();
     let mut moves = 0;
-    if n < 3 {
+    if n < 3 || space.pair_clearance(&path[0]).is_none() {
         return 0;
     }
     // A node's search depends only on it and its two neighbours: after the first sweep it is searched again only
     // if one of the three moved since (the same search would fail the same way). `moved[i]`: the move count
     // when node i last moved; `searched[i]`: the move count when it was last searched.
     let (mut moved, mut searched) = (vec![0usize; n], vec![0usize; n]);
+    // Only the nodes deformed at least `SWEEP_SHARE` as much as the most deformed one: the others change neither
+    // the path's max |d − l| nor much of its cost (eq. 6.1's fourth power: a sixteenth at half the deviation), and
+    // every candidate move costs two exact motion checks.
+    let deviation = |q: &Config| (uav_distance(q) - ideal_distance).abs();
+    let worth = SETTLED.max(SWEEP_SHARE * path.iter().map(deviation).fold(0.0, f64::max));
     for sweep in 0..params.relax_sweeps {
         let mut gained = false;
         for i in 1..n - 1 {
-            let q = path[i];
-            let d = uav_distance(&q);
-            if (d - ideal_distance).abs() <= SETTLED {
+            if deviation(&path[i]) <= worth {
                 continue;
             }
             if sweep > 0 && moved[i - 1].max(moved[i]).max(moved[i + 1]) <= searched[i] {
                 continue;
             }
             searched[i] = moves;
-            let (prev, next) = (path[i - 1], path[i + 1]);
-            let Some(room) = space.pair_clearance(&q) else {
-                return moves;
-            };
-            let body = Body::of(&q);
-            let fits = |b: &Body| {
-                let c = b.config();
-                longest_uav_move(&prev, &c) <= params.step && longest_uav_move(&c, &next) <= params.step
-            };
-            let (centred, room) = centre_by_clearance(space, body, room, fits);
-            let reach = 2.0 * (room - MARGIN);
-            if reach <= 0.0 {
-                continue;
-            }
-            let gap = ideal_distance - d;
-            let distance = d + gap.signum() * reach.min(gap.abs());
-            let candidate = Body { distance, ..centred }.config();
-            let step = params.step;
-            let keeps_steps = longest_uav_move(&prev, &candidate) <= step + 1e-9
-                && longest_uav_move(&candidate, &next) <= step + 1e-9;
-            if keeps_steps
-                && space.config_feasible(&candidate)
-                && space.motion_feasible_from_feasible(&prev, &candidate)
-                && space.motion_feasible_from_feasible(&candidate, &next)
-            {
-                path[i] = candidate;
+            if relax_node(space, path, i, ideal_distance, params) {
                 moves += 1;
                 moved[i] = moves;
                 gained = true;
@@ -85,7 +74,128 @@ pub fn relax_squeezes<S: ConfigSpace + ?Sized>(
             break;
         }
     }
+    if params.relax_sweeps > 0 {
+        moves += relax_worst(space, path, ideal_distance, params);
+    }
     moves
+}
+
+/// The worst node first: while the most deformed node gains, halve the long motions about it (so that it and
+/// its neighbours may move further within one step of each other) and relax it and `FOCUS_REACH` nodes on
+/// either side. The max |d − l| of a path is one node's (or a plateau's, node after node), which sweeps over the
+/// whole path reach only as fast as the step limit between neighbours lets them.
+fn relax_worst<S: ConfigSpace + ?Sized>(
+    space: &S,
+    path: &mut Vec<Config>,
+    ideal_distance: f64,
+    params: &PlanParams,
+) -> usize {
+    let deviation = |q: &Config| (uav_distance(q) - ideal_distance).abs();
+    let mut moves = 0;
+    for _ in 0..FOCUS_ROUNDS {
+        let n = path.len();
+        let Some(worst) = (1..n - 1).max_by(|&a, &b| deviation(&path[a]).total_cmp(&deviation(&path[b]))) else {
+            break;
+        };
+        let before = deviation(&path[worst]);
+        if before <= SETTLED {
+            break;
+        }
+        let target = path[worst];
+        let (lo, hi) = (worst.saturating_sub(FOCUS_REACH).max(1), (worst + FOCUS_REACH).min(n - 2));
+        split_long_motions(path, lo - 1, hi + 1, 0.5 * params.step);
+        let n = path.len();
+        // The worst node's index after the splits, and the window about it again.
+        let worst = (lo..n - 1).find(|&i| path[i] == target).expect("splitting keeps the nodes");
+        let (lo, hi) = (worst.saturating_sub(FOCUS_REACH).max(1), (worst + FOCUS_REACH).min(n - 2));
+        // From the worst node outward, then the worst node again with its neighbours moved.
+        let order = std::iter::once(worst)
+            .chain((1..=FOCUS_REACH).flat_map(|k| [worst.wrapping_sub(k), worst + k]))
+            .filter(|&i| lo <= i && i <= hi)
+            .chain(std::iter::once(worst));
+        for i in order {
+            if relax_node(space, path, i, ideal_distance, params) {
+                moves += 1;
+            }
+        }
+        if deviation(&path[worst]) > before - FOCUS_GAIN {
+            break;
+        }
+    }
+    moves
+}
+
+/// Insert the 4-D midpoint into every motion between nodes `from` and `to` (inclusive, clamped to the path) on
+/// which a UAV moves farther than `longest`: parts of checked straight motions, so the path stays feasible.
+fn split_long_motions(path: &mut Vec<Config>, from: usize, to: usize, longest: f64) {
+    let to = to.min(path.len() - 1);
+    let mut i = from;
+    let mut end = to;
+    while i < end {
+        if longest_uav_move(&path[i], &path[i + 1]) > longest {
+            let mid = std::array::from_fn(|k| 0.5 * (path[i][k] + path[i + 1][k]));
+            path.insert(i + 1, mid);
+            end += 1;
+            i += 2;
+        } else {
+            i += 1;
+        }
+    }
+}
+
+/// Move node `i` of `path` (not an end) to where the pair has the most room at its UAV distance and lengthen
+/// it toward l (module doc); true if the move stood.
+fn relax_node<S: ConfigSpace + ?Sized>(
+    space: &S,
+    path: &mut [Config],
+    i: usize,
+    ideal_distance: f64,
+    params: &PlanParams,
+) -> bool {
+    let q = path[i];
+    let d = uav_distance(&q);
+    if (d - ideal_distance).abs() <= SETTLED {
+        return false;
+    }
+    let (prev, next) = (path[i - 1], path[i + 1]);
+    let Some(room) = space.pair_clearance(&q) else {
+        return false;
+    };
+    let step = params.step;
+    let within_steps = |c: &Config| longest_uav_move(&prev, c) <= step && longest_uav_move(c, &next) <= step;
+    let (centred, room) = centre_by_clearance(space, Body::of(&q), room, |b: &Body| within_steps(&b.config()));
+    let reach = 2.0 * (room - MARGIN);
+    if reach <= 0.0 {
+        return false;
+    }
+    // Lengthen toward l by the reach, or by as much of it as keeps each UAV within one step of both neighbours
+    // (the centred pose itself does); bisection, as a UAV's move grows with the change.
+    let gap = ideal_distance - d;
+    let lengthened = |change: f64| Body { distance: d + gap.signum() * change, ..centred }.config();
+    let mut change = reach.min(gap.abs());
+    if !within_steps(&lengthened(change)) {
+        let (mut lo, mut hi) = (0.0, change);
+        for _ in 0..STEP_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if within_steps(&lengthened(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        change = lo;
+    }
+    if change <= SETTLED {
+        return false;
+    }
+    let candidate = lengthened(change);
+    let ok = space.config_feasible(&candidate)
+        && space.motion_feasible_from_feasible(&prev, &candidate)
+        && space.motion_feasible_from_feasible(&candidate, &next);
+    if ok {
+        path[i] = candidate;
+    }
+    ok
 }
 
 /// Halve every motion that has an end off the ideal distance at its 4-D midpoint, so that the nodes there have
