@@ -8,6 +8,8 @@
 //! while some node gains; then the worst node, its long motions halved and with its neighbours, is relaxed
 //! again while it gains. The path keeps its ends; nodes are only added, on checked motions.
 
+use std::collections::HashSet;
+
 use super::sampling::{longest_uav_move, Body};
 use super::transition::uav_distance;
 use super::{ConfigSpace, PlanParams};
@@ -18,6 +20,11 @@ const MARGIN: f64 = 1e-3;
 /// Pattern-search step sizes for the centre (m); the heading's are these over half the UAV distance (the arc
 /// a UAV moves).
 const STEPS: [f64; 3] = [0.02, 0.008, 0.003];
+/// The pattern search's moves (each both ways): the centre along x and along y, a turn about the centre, and a
+/// turn about either UAV (at a corner the pair pivots on one end; without these two the search stalled where a
+/// move along one coordinate alone takes room from one part as it gives room to another: acute:0's worst node
+/// at 0.491 m where its heading allows 0.460 m).
+const MOVES: usize = 5;
 /// Rounds of the pattern search at each step size.
 const ROUNDS: usize = 3;
 /// Bisections of the lengthening that keeps each UAV within one step of its neighbours.
@@ -92,6 +99,7 @@ fn relax_worst<S: ConfigSpace + ?Sized>(
 ) -> usize {
     let deviation = |q: &Config| (uav_distance(q) - ideal_distance).abs();
     let mut moves = 0;
+    let mut failed: HashSet<[u64; 12]> = HashSet::new();
     for _ in 0..FOCUS_ROUNDS {
         let n = path.len();
         let Some(worst) = (1..n - 1).max_by(|&a, &b| deviation(&path[a]).total_cmp(&deviation(&path[b]))) else {
@@ -108,14 +116,21 @@ fn relax_worst<S: ConfigSpace + ?Sized>(
         // The worst node's index after the splits, and the window about it again.
         let worst = (lo..n - 1).find(|&i| path[i] == target).expect("splitting keeps the nodes");
         let (lo, hi) = (worst.saturating_sub(FOCUS_REACH).max(1), (worst + FOCUS_REACH).min(n - 2));
-        // From the worst node outward, then the worst node again with its neighbours moved.
+        // From the worst node outward, then the worst node again with its neighbours moved. A node whose search
+        // failed with the same neighbours before is not searched again (the same search fails the same way).
         let order = std::iter::once(worst)
             .chain((1..=FOCUS_REACH).flat_map(|k| [worst.wrapping_sub(k), worst + k]))
             .filter(|&i| lo <= i && i <= hi)
             .chain(std::iter::once(worst));
         for i in order {
+            let key: [u64; 12] = std::array::from_fn(|k| path[i - 1 + k / 4][k % 4].to_bits());
+            if failed.contains(&key) {
+                continue;
+            }
             if relax_node(space, path, i, ideal_distance, params) {
                 moves += 1;
+            } else {
+                failed.insert(key);
             }
         }
         if deviation(&path[worst]) > before - FOCUS_GAIN {
@@ -216,7 +231,7 @@ fn subdivide_squeezes(path: &mut Vec<Config>, ideal_distance: f64) {
 }
 
 /// The pose near `body` (same UAV distance) where the pair's clearance is largest, by a pattern search over
-/// the centre and the heading; returns it with its clearance (`room`: the clearance at `body`).
+/// the centre and the heading (`MOVES`); returns it with its clearance (`room`: the clearance at `body`).
 fn centre_by_clearance<S: ConfigSpace + ?Sized>(
     space: &S,
     body: Body,
@@ -228,13 +243,23 @@ fn centre_by_clearance<S: ConfigSpace + ?Sized>(
     for h in STEPS {
         for _ in 0..ROUNDS {
             let mut improved = false;
-            for k in 0..6 {
+            for k in 0..2 * MOVES {
                 let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
                 let mut b = best;
+                let (s, c) = b.heading.sin_cos();
                 match k / 2 {
                     0 => b.centre[0] += sign * h,
                     1 => b.centre[1] += sign * h,
-                    _ => b.heading += sign * h / arm,
+                    2 => b.heading += sign * h / arm,
+                    // A turn about either UAV (the other moving by h): at a corner the pair pivots on one end.
+                    _ => {
+                        let end = if k / 2 == 3 { 1.0 } else { -1.0 };
+                        let turn = sign * h / body.distance;
+                        b.heading += turn;
+                        // the centre moves with the turn about the end at −end·arm along the axis
+                        b.centre[0] += -s * end * arm * turn;
+                        b.centre[1] += c * end * arm * turn;
+                    }
                 }
                 if !fits(&b) {
                     continue;

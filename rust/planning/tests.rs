@@ -391,7 +391,9 @@ fn tightening_and_relaxation_never_deform_more_than_the_first_path() {
     let l = problem.ideal_distance;
     let mut gained = 0;
     for seed in 0..4 {
-        let p = params(Algorithm::TrrtPath, seed);
+        // (Tightening is off by default: the relaxation alone, and both.)
+        let rounds = if seed % 2 == 0 { 0 } else { 8 };
+        let p = PlanParams { tighten_rounds: rounds, ..params(Algorithm::TrrtPath, seed) };
         let out = plan(&world, &problem, Some(&guide), &p).unwrap();
         check_world_path(&world, &problem, &out, &p);
         let first = out.first_deviation.unwrap();
@@ -416,7 +418,8 @@ fn the_local_test_tightens_too() {
     // of those nodes (it indexed past its one root temperature before).
     let (world, problem, guide) = elbow(1.5);
     for seed in 0..2 {
-        let p = PlanParams { transition: TransitionKind::Local, ..params(Algorithm::TrrtPath, seed) };
+        let p =
+            PlanParams { transition: TransitionKind::Local, tighten_rounds: 8, ..params(Algorithm::TrrtPath, seed) };
         let out = plan(&world, &problem, Some(&guide), &p).unwrap();
         check_world_path(&world, &problem, &out, &p);
         assert!(out.tightening_rounds > 0, "seed {seed}: the elbow's squeeze is tightened");
