@@ -19,14 +19,15 @@ use crate::world::Config;
 const MARGIN: f64 = 1e-3;
 /// Pattern-search step sizes for the centre (m); the heading's are these over half the UAV distance (the arc
 /// a UAV moves).
-const STEPS: [f64; 3] = [0.02, 0.008, 0.003];
+const STEPS: [f64; 2] = [0.02, 0.005];
 /// The pattern search's moves (each both ways): the centre along x and along y, a turn about the centre, and a
 /// turn about either UAV (at a corner the pair pivots on one end; without these two the search stalled where a
 /// move along one coordinate alone takes room from one part as it gives room to another: acute:0's worst node
 /// at 0.491 m where its heading allows 0.460 m).
 const MOVES: usize = 5;
-/// Rounds of the pattern search at each step size.
-const ROUNDS: usize = 3;
+/// Rounds of the pattern search at each step size (steps 0.02, 0.008, 0.003 m and 3 rounds: 1.9× the clearance
+/// queries for 1-4 mm less deformation on the tuning maps).
+const ROUNDS: usize = 2;
 /// Bisections of the lengthening that keeps each UAV within one step of its neighbours.
 const STEP_BISECTIONS: usize = 12;
 /// The sweeps relax the nodes deformed at least this share of the most deformed node's |d − l|.
@@ -35,7 +36,7 @@ const SWEEP_SHARE: f64 = 0.5;
 /// of the worst node's deviation below which it stops.
 const FOCUS_ROUNDS: usize = 200;
 const FOCUS_REACH: usize = 2;
-const FOCUS_GAIN: f64 = 1e-3;
+const FOCUS_GAIN: f64 = 2e-3;
 /// Nodes closer than this to the ideal distance are left as they are (m).
 const SETTLED: f64 = 1e-4;
 
