@@ -221,9 +221,10 @@ class PlanParams:
     @property
     def tighten_rounds(self) -> int:
         """T-RRT planners: after the first path, at most this many tightening rounds, each a search within a
-        narrower band of UAV distances (bisection on max |d − l|); 0 (the default: since the squeeze relaxation
-        pivots the pair, 8 rounds doubled the time and lowered no tuning map's median by 2 mm): the first path
-        as it is, relaxed. Default 0, allowed [0, 1000]."""
+        narrower band of UAV distances (bisection on max |d − l|); 0: the first path as it is, relaxed. Since
+        the squeeze relaxation pivots the pair, 8 rounds (the default before) doubled the time on the forced
+        maps for no gain there; 2 find the path at l on a bend the first search squeezed through. Default 2,
+        allowed [0, 1000]."""
     @property
     def tighten_tolerance(self) -> float:
         """Tightening stops when the band that failed and the best path's max |d − l| are this close (m). Default

@@ -134,10 +134,10 @@ typed_params! {
         /// as far as the map forces it.
         distance_step: f64 = 0.05, Range::above(0.0);
         /// T-RRT planners: after the first path, at most this many tightening rounds, each a search within a
-        /// narrower band of UAV distances (bisection on max |d − l|); 0 (the default: since the squeeze
-        /// relaxation pivots the pair, 8 rounds doubled the time and lowered no tuning map's median by 2 mm):
-        /// the first path as it is, relaxed.
-        tighten_rounds: usize = 0, Range::closed(0.0, 1000.0);
+        /// narrower band of UAV distances (bisection on max |d − l|); 0: the first path as it is, relaxed. Since
+        /// the squeeze relaxation pivots the pair, 8 rounds (the default before) doubled the time on the forced
+        /// maps for no gain there; 2 find the path at l on a bend the first search squeezed through.
+        tighten_rounds: usize = 2, Range::closed(0.0, 1000.0);
         /// Tightening stops when the band that failed and the best path's max |d − l| are this close (m).
         tighten_tolerance: f64 = 0.02, Range::above(0.0);
         /// A tightening round gives up after this many times the first search's longest run of samples without
