@@ -19,6 +19,7 @@ import os
 import shutil
 import struct
 import tempfile
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -418,9 +419,6 @@ def _gripper_frames() -> Callable[[bytes], None]:
 
     commands = _gripper_commands()
     clock = VirtualClock()
-    # The client's module clocks run on the virtual clock (the harness's, not a product change).
-    device.time = clock  # type: ignore[assignment]
-    flashing.time = clock  # type: ignore[assignment]
 
     def decoder_property(data: bytes, dialect: str, role: str) -> None:
         dec = protocol.Decoder(dialect, role)
@@ -447,11 +445,18 @@ def _gripper_frames() -> Callable[[bytes], None]:
         command = commands[data[1] % len(commands)]
         g = device.Gripper("loop://", dialect=dialect, timeout=0.2, retries=data[0] & 0x03)
         g._ser = ScriptedPort(data[2:], clock)  # type: ignore[assignment]
-        with allowed():
-            try:
-                command(g)
-            except _ScriptEnded:
-                pass
+        # The client's module clocks run on the virtual clock during the input only (the harness's, not a product
+        # change): left in place, they stopped time for every later real device in the process (the regression
+        # tests run this target inside pytest's workers; a real flash then waited forever for its deadline).
+        device.time, flashing.time = clock, clock  # type: ignore[assignment]
+        try:
+            with allowed():
+                try:
+                    command(g)
+                except _ScriptEnded:
+                    pass
+        finally:
+            device.time, flashing.time = time, time
 
     return one
 

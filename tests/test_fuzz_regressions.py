@@ -51,6 +51,19 @@ def test_seed_input_keeps_the_property(name, path, target_input):
     target_input(name)(path.read_bytes())
 
 
+def test_the_gripper_target_leaves_the_clients_clock_real(target_input):
+    """The gripper_frames target runs the client on a virtual clock during an input only: a real device used later
+    in the same process (pytest's workers run these targets) needs time that moves."""
+    import time
+
+    from dualcarry.gripper import device, flashing
+
+    one = target_input("gripper_frames")
+    for path in sorted((targets.CORPUS / "gripper_frames").iterdir()):
+        one(path.read_bytes())
+        assert device.time is time and flashing.time is time, path.name
+
+
 def test_every_target_has_seeds():
     assert {p.name for p in targets.CORPUS.iterdir()} == set(targets.TARGETS)
 
