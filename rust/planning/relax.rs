@@ -15,8 +15,9 @@ use super::transition::uav_distance;
 use super::{ConfigSpace, PlanParams};
 use crate::world::Config;
 
-/// Clearance kept by the lengthening (m), so that the relaxed node does not touch.
-const MARGIN: f64 = 1e-3;
+/// Clearance kept by the lengthening (m): the chord allowance, so that the curve made from a relaxed node can
+/// keep it too on a map without a clearance margin (1 mm left hairpin's exported lines touching a wall).
+const MARGIN: f64 = crate::world::CHORD_ALLOWANCE;
 /// Pattern-search step sizes for the centre (m); the heading's are these over half the UAV distance (the arc
 /// a UAV moves).
 const STEPS: [f64; 2] = [0.02, 0.005];
